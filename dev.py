@@ -1,0 +1,88 @@
+#!/usr/bin/env python3
+"""One-command set-up and entry points for a fresh machine with only python3.
+
+    python3 dev.py demo    # create .venv, install, run the full simulated Titan mission
+    python3 dev.py test    # create .venv, install, run ruff, mypy, the dialect check and pytest
+    python3 dev.py setup   # only create .venv and install
+    python3 dev.py run ARGS...   # run `shapeshifter ARGS...` inside .venv
+
+Set-up is idempotent: it reinstalls only when pyproject.toml changed since the last install.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import subprocess
+import sys
+import venv
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent
+VENV = Path(os.environ.get("SHAPESHIFTER_VENV", ROOT / ".venv"))
+BIN = VENV / ("Scripts" if os.name == "nt" else "bin")
+PY = BIN / "python"
+STAMP = VENV / ".shapeshifter-installed"
+
+
+def _sh(*cmd: str | Path, check: bool = True) -> int:
+    print("+", " ".join(str(c) for c in cmd), flush=True)
+    return subprocess.run([str(c) for c in cmd], cwd=ROOT, check=check).returncode
+
+
+def setup() -> None:
+    digest = hashlib.sha256((ROOT / "pyproject.toml").read_bytes()).hexdigest()
+    if STAMP.exists() and STAMP.read_text() == digest and PY.exists():
+        return
+    if not PY.exists():
+        print(f"creating virtual environment in {VENV}", flush=True)
+        venv.EnvBuilder(with_pip=True, clear=False).create(VENV)
+    _sh(PY, "-m", "pip", "install", "--quiet", "--upgrade", "pip")
+    _sh(PY, "-m", "pip", "install", "--quiet", "-e", ".[dev]")
+    STAMP.write_text(digest)
+
+
+def _typed_dirs() -> list[str]:
+    """The code folders mypy checks strictly (bench/ once it holds scripts)."""
+    dirs = ["companion", "gcs", "sitl_models", "mavlink_dialect", "bench"]
+    return [d for d in dirs if any((ROOT / d).rglob("*.py"))]
+
+
+def test(extra: list[str]) -> int:
+    steps: list[tuple[str, list[str | Path]]] = [
+        ("ruff", [BIN / "ruff", "check", "."]),
+        ("mypy", [BIN / "mypy", *_typed_dirs()]),
+        ("dialect", [PY, "-m", "mavlink_dialect.generate", "--check"]),
+        ("pytest", [PY, "-m", "pytest", "-q", "-p", "no:cacheprovider", *extra]),
+    ]
+    for name, cmd in steps:
+        rc = _sh(*cmd, check=False)
+        if rc == 5 and name == "pytest":
+            print("pytest collected no tests: that is a failure here", flush=True)
+            return 1
+        if rc != 0:
+            print(f"FAILED: {name} (exit {rc})", flush=True)
+            return rc
+    return 0
+
+
+def main(argv: list[str]) -> int:
+    if not argv or argv[0] in ("-h", "--help"):
+        print(__doc__)
+        return 0 if argv else 2
+    what, rest = argv[0], argv[1:]
+    setup()
+    if what == "setup":
+        return 0
+    if what == "test":
+        return test(rest)
+    if what == "demo":
+        return _sh(BIN / "shapeshifter", "demo", *rest, check=False)
+    if what == "run":
+        return _sh(BIN / "shapeshifter", *rest, check=False)
+    print(f"unknown command {what!r}\n{__doc__}")
+    return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

@@ -1,0 +1,103 @@
+"""Rotor geometry of one Cobot and of the docked pair: the one place both SITL and companion read.
+
+Frames (see docs/frames.md):
+
+* World: NED (x north, y east, z down), as PX4.
+* Cobot body ``B``: FRD (x forward, y right, z down), as PX4. Rotors in PX4 quad-X order:
+  1 front-right CCW, 2 rear-left CCW, 3 front-left CW, 4 rear-right CW. Thrust along -z_B.
+  A CCW rotor (seen from above) reacts with +k_tau f about z_B (positive yaw, PX4's KM > 0).
+* Pair frame ``P``: the paper's B for the rolling Shapeshifter (Fig. 5, eq. for M). Its origin is
+  on the cylinder axis, y_P is the cylinder (roll) axis, and z_P is the thrust direction of
+  rotors 1-4 (paper: f_cmd = sum f_1..4 - sum f_5..8). The *base* Cobot (the one that lands and
+  is docked onto, lying on its shell with propellers pointing to the ground) has its FRD frame
+  equal to P. The *top* Cobot (the one that flies onto it) is turned 180 deg about x_P:
+  x_top = x_P, y_top = -y_P, z_top = -z_P.
+
+Paper pairs A..D are the opposite rotors (1,5), (2,6), (3,7), (4,8). With M's rows
+tau_x = c(-fA + fB + fC - fD), tau_y = c(-fA - fB + fC + fD), tau_z = k_tau(-fA + fB - fC + fD)
+and f along +z_P at (x, y), tau = (y f, -x f, .) so A=(+c,-c), B=(+c,+c), C=(-c,+c), D=(-c,-c).
+Rotors 1-4 (top Cobot) in its own FRD frame are then PX4 rotors 1, 3, 2, 4 (same spins as PX4).
+Rotors 5-8 (base Cobot) sit at the same (x, y) with thrust along -z_P and react +k_tau f_i about
+z_P for pair A and C: the base Cobot spins its propellers the other way from PX4's quad-X, as
+the paper says ("identical, with the exception of ... the spin direction of the propellers").
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .params import Cobot
+
+Vec3 = tuple[float, float, float]
+
+# PX4 quad-X: (x sign, y sign, spin) with spin +1 = CCW (reaction +k_tau f about z_FRD).
+_PX4_QUAD_X: tuple[tuple[float, float, int], ...] = (
+    (+1.0, +1.0, +1),  # 1 front right, CCW
+    (-1.0, -1.0, +1),  # 2 rear left, CCW
+    (+1.0, -1.0, -1),  # 3 front left, CW
+    (-1.0, +1.0, -1),  # 4 rear right, CW
+)
+
+
+@dataclass(frozen=True, slots=True)
+class Rotor:
+    """One rotor: position and thrust axis in the frame it is given in, and its yaw reaction.
+
+    The rotor's force is ``f_i * thrust_axis`` and its reaction torque ``yaw_sign * k_tau * f_i``
+    about ``thrust_axis``'s frame z axis (sign included in ``reaction_axis``).
+    """
+
+    position_m: Vec3
+    thrust_axis: Vec3
+    reaction_axis: Vec3
+
+
+def cobot_rotors_B(cobot: Cobot, reversed_spin: bool = False) -> tuple[Rotor, ...]:
+    """The four rotors of a Cobot in its FRD body frame, PX4 quad-X order.
+
+    ``reversed_spin`` is the base Cobot's propeller set (every spin the other way).
+    """
+    c = cobot.c_m
+    rotors = []
+    for sx, sy, spin in _PX4_QUAD_X:
+        s = -spin if reversed_spin else spin
+        rotors.append(Rotor((sx * c, sy * c, 0.0), (0.0, 0.0, -1.0), (0.0, 0.0, float(s))))
+    return tuple(rotors)
+
+
+# Paper pair index (0..3 = A..D) -> PX4 motor index (0-based) on the top and on the base Cobot.
+PAIR_TO_TOP_PX4: tuple[int, int, int, int] = (0, 2, 1, 3)
+PAIR_TO_BASE_PX4: tuple[int, int, int, int] = (2, 0, 3, 1)
+_PAIR_XY: tuple[tuple[float, float], ...] = ((+1.0, -1.0), (+1.0, +1.0), (-1.0, +1.0), (-1.0, -1.0))
+_PAIR_YAW: tuple[float, ...] = (-1.0, +1.0, -1.0, +1.0)  # paper M row 4 for rotors 1-4
+
+
+def pair_rotors_P(cobot: Cobot, height_rotor_to_rotor_m: float) -> tuple[Rotor, ...]:
+    """The eight rotors 1..8 of the docked pair in frame P (paper's numbering).
+
+    Rotors 1-4 thrust along +z_P and sit at z = -h/2 (the top Cobot's side); rotors 5-8 thrust
+    along -z_P at z = +h/2. Reaction torques follow the paper's M: rotor i in 1-4 reacts
+    ``_PAIR_YAW`` k_tau f_i about z_P, its opposite rotor i+4 the negative of that about -z_P,
+    i.e. the same sign about z_P times -1 relative to its own thrust (opposite spin).
+    """
+    c = cobot.c_m
+    h2 = 0.5 * height_rotor_to_rotor_m
+    top = [
+        Rotor((sx * c, sy * c, -h2), (0.0, 0.0, 1.0), (0.0, 0.0, yaw))
+        for (sx, sy), yaw in zip(_PAIR_XY, _PAIR_YAW, strict=True)
+    ]
+    base = [
+        Rotor((sx * c, sy * c, +h2), (0.0, 0.0, -1.0), (0.0, 0.0, -yaw))
+        for (sx, sy), yaw in zip(_PAIR_XY, _PAIR_YAW, strict=True)
+    ]
+    return tuple(top + base)
+
+
+def top_to_pair_rate(omega_top_B: Vec3) -> Vec3:
+    """A body rate measured in the top Cobot's FRD frame, expressed in P (180 deg about x)."""
+    return (omega_top_B[0], -omega_top_B[1], -omega_top_B[2])
+
+
+def base_to_pair_rate(omega_base_B: Vec3) -> Vec3:
+    """A body rate measured in the base Cobot's FRD frame, expressed in P (identity)."""
+    return omega_base_B
