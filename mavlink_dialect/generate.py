@@ -2,6 +2,8 @@
 
     python -m mavlink_dialect.generate          # (re)write generated/
     python -m mavlink_dialect.generate --check  # exit 1 if generated/ differs from the XML
+    python -m mavlink_dialect.generate --check --xml X.xml --out DIR   # another dialect folder
+
 
 Outputs: ``generated/shapeshifter.py`` (Python, MAVLink 2, used through ``mavlink_dialect.loader``)
 and ``generated/c/`` (C headers, MAVLink 2). mavgen stamps C headers with the day it ran
@@ -28,7 +30,7 @@ _DATE_RE = re.compile(rb'#define MAVLINK_BUILD_DATE "[^"]*"')
 _FIXED_DATE = b'#define MAVLINK_BUILD_DATE "mavlink_dialect.generate"'
 
 
-def _mavgen(language: str, output: Path) -> None:
+def _mavgen(xml: Path, language: str, output: Path) -> None:
     from pymavlink.generator import mavgen
     from pymavlink.generator.mavparse import PROTOCOL_2_0
 
@@ -44,18 +46,18 @@ def _mavgen(language: str, output: Path) -> None:
 
     chatter = io.StringIO()
     with contextlib.redirect_stdout(chatter):
-        ok = mavgen.mavgen(Opts(), [str(XML)])
+        ok = mavgen.mavgen(Opts(), [str(xml)])
     if not ok:
         raise SystemExit(f"mavgen failed for {language}:\n{chatter.getvalue()}")
 
 
-def generate(out: Path) -> None:
-    """Write all generated files below ``out``."""
+def generate(out: Path, xml: Path = XML) -> None:
+    """Write all bindings of ``xml`` (its includes beside it) below ``out``, replacing ``out``."""
     if out.exists():
         shutil.rmtree(out)
     (out / "c").mkdir(parents=True)
-    _mavgen("Python3", out / "shapeshifter.py")
-    _mavgen("C", out / "c")
+    _mavgen(xml, "Python3", out / f"{xml.stem}.py")
+    _mavgen(xml, "C", out / "c")
     for header in (out / "c").rglob("*.h"):
         data = header.read_bytes()
         fixed = _DATE_RE.sub(_FIXED_DATE, data)
@@ -77,21 +79,30 @@ def _diff(a: Path, b: Path) -> list[str]:
     return problems
 
 
+def stale_files(xml: Path = XML, committed: Path = OUT) -> list[str]:
+    """What differs between ``committed`` and a fresh generation from ``xml``; [] when up to date.
+
+    Each entry names a file: stale (content differs), only in committed, or missing.
+    """
+    if not committed.is_dir():
+        return [f"missing: {committed} (run python -m mavlink_dialect.generate)"]
+    with tempfile.TemporaryDirectory() as tmp:
+        fresh = Path(tmp) / "generated"
+        generate(fresh, xml)
+        return _diff(committed, fresh)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--check", action="store_true", help="fail if generated/ is stale")
+    parser.add_argument("--xml", type=Path, default=XML, help="dialect XML (default: shapeshifter.xml)")
+    parser.add_argument("--out", type=Path, default=OUT, help="generated folder (default: generated/)")
     args = parser.parse_args(argv)
     if not args.check:
-        generate(OUT)
-        print(f"generated {OUT}")
+        generate(args.out, args.xml)
+        print(f"generated {args.out}")
         return 0
-    with tempfile.TemporaryDirectory() as tmp:
-        fresh = Path(tmp) / "generated"
-        generate(fresh)
-        if not OUT.exists():
-            print(f"{OUT} is missing: run python -m mavlink_dialect.generate", file=sys.stderr)
-            return 1
-        problems = _diff(OUT, fresh)
+    problems = stale_files(args.xml, args.out)
     if problems:
         print("generated bindings are stale; run python -m mavlink_dialect.generate:", file=sys.stderr)
         for p in problems[:20]:
