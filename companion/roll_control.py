@@ -1,0 +1,126 @@
+"""The paper's centralized rolling controller: PI on the pair's body rates, then the allocation.
+
+Paper, "Motion control strategies", rolling Shapeshifter::
+
+    e = omega_des - omega_hat            (frame P = the paper's B)
+    tau_cmd = K_p e + K_i integral(e dt)
+
+with diagonal K_p, K_i. Anti-windup (conditional integration): when the allocation has to scale
+the torque down (saturation), an axis whose error pushes its torque further in the direction it
+already points stops integrating; and |K_i integral| never exceeds ``integral_limit_Nm`` per axis.
+
+Sign conventions: omega_P about y_P positive rolls the pair toward +x_P, v = omega_y l.
+The step is pure: state in, state and output out; no clock, no I/O.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from .allocation import AllocationError, PairAllocation, RotorCommand, allocate
+
+Vec3 = tuple[float, float, float]
+
+MAX_DT_S = 0.05  # an IMU gap longer than this integrates as if it were this long
+
+
+class RollInputError(ValueError):
+    """A NaN or infinite rate, or a bad time step; the message names it."""
+
+
+@dataclass(frozen=True, slots=True)
+class RollGains:
+    """Diagonal PI gains on the body rates of the pair in P, and the integral's torque limit."""
+
+    kp_Nm_s_rad: Vec3 = (0.15, 0.6, 0.15)
+    ki_Nm_rad: Vec3 = (0.3, 1.5, 0.3)
+    integral_limit_Nm: Vec3 = (0.3, 1.0, 0.1)
+
+    def __post_init__(self) -> None:
+        for name in ("kp_Nm_s_rad", "ki_Nm_rad", "integral_limit_Nm"):
+            v = getattr(self, name)
+            if len(v) != 3 or not all(math.isfinite(x) and x >= 0.0 for x in v):
+                raise RollInputError(f"gain {name} must be three finite values >= 0, got {v}")
+
+
+@dataclass(frozen=True, slots=True)
+class RollPIState:
+    """The integral of the rate error, rad (per axis of P)."""
+
+    integral_rad: Vec3 = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True, slots=True)
+class RollOutput:
+    error_P_rad_s: Vec3
+    tau_cmd_P_Nm: Vec3  # PI output before saturation
+    rotors: RotorCommand  # allocation of tau_cmd (tau_applied = scale * tau_cmd)
+
+
+def _finite3(name: str, v: Vec3) -> None:
+    if len(v) != 3 or not all(math.isfinite(x) for x in v):
+        raise RollInputError(f"{name} must be three finite values, got {v}")
+
+
+def _pi(gains: RollGains, e: Vec3, integral: Vec3) -> Vec3:
+    kp, ki = gains.kp_Nm_s_rad, gains.ki_Nm_rad
+    return (
+        kp[0] * e[0] + ki[0] * integral[0],
+        kp[1] * e[1] + ki[1] * integral[1],
+        kp[2] * e[2] + ki[2] * integral[2],
+    )
+
+
+def _clamp_integral(gains: RollGains, integral: Vec3) -> Vec3:
+    out = []
+    for k in range(3):
+        ki = gains.ki_Nm_rad[k]
+        if ki <= 0.0:
+            out.append(0.0)
+            continue
+        lim = gains.integral_limit_Nm[k] / ki
+        out.append(min(lim, max(-lim, integral[k])))
+    return (out[0], out[1], out[2])
+
+
+def roll_step(
+    gains: RollGains,
+    alloc: PairAllocation,
+    state: RollPIState,
+    omega_des_P_rad_s: Vec3,
+    omega_meas_P_rad_s: Vec3,
+    dt_s: float,
+) -> tuple[RollPIState, RollOutput]:
+    """One control step: PI with anti-windup, then the paper's allocation (f_cmd = 0).
+
+    ``dt_s`` is the time since the previous measurement (vehicle time); it must be finite and
+    >= 0, and is capped at ``MAX_DT_S`` for integration.
+    """
+    _finite3("omega_des_P_rad_s", omega_des_P_rad_s)
+    _finite3("omega_meas_P_rad_s", omega_meas_P_rad_s)
+    if not (math.isfinite(dt_s) and dt_s >= 0.0):
+        raise RollInputError(f"dt_s must be finite and >= 0, got {dt_s}")
+    dt = min(dt_s, MAX_DT_S)
+    e = (
+        omega_des_P_rad_s[0] - omega_meas_P_rad_s[0],
+        omega_des_P_rad_s[1] - omega_meas_P_rad_s[1],
+        omega_des_P_rad_s[2] - omega_meas_P_rad_s[2],
+    )
+    old = state.integral_rad
+    trial = _clamp_integral(gains, (old[0] + e[0] * dt, old[1] + e[1] * dt, old[2] + e[2] * dt))
+    tau = _pi(gains, e, trial)
+    try:
+        rotors = allocate(alloc, tau)
+    except AllocationError as exc:  # unreachable with finite inputs and gains; kept explicit
+        raise RollInputError(str(exc)) from exc
+    if rotors.scale < 1.0:
+        # Conditional integration: freeze the axes whose error drives the saturated output further.
+        kept = tuple(old[k] if e[k] * tau[k] > 0.0 else trial[k] for k in range(3))
+        integral: Vec3 = (kept[0], kept[1], kept[2])
+        if integral != trial:
+            tau = _pi(gains, e, integral)
+            rotors = allocate(alloc, tau)
+    else:
+        integral = trial
+    return RollPIState(integral), RollOutput(e, tau, rotors)
