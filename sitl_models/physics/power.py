@@ -18,10 +18,14 @@ from
     f = 2 rho A nu sqrt(v_edge^2 + (nu + v_axial)^2)
 
 which we solve in the squared form g(nu) = nu^2 (v_edge^2 + (nu + v_axial)^2) - nu_h^4 = 0,
-nu_h^2 = f / (2 rho A), by Newton's method from nu_0 = nu_h + |v_axial| (a point where g >= 0, to
-the right of the largest root, from which Newton descends monotonically onto it). The ideal power
-is f (nu + v_axial); we clamp it at zero (a windmilling rotor does not charge the battery).
-Vortex-ring states are neglected, as in the paper.
+nu_h^2 = f / (2 rho A), taking the largest root (the normal working state; vortex-ring states are
+neglected, as in the paper). On nu >= max(0, -v_axial) the quartic g is increasing and convex, and
+both nu_ax = -v_axial/2 + sqrt(v_axial^2/4 + nu_h^2) (axial flow only) and nu_h^2 / v_edge (edgewise
+only) bound every root there from above, within a factor sqrt(2). Newton's method started at the
+smaller bound therefore descends monotonically onto the root in a handful of steps. In the rare
+case that the largest root lies below -v_axial (steep descent with edgewise flow, g(-v_axial) > 0)
+the quartic's real roots are taken from its companion matrix. The ideal power is f (nu + v_axial);
+we clamp it at zero (a windmilling rotor does not charge the battery).
 
 The functions accept floats or numpy arrays (the energy analysis vectorises over grids; the SITL
 calls them with floats), so the SITL and ``shapeshifter energy`` use one implementation.
@@ -36,8 +40,28 @@ from numpy.typing import NDArray
 
 FloatOrArray = TypeVar("FloatOrArray", float, NDArray[np.float64])
 
-_NEWTON_MAX_ITER = 60
-_NEWTON_TOL_M_S = 1e-9
+_NEWTON_MAX_ITER = 40
+_NEWTON_RTOL = 1e-11
+_NEWTON_ATOL_M_S = 1e-9
+
+
+def _largest_real_root_quartic(
+    v_axial: NDArray[np.float64], vt2: NDArray[np.float64], nu_h4: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Largest real root >= 0 of nu^4 + 2 va nu^3 + (va^2 + vt^2) nu^2 - nu_h^4 (companion matrix)."""
+    n = v_axial.shape[0]
+    comp = np.zeros((n, 4, 4))
+    comp[:, 0, 0] = -2.0 * v_axial
+    comp[:, 0, 1] = -(v_axial * v_axial + vt2)
+    comp[:, 0, 3] = nu_h4
+    comp[:, 1, 0] = 1.0
+    comp[:, 2, 1] = 1.0
+    comp[:, 3, 2] = 1.0
+    eig = np.linalg.eigvals(comp)
+    scale = np.maximum(np.abs(eig).max(axis=1, keepdims=True), 1e-300)
+    real = np.where(np.abs(eig.imag) <= 1e-7 * scale, eig.real, -np.inf)
+    out: NDArray[np.float64] = np.maximum(real.max(axis=1), 0.0)
+    return out
 
 
 def induced_velocity_m_s(
@@ -48,22 +72,39 @@ def induced_velocity_m_s(
     disc_area_m2: float,
 ) -> FloatOrArray:
     """Induced velocity nu (m/s) of a rotor producing ``thrust_N`` >= 0 (Glauert, see module doc)."""
-    nu_h2 = np.maximum(thrust_N, 0.0) / (2.0 * air_density_kg_m3 * disc_area_m2)
+    f, va, ve = np.broadcast_arrays(
+        np.asarray(thrust_N, dtype=np.float64),
+        np.asarray(v_axial_m_s, dtype=np.float64),
+        np.abs(np.asarray(v_edge_m_s, dtype=np.float64)),
+    )
+    nu_h2 = np.maximum(f, 0.0) / (2.0 * air_density_kg_m3 * disc_area_m2)
     nu_h4 = nu_h2 * nu_h2
-    vt2 = v_edge_m_s * v_edge_m_s
-    nu = nu_h2**0.5 + np.abs(v_axial_m_s)
+    vt2 = ve * ve
+    nu_s = np.maximum(-va, 0.0)  # g is increasing and convex to the right of this point
+    with np.errstate(divide="ignore", invalid="ignore"):
+        nu_ax = np.sqrt(0.25 * va * va + nu_h2) - 0.5 * va
+        nu_ed = np.where(ve > 0.0, nu_h2 / ve, np.inf)
+    nu = np.maximum(np.minimum(nu_ax, nu_ed), nu_s)
     for _ in range(_NEWTON_MAX_ITER):
-        s = nu + v_axial_m_s
+        s = nu + va
         q = vt2 + s * s
         g = nu * nu * q - nu_h4
-        dg = 2.0 * nu * q + 2.0 * nu * nu * s
-        step = np.where(dg > 0.0, g / np.where(dg > 0.0, dg, 1.0), 0.0)
-        nu = np.maximum(nu - step, 0.0)
-        if float(np.max(np.abs(step))) < _NEWTON_TOL_M_S:
+        dg = 2.0 * nu * (q + nu * s)
+        step = np.divide(g, dg, out=np.zeros_like(g), where=dg > 0.0)
+        nu_next = np.maximum(nu - step, nu_s)
+        moved = np.abs(nu_next - nu) > _NEWTON_RTOL * (nu_next + _NEWTON_ATOL_M_S)
+        nu = nu_next
+        if not np.any(moved):
             break
-    if isinstance(thrust_N, float):
+    # Largest root below -v_axial: g(nu_s) > 0 there (only for v_axial < 0).
+    s0 = np.maximum(va, 0.0) - va  # = nu_s + va >= 0, 0 where va < 0
+    low = (va < 0.0) & (nu_s * nu_s * (vt2 + s0 * s0) - nu_h4 > 0.0)
+    if np.any(low):
+        nu = nu.copy()
+        nu[low] = _largest_real_root_quartic(va[low], vt2[low], nu_h4[low])
+    if isinstance(thrust_N, float) and nu.ndim == 0:
         return float(nu)  # type: ignore[return-value]
-    return nu  # type: ignore[no-any-return]
+    return nu  # type: ignore[return-value,no-any-return]
 
 
 def rotor_aero_power_W(
@@ -75,10 +116,10 @@ def rotor_aero_power_W(
 ) -> FloatOrArray:
     """Ideal aerodynamic power f (nu + v_axial) >= 0 of one rotor, W."""
     nu = induced_velocity_m_s(thrust_N, v_axial_m_s, v_edge_m_s, air_density_kg_m3, disc_area_m2)
-    p = np.maximum(thrust_N * (nu + v_axial_m_s), 0.0)
-    if isinstance(thrust_N, float):
+    p = np.maximum(np.asarray(thrust_N) * (nu + np.asarray(v_axial_m_s)), 0.0)
+    if isinstance(thrust_N, float) and p.ndim == 0:
         return float(p)  # type: ignore[return-value]
-    return p  # type: ignore[no-any-return]
+    return p  # type: ignore[return-value,no-any-return]
 
 
 def rotor_electrical_power_W(
