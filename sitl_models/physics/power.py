@@ -72,11 +72,15 @@ def induced_velocity_m_s(
     disc_area_m2: float,
 ) -> FloatOrArray:
     """Induced velocity nu (m/s) of a rotor producing ``thrust_N`` >= 0 (Glauert, see module doc)."""
-    f, va, ve = np.broadcast_arrays(
-        np.asarray(thrust_N, dtype=np.float64),
-        np.asarray(v_axial_m_s, dtype=np.float64),
-        np.abs(np.asarray(v_edge_m_s, dtype=np.float64)),
+    f, va, ve = (
+        np.atleast_1d(x).ravel()
+        for x in np.broadcast_arrays(
+            np.asarray(thrust_N, dtype=np.float64),
+            np.asarray(v_axial_m_s, dtype=np.float64),
+            np.abs(np.asarray(v_edge_m_s, dtype=np.float64)),
+        )
     )
+    shape = np.broadcast_shapes(np.shape(thrust_N), np.shape(v_axial_m_s), np.shape(v_edge_m_s))
     nu_h2 = np.maximum(f, 0.0) / (2.0 * air_density_kg_m3 * disc_area_m2)
     nu_h4 = nu_h2 * nu_h2
     vt2 = ve * ve
@@ -102,9 +106,9 @@ def induced_velocity_m_s(
     if np.any(low):
         nu = nu.copy()
         nu[low] = _largest_real_root_quartic(va[low], vt2[low], nu_h4[low])
-    if isinstance(thrust_N, float) and nu.ndim == 0:
-        return float(nu)  # type: ignore[return-value]
-    return nu  # type: ignore[return-value,no-any-return]
+    if isinstance(thrust_N, float) and not shape:
+        return float(nu[0])  # type: ignore[return-value]
+    return nu.reshape(shape)  # type: ignore[return-value,no-any-return]
 
 
 def rotor_aero_power_W(
