@@ -43,6 +43,16 @@ DIALECT_COMMAND_IDS: tuple[int, ...] = (
 )
 
 
+def dialect_xml_text() -> str:
+    """The dialect XML to hand to MAVSDK's ``MavlinkDirect.load_custom_xml``.
+
+    The file as shipped: MAVSDK 4.1 (libmav) ignores ``<include>`` (common.xml is built in) and
+    reads the ``<messages>``; an XML it cannot parse raises ``MavlinkDirectError``
+    (tests/test_dialect_mavsdk.py).
+    """
+    return XML_PATH.read_text(encoding="utf-8")
+
+
 def install_into_pymavlink() -> ModuleType:
     """Register the generated module as pymavlink dialect ``shapeshifter`` (MAVLink 2)."""
     os.environ["MAVLINK20"] = "1"
