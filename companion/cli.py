@@ -1,4 +1,8 @@
-"""The ``shapeshifter`` console script: one entry, a subcommand per process or tool."""
+"""The ``shapeshifter`` console script: one entry, a subcommand per process or tool.
+
+Handled here for every subcommand: ``--print-config`` (print the effective configuration and exit 0)
+and a bad ``--world``/``--set`` (``ConfigError``: one line naming the key on stderr, exit 2).
+"""
 
 from __future__ import annotations
 
@@ -50,8 +54,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     if missing:
         print(missing, file=sys.stderr)
         return 2
+    from sitl_models.config import ConfigError, dump_effective
+
     run: Callable[[argparse.Namespace], int] = args._run
-    return run(args)
+    try:
+        if getattr(args, "print_config", False):
+            print(dump_effective(args.world, args.overrides))
+            return 0
+        return run(args)
+    except ConfigError as exc:
+        print(f"shapeshifter {args.command}: {exc}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":
