@@ -15,6 +15,7 @@ from sitl_models.physics.power import (
     hover_power_W,
     induced_velocity_m_s,
     rotor_aero_power_W,
+    rotor_electrical_power_scalar_W,
     rotor_electrical_power_W,
 )
 
@@ -78,7 +79,7 @@ def test_residual_and_largest_root_over_random_states() -> None:
 
 
 def test_descent_with_edgewise_flow_takes_the_largest_root() -> None:
-    # g(-v_axial) > 0 here: the largest root lies below -v_axial (companion-matrix branch).
+    # g(-v_axial) > 0 here: the largest root lies below -v_axial (scan-and-bisect branch).
     f, va, ve = 0.0205, -2.966, 0.0959
     nu = induced_velocity_m_s(f, va, ve, RHO, AREA)
     nu_h2 = f / (2.0 * RHO * AREA)
@@ -93,3 +94,17 @@ def test_power_is_energy_consistent_in_climb() -> None:
     f, vc = 0.5, 0.8
     nu = induced_velocity_m_s(f, vc, 0.0, RHO, AREA)
     assert rotor_aero_power_W(f, vc, 0.0, RHO, AREA) == pytest.approx(f * vc + f * nu, rel=1e-12)
+
+
+def test_scalar_form_matches_array_form() -> None:
+    """The SITL's scalar (numba) form and the energy analysis' array form are one algorithm."""
+    rng = np.random.default_rng(11)
+    n = 3000
+    f = rng.uniform(0.0, 2.0, n)
+    va = rng.uniform(-4.0, 3.0, n)
+    ve = rng.uniform(0.0, 3.0, n)
+    f[:10] = 0.0
+    arr = rotor_electrical_power_W(f, va, ve, RHO, AREA, 0.48)
+    for i in range(n):
+        p = rotor_electrical_power_scalar_W(float(f[i]), float(va[i]), float(ve[i]), RHO, AREA, 0.48)
+        assert p == pytest.approx(float(arr[i]), rel=1e-10, abs=1e-12)
