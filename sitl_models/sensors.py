@@ -1,0 +1,123 @@
+"""Seeded sensor models: the IMU of each Cobot and the position/velocity/attitude estimate.
+
+IMU (FRD, at the Cobot's CoM): gyro = w_B + b_g + n_g, accel = (a - g)_B + b_a + n_a, with a
+constant turn-on bias b drawn once per Cobot and white noise n per sample (Gaussian, standard
+deviations in ``SensorNoise``). Estimate: truth plus white noise on position and velocity and a
+small random rotation on the attitude (what PX4's EKF delivers, without its dynamics).
+
+Each (seed, Cobot, stream) has its own generator (``numpy.random.default_rng([seed, i, stream])``),
+so the same seed and the same calls give identical samples, and reading the estimate does not
+change the IMU's samples. Noise never feeds back into the physics: the truth is seed-independent.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .physics.quat import from_rotvec, mul, normalize4
+from .world_api import Estimate, ImuSample, Quat, Vec3
+
+_BLOCK = 3 * 2048
+
+
+@dataclass(frozen=True, slots=True)
+class SensorNoise:
+    """Standard deviations (1 sigma). Defaults: a Pixhawk-class IMU at 1 kHz, a GNSS/VIO-aided EKF."""
+
+    gyro_noise_rad_s: float = 0.003
+    gyro_bias_rad_s: float = 0.002
+    accel_noise_m_s2: float = 0.03
+    accel_bias_m_s2: float = 0.02
+    position_noise_m: float = 0.01
+    velocity_noise_m_s: float = 0.005
+    attitude_noise_rad: float = 0.001
+
+    def __post_init__(self) -> None:
+        for name in self.__slots__:
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ValueError(f"SensorNoise.{name} must be finite and >= 0, got {value}")
+
+
+class _Stream:
+    """Standard normal numbers drawn in blocks from one seeded generator."""
+
+    def __init__(self, seed: int, index: int, stream: int) -> None:
+        self._rng = np.random.default_rng([seed, index, stream])
+        self._buf: list[float] = []
+        self._pos = 0
+
+    def three(self) -> tuple[float, float, float]:
+        if self._pos + 3 > len(self._buf):
+            self._buf = self._rng.standard_normal(_BLOCK).tolist()
+            self._pos = 0
+        p = self._pos
+        self._pos = p + 3
+        b = self._buf
+        return b[p], b[p + 1], b[p + 2]
+
+
+class CobotSensors:
+    """The IMU and estimate of one Cobot."""
+
+    def __init__(self, noise: SensorNoise, seed: int, index: int) -> None:
+        self.noise = noise
+        bias = np.random.default_rng([seed, index, 0]).standard_normal(6)
+        self.gyro_bias_B_rad_s: Vec3 = (
+            float(bias[0]) * noise.gyro_bias_rad_s,
+            float(bias[1]) * noise.gyro_bias_rad_s,
+            float(bias[2]) * noise.gyro_bias_rad_s,
+        )
+        self.accel_bias_B_m_s2: Vec3 = (
+            float(bias[3]) * noise.accel_bias_m_s2,
+            float(bias[4]) * noise.accel_bias_m_s2,
+            float(bias[5]) * noise.accel_bias_m_s2,
+        )
+        self._gyro = _Stream(seed, index, 1)
+        self._accel = _Stream(seed, index, 2)
+        self._pos = _Stream(seed, index, 3)
+        self._vel = _Stream(seed, index, 4)
+        self._att = _Stream(seed, index, 5)
+
+    def imu(self, t_s: float, omega_B_rad_s: Vec3, specific_force_B_m_s2: Vec3) -> ImuSample:
+        n = self.noise
+        g, a = self._gyro.three(), self._accel.three()
+        bg, ba = self.gyro_bias_B_rad_s, self.accel_bias_B_m_s2
+        return ImuSample(
+            t_s=t_s,
+            gyro_B_rad_s=(
+                omega_B_rad_s[0] + bg[0] + n.gyro_noise_rad_s * g[0],
+                omega_B_rad_s[1] + bg[1] + n.gyro_noise_rad_s * g[1],
+                omega_B_rad_s[2] + bg[2] + n.gyro_noise_rad_s * g[2],
+            ),
+            accel_B_m_s2=(
+                specific_force_B_m_s2[0] + ba[0] + n.accel_noise_m_s2 * a[0],
+                specific_force_B_m_s2[1] + ba[1] + n.accel_noise_m_s2 * a[1],
+                specific_force_B_m_s2[2] + ba[2] + n.accel_noise_m_s2 * a[2],
+            ),
+        )
+
+    def estimate(self, t_s: float, p_ned_m: Vec3, v_ned_m_s: Vec3, q_ned_frd: Quat) -> Estimate:
+        n = self.noise
+        dp, dv, da = self._pos.three(), self._vel.three(), self._att.three()
+        s = n.attitude_noise_rad
+        r = from_rotvec(s * da[0], s * da[1], s * da[2])
+        q = mul(q_ned_frd[0], q_ned_frd[1], q_ned_frd[2], q_ned_frd[3], r[0], r[1], r[2], r[3])
+        qn = normalize4(q[0], q[1], q[2], q[3])
+        return Estimate(
+            t_s=t_s,
+            p_ned_m=(
+                p_ned_m[0] + n.position_noise_m * dp[0],
+                p_ned_m[1] + n.position_noise_m * dp[1],
+                p_ned_m[2] + n.position_noise_m * dp[2],
+            ),
+            v_ned_m_s=(
+                v_ned_m_s[0] + n.velocity_noise_m_s * dv[0],
+                v_ned_m_s[1] + n.velocity_noise_m_s * dv[1],
+                v_ned_m_s[2] + n.velocity_noise_m_s * dv[2],
+            ),
+            q_ned_frd=(float(qn[0]), float(qn[1]), float(qn[2]), float(qn[3])),
+        )

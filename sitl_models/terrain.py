@@ -1,0 +1,179 @@
+"""Terrain height maps for the SITL: flat, a constant slope, and a synthetic Sotra Patera.
+
+Heights are metres above the datum (positive up); the world frame is NED with its origin at the
+Home-base on the datum, so the surface is at z_down = -height_m(north, east) and every terrain
+here has height 0 at the origin. ``normal_ned`` is the upward unit normal in NED (its z is < 0).
+
+``SotraPatera`` is SYNTHETIC: a smooth raised-cosine dome 1.5 km high and 40 km across, with a
+1.7 km deep raised-cosine pit on its eastern flank, loosely shaped after the Sotra Patera region
+(Lopes et al. 2013: Doom Mons ~1.45 km high next to a ~1.7 km deep pit). It is not a DEM.
+
+Each terrain packs itself into a small float array (``params``) that the compiled physics step
+evaluates with ``terrain_eval``; the Python methods call the same function, so the physics and
+every reader see one surface.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .physics.jit import jit
+
+KIND_FLAT = 0.0
+KIND_SLOPE = 1.0
+KIND_DOME = 2.0
+NTP = 10
+
+
+@jit
+def _raised_cosine(
+    north_m: float, east_m: float, cn: float, ce: float, radius_m: float, height_m: float
+) -> tuple[float, float, float]:
+    """height (1 + cos(pi r / R)) / 2 inside r < R, 0 outside; with its gradient (d/dN, d/dE)."""
+    dn = north_m - cn
+    de = east_m - ce
+    r = math.sqrt(dn * dn + de * de)
+    if r >= radius_m:
+        return 0.0, 0.0, 0.0
+    k = math.pi / radius_m
+    h = 0.5 * height_m * (1.0 + math.cos(k * r))
+    if r < 1e-9:
+        return h, 0.0, 0.0
+    dh_dr = -0.5 * height_m * k * math.sin(k * r)
+    return h, dh_dr * dn / r, dh_dr * de / r
+
+
+@jit
+def terrain_eval(tp: NDArray[np.float64], north_m: float, east_m: float) -> tuple[float, float, float]:
+    """(height_m, dh/dnorth, dh/deast) of the packed terrain ``tp`` at a point."""
+    kind = tp[0]
+    if kind == KIND_FLAT:
+        return tp[1], 0.0, 0.0
+    if kind == KIND_SLOPE:
+        gn = tp[1]
+        ge = tp[2]
+        return gn * north_m + ge * east_m, gn, ge
+    h1, n1, e1 = _raised_cosine(north_m, east_m, tp[1], tp[2], tp[3], tp[4])
+    h2, n2, e2 = _raised_cosine(north_m, east_m, tp[5], tp[6], tp[7], -tp[8])
+    return h1 + h2, n1 + n2, e1 + e2
+
+
+@jit
+def normal_from_gradient(gn: float, ge: float) -> tuple[float, float, float]:
+    """Upward unit normal in NED of the surface z_down = -h(N, E) with gradient (gn, ge)."""
+    inv = 1.0 / math.sqrt(gn * gn + ge * ge + 1.0)
+    return -gn * inv, -ge * inv, -inv
+
+
+class Terrain(Protocol):
+    """What the world needs from a terrain."""
+
+    @property
+    def params(self) -> NDArray[np.float64]: ...
+
+    def height_m(self, north_m: float, east_m: float) -> float: ...
+
+    def normal_ned(self, north_m: float, east_m: float) -> tuple[float, float, float]: ...
+
+
+class _Packed:
+    """Shared methods: evaluate the packed array with the compiled function."""
+
+    @property
+    def params(self) -> NDArray[np.float64]:
+        raise NotImplementedError
+
+    def height_m(self, north_m: float, east_m: float) -> float:
+        """Height above the datum, m (positive up)."""
+        return float(terrain_eval(self.params, float(north_m), float(east_m))[0])
+
+    def normal_ned(self, north_m: float, east_m: float) -> tuple[float, float, float]:
+        """Upward unit surface normal in NED."""
+        _, gn, ge = terrain_eval(self.params, float(north_m), float(east_m))
+        nx, ny, nz = normal_from_gradient(gn, ge)
+        return float(nx), float(ny), float(nz)
+
+    def slope_deg(self, north_m: float, east_m: float) -> float:
+        _, gn, ge = terrain_eval(self.params, float(north_m), float(east_m))
+        return math.degrees(math.atan(math.hypot(gn, ge)))
+
+
+@dataclass(frozen=True, slots=True)
+class FlatTerrain(_Packed):
+    """A horizontal plane at ``level_m`` (default the datum)."""
+
+    level_m: float = 0.0
+
+    @property
+    def params(self) -> NDArray[np.float64]:
+        tp = np.zeros(NTP)
+        tp[0], tp[1] = KIND_FLAT, self.level_m
+        return tp
+
+
+@dataclass(frozen=True, slots=True)
+class SlopeTerrain(_Packed):
+    """A plane through the origin rising at ``angle_deg`` towards azimuth ``uphill_azimuth_deg``
+    (0 = north, 90 = east)."""
+
+    angle_deg: float
+    uphill_azimuth_deg: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not -80.0 < self.angle_deg < 80.0 or not math.isfinite(self.angle_deg):
+            raise ValueError(f"slope {self.angle_deg} deg: must be within (-80, 80) deg")
+
+    @property
+    def params(self) -> NDArray[np.float64]:
+        g = math.tan(math.radians(self.angle_deg))
+        az = math.radians(self.uphill_azimuth_deg)
+        tp = np.zeros(NTP)
+        tp[0], tp[1], tp[2] = KIND_SLOPE, g * math.cos(az), g * math.sin(az)
+        return tp
+
+
+@dataclass(frozen=True, slots=True)
+class SotraPatera(_Packed):
+    """SYNTHETIC cryovolcano (see module doc). Distances in m from the Home-base origin."""
+
+    dome_north_m: float = 22_000.0
+    dome_east_m: float = 0.0
+    dome_radius_m: float = 20_000.0  # 40 km across
+    dome_height_m: float = 1_500.0
+    pit_north_m: float = 22_000.0
+    pit_east_m: float = 10_000.0
+    pit_radius_m: float = 5_000.0
+    pit_depth_m: float = 1_700.0
+
+    @property
+    def params(self) -> NDArray[np.float64]:
+        return np.array(
+            [
+                KIND_DOME,
+                self.dome_north_m,
+                self.dome_east_m,
+                self.dome_radius_m,
+                self.dome_height_m,
+                self.pit_north_m,
+                self.pit_east_m,
+                self.pit_radius_m,
+                self.pit_depth_m,
+                0.0,
+            ]
+        )
+
+
+def terrain_by_name(name: str, slope_deg: float = 5.0) -> Terrain:
+    """``flat``, ``slope`` (``slope_deg`` uphill to the north) or ``sotra`` (synthetic)."""
+    if name == "flat":
+        return FlatTerrain()
+    if name == "slope":
+        return SlopeTerrain(slope_deg)
+    if name == "sotra":
+        return SotraPatera()
+    raise ValueError(f"unknown terrain {name!r}; choose flat, slope or sotra")

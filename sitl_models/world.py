@@ -1,0 +1,334 @@
+"""``World``: the SITL physics of several Cobots and their docked pair (implements ``WorldLike``).
+
+Pure and deterministic: no I/O, no sleeping, an explicit clock. ``step(dt_s)`` advances in fixed
+physics steps (``StepOptions.physics_dt_s``, 1 kHz by default) through the compiled kernel
+(``physics.kernel.advance``); the equations and their paper references are in docs/physics.md.
+
+Roles: Cobot ``top_index`` (default 0, sysid 1) is the one that flies onto the other, with PX4's
+quad-X propeller spins; Cobot ``base_index`` (default 1, sysid 2) lies in dock pose to be docked
+onto and has every propeller spin reversed (``config.geometry``). Other Cobots only fly.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from .config import SimConfig
+from .physics import layout as L  # noqa: N812
+from .physics.battery import battery_state
+from .physics.contact import extent_below, rest_hold, terrain_plane
+from .physics.docking import latch, top_gap_and_alignment
+from .physics.kernel import advance
+from .physics.pack import StepOptions, cobot_params, cobot_rotor_table, global_params, pair_tables
+from .physics.quat import from_rotvec, rotate, rotate_inv
+from .physics.requests import RequestLimits, refuse_dock_pose, refuse_release
+from .sensors import CobotSensors, SensorNoise
+from .terrain import FlatTerrain, Terrain
+from .world_api import (
+    CobotState,
+    DockPhase,
+    DockStatus,
+    Estimate,
+    ImuSample,
+    PemSideState,
+    Refusal,
+    Vec3,
+    Vec4,
+)
+
+
+class World:
+    """Cobots on a terrain. Implements ``world_api.WorldLike``; see the module doc for roles."""
+
+    def __init__(
+        self,
+        cfg: SimConfig,
+        terrain: Terrain | None = None,
+        cobot_count: int = 2,
+        seed: int = 0,
+        initial_positions_ned_m: Sequence[Vec3] | None = None,
+        initial_yaw_rad: Sequence[float] | None = None,
+        initial_rotor_speed_rad_s: Sequence[Vec4] | None = None,
+        base_index: int = 1,
+        top_index: int = 0,
+        start_docked: bool = False,
+        options: StepOptions | None = None,
+        sensor_noise: SensorNoise | None = None,
+        limits: RequestLimits | None = None,
+    ) -> None:
+        if cobot_count < 1:
+            raise ValueError(f"cobot_count must be >= 1, got {cobot_count}")
+        has_pair = cobot_count >= 2
+        if has_pair and not (
+            0 <= top_index < cobot_count and 0 <= base_index < cobot_count and top_index != base_index
+        ):
+            raise ValueError(f"top_index {top_index} and base_index {base_index}: need two distinct Cobots")
+        self.cfg = cfg
+        self.terrain: Terrain = terrain if terrain is not None else FlatTerrain()
+        self.options = options or StepOptions()
+        self.limits = limits or RequestLimits()
+        self.top_index = top_index if has_pair else -1
+        self.base_index = base_index if has_pair else -1
+        self._n = cobot_count
+        self._dt = self.options.physics_dt_s
+        if not (math.isfinite(self._dt) and 0.0 < self._dt <= 0.01):
+            raise ValueError(f"physics_dt_s must be in (0, 0.01] s, got {self._dt}")
+        self._S = np.zeros((cobot_count + 1, L.NCOL))
+        self._CP = cobot_params(cfg, cobot_count)
+        self._ROT = cobot_rotor_table(cfg, cobot_count, self.base_index)
+        self._PROT, self._PMAP = pair_tables(cfg, self.top_index, self.base_index)
+        self._G = global_params(cfg, self.top_index, self.base_index, self.options)
+        self._TP = np.ascontiguousarray(self.terrain.params, dtype=np.float64)
+        self._CNT = np.zeros(L.NCNT, dtype=np.int64)
+        self._t_target_s = 0.0
+        self.nan_commands = 0  # rotor commands with NaN/inf entries (treated as 0)
+        noise = sensor_noise or SensorNoise()
+        self._sensors = [CobotSensors(noise, seed, i) for i in range(cobot_count)]
+        self._place(initial_positions_ned_m, initial_yaw_rad)
+        for i, speeds in enumerate(initial_rotor_speed_rad_s or ()):
+            self.set_rotor_speed_cmd(i, speeds)
+            self._S[i, L.N0 : L.N0 + 4] = self._S[i, L.C0 : L.C0 + 4]
+        if start_docked:
+            if not has_pair:
+                raise ValueError("start_docked needs at least two Cobots")
+            self._start_docked()
+
+    # --- set-up --------------------------------------------------------------------------------
+    def _place(self, positions: Sequence[Vec3] | None, yaws: Sequence[float] | None) -> None:
+        S = self._S
+        for i in range(self._n):
+            p = positions[i] if positions is not None else (0.0, 1.0 * i, 0.0)
+            yaw = yaws[i] if yaws is not None else 0.0
+            if not all(math.isfinite(x) for x in (*p, yaw)):
+                raise ValueError(f"Cobot {i}: initial position/yaw must be finite, got {p}, {yaw}")
+            q = from_rotvec(0.0, 0.0, yaw)
+            S[i, L.QW : L.QW + 4] = q
+            S[i, L.PX : L.PX + 3] = p
+            S[i, L.SUPPORT] = -1.0
+            S[i, L.PEM_ENGAGED] = 1.0  # unpowered PEMs hold
+            gx, gy, gz, nx, ny, nz = terrain_plane(self._TP, p[0], p[1])
+            height = (gz - p[2]) * -nz  # CoM above the surface along the normal (approx.)
+            if height > self._CP[i, L.CP_FACE] + 1e-3:
+                S[i, L.MODE] = L.MODE_FREE
+            else:
+                rest_hold(S, i, self._CP, gx, gy, gz, nx, ny, nz, False)
+        S[self._n, L.QW] = 1.0
+
+    def _start_docked(self) -> None:
+        S, base, top = self._S, self.base_index, self.top_index
+        gx, gy, gz, nx, ny, nz = terrain_plane(self._TP, S[base, L.PX], S[base, L.PX + 1])
+        rest_hold(S, base, self._CP, gx, gy, gz, nx, ny, nz, True)
+        latch(S, self._CP, self._G, self._CNT)
+        self._CNT[L.CNT_LATCHES] = 0
+        S[top, L.SUPPORT] = -1.0
+
+    # --- WorldLike -----------------------------------------------------------------------------
+    @property
+    def t_s(self) -> float:
+        return int(self._CNT[L.CNT_STEPS]) * self._dt
+
+    @property
+    def cobot_count(self) -> int:
+        return self._n
+
+    @property
+    def physics_dt_s(self) -> float:
+        return self._dt
+
+    @property
+    def phase(self) -> DockPhase:
+        return DockPhase.DOCKED if self._S[self._n, L.MODE] != L.PAIR_INACTIVE else DockPhase.APART
+
+    def step(self, dt_s: float) -> None:
+        """Advance by dt_s in fixed physics steps; a remainder below one step carries over."""
+        if not (math.isfinite(dt_s) and dt_s >= 0.0):
+            raise ValueError(f"step: dt_s must be finite and >= 0, got {dt_s}")
+        self._t_target_s += dt_s
+        n = math.floor(self._t_target_s / self._dt + 1e-6) - int(self._CNT[L.CNT_STEPS])
+        if n > 0:
+            advance(
+                self._S,
+                self._CP,
+                self._ROT,
+                self._PROT,
+                self._PMAP,
+                self._G,
+                self._TP,
+                self._CNT,
+                n,
+                self._dt,
+            )
+
+    def _check(self, index: int) -> None:
+        if not 0 <= index < self._n:
+            raise IndexError(f"Cobot index {index} out of range 0..{self._n - 1}")
+
+    def set_rotor_speed_cmd(self, index: int, n_cmd_rad_s: Vec4) -> None:
+        self._check(index)
+        if len(n_cmd_rad_s) != 4:
+            raise ValueError(f"Cobot {index}: need 4 rotor speeds, got {len(n_cmd_rad_s)}")
+        lo, hi = self._CP[index, L.CP_NMIN], self._CP[index, L.CP_NMAX]
+        row = self._S[index]
+        bad = False
+        for r in range(4):
+            n = float(n_cmd_rad_s[r])
+            if not math.isfinite(n):
+                n, bad = 0.0, True
+            row[L.C0 + r] = min(max(n, lo), hi)
+        if bad:
+            self.nan_commands += 1
+
+    def rotor_speed_limits_rad_s(self, index: int) -> tuple[float, float]:
+        self._check(index)
+        return float(self._CP[index, L.CP_NMIN]), float(self._CP[index, L.CP_NMAX])
+
+    def _vec(self, i: int, col: int) -> Vec3:
+        r = self._S[i]
+        return float(r[col]), float(r[col + 1]), float(r[col + 2])
+
+    def _specific_force_B(self, i: int) -> Vec3:
+        r = self._S[i]
+        g = self._G[L.G_GRAV]
+        sx, sy, sz = rotate_inv(
+            r[L.QW], r[L.QW + 1], r[L.QW + 2], r[L.QW + 3], r[L.AX], r[L.AX + 1], r[L.AX + 2] - g
+        )
+        return float(sx), float(sy), float(sz)
+
+    def _height_above_ground(self, i: int) -> float:
+        S = self._S
+        docked = S[i, L.MODE] == L.MODE_DOCKED
+        b = self._n if docked else i
+        r = S[b]
+        gx, gy, gz, nx, ny, nz = terrain_plane(self._TP, r[L.PX], r[L.PX + 1])
+        s = (r[L.PX] - gx) * nx + (r[L.PX + 1] - gy) * ny + (r[L.PX + 2] - gz) * nz
+        if docked:
+            _, dy, _ = rotate_inv(r[L.QW], r[L.QW + 1], r[L.QW + 2], r[L.QW + 3], -nx, -ny, -nz)
+            reach = self._G[L.G_PAIR_L] * math.sqrt(max(1.0 - dy * dy, 0.0)) + 0.5 * self._G[
+                L.G_PAIR_W
+            ] * abs(dy)
+        else:
+            reach = extent_below(
+                r[L.QW], r[L.QW + 1], r[L.QW + 2], r[L.QW + 3], nx, ny, nz,
+                self._CP[i, L.CP_L], self._CP[i, L.CP_W], self._CP[i, L.CP_FACE],
+            )  # fmt: skip
+        return max(float(s - reach), 0.0)
+
+    def cobot_state(self, index: int) -> CobotState:
+        self._check(index)
+        r = self._S[index]
+        mode = r[L.MODE]
+        docked = bool(mode == L.MODE_DOCKED)
+        pair_mode = self._S[self._n, L.MODE]
+        return CobotState(
+            t_s=self.t_s,
+            p_ned_m=self._vec(index, L.PX),
+            v_ned_m_s=self._vec(index, L.VX),
+            q_ned_frd=(float(r[L.QW]), float(r[L.QW + 1]), float(r[L.QW + 2]), float(r[L.QW + 3])),
+            omega_B_rad_s=self._vec(index, L.WX),
+            specific_force_B_m_s2=self._specific_force_B(index),
+            rotor_speed_rad_s=(float(r[L.N0]), float(r[L.N0 + 1]), float(r[L.N0 + 2]), float(r[L.N0 + 3])),
+            on_ground=bool(
+                mode in (L.MODE_LANDED, L.MODE_FLIPPING) or (docked and pair_mode == L.PAIR_ROLLING)
+            ),
+            dock_pose=bool(r[L.DOCK_POSE] > 0.5) and mode != L.MODE_FLIPPING,
+            docked=docked,
+            partner_index=self._partner(index) if docked else -1,
+            height_above_ground_m=self._height_above_ground(index),
+            battery=battery_state(self.cfg.cobot.battery, float(r[L.ENERGY]), float(r[L.POWER])),
+        )
+
+    def _partner(self, index: int) -> int:
+        return self.base_index if index == self.top_index else self.top_index
+
+    def imu(self, index: int) -> ImuSample:
+        self._check(index)
+        return self._sensors[index].imu(self.t_s, self._vec(index, L.WX), self._specific_force_B(index))
+
+    def estimate(self, index: int) -> Estimate:
+        self._check(index)
+        r = self._S[index]
+        q = (float(r[L.QW]), float(r[L.QW + 1]), float(r[L.QW + 2]), float(r[L.QW + 3]))
+        return self._sensors[index].estimate(self.t_s, self._vec(index, L.PX), self._vec(index, L.VX), q)
+
+    def _top_on_base(self) -> bool:
+        return self.top_index >= 0 and self._S[self.top_index, L.SUPPORT] == float(self.base_index)
+
+    def dock_status(self, index: int) -> DockStatus:
+        self._check(index)
+        r = self._S[index]
+        docked = bool(r[L.MODE] == L.MODE_DOCKED)
+        in_pair = index in (self.top_index, self.base_index)
+        contact = docked or (in_pair and self._top_on_base())
+        half = 0.5 * float(r[L.PEM_FORCE])
+        side = PemSideState(engaged=bool(r[L.PEM_ENGAGED] > 0.5), contact=contact, holding_force_N=half)
+        return DockStatus(
+            sides=(side, side),
+            partner_index=self._partner(index) if (docked or contact) else -1,
+            docked=docked,
+            dock_pose=bool(r[L.DOCK_POSE] > 0.5) and r[L.MODE] != L.MODE_FLIPPING,
+        )
+
+    def set_pem(self, index: int, engage: bool) -> Refusal | None:
+        """Engage (unpower: hold) or release (power) Cobot ``index``'s PEMs.
+
+        Releasing a docked Cobot's PEMs opens the interface (either Cobot suffices); the pair
+        splits when the top then lifts off. Refused while the pair rolls, moves or is not upright.
+        """
+        self._check(index)
+        if not engage:
+            reason = refuse_release(self._S, index, self.limits, self._pair_tilt_deg())
+            if reason is not None:
+                return Refusal(reason)
+        self._S[index, L.PEM_ENGAGED] = 1.0 if engage else 0.0
+        return None
+
+    def _pair_tilt_deg(self) -> float:
+        """Angle between z_P (the top Cobot's side) and up."""
+        r = self._S[self._n]
+        _, _, zz = rotate(r[L.QW], r[L.QW + 1], r[L.QW + 2], r[L.QW + 3], 0.0, 0.0, 1.0)
+        return math.degrees(math.acos(max(-1.0, min(1.0, -zz))))
+
+    def set_dock_pose(self, index: int, dock_pose: bool) -> Refusal | None:
+        """Turn the landed, stopped base Cobot onto its shell (True) or back on its feet (False)."""
+        self._check(index)
+        r = self._S[index]
+        if r[L.MODE] == L.MODE_LANDED and bool(r[L.DOCK_POSE] > 0.5) == dock_pose and r[L.SUPPORT] < 0:
+            return None
+        reason = refuse_dock_pose(
+            self._S, self._CP, index, dock_pose, self.base_index, self.limits, self._top_on_base()
+        )
+        if reason is not None:
+            return Refusal(reason)
+        r[L.FQ0 : L.FQ0 + 4] = r[L.QW : L.QW + 4]
+        r[L.FLIP_S] = 0.0
+        r[L.FLIP_DIR] = 1.0 if dock_pose else -1.0
+        r[L.MODE] = L.MODE_FLIPPING
+        return None
+
+    def terrain_height_m(self, north_m: float, east_m: float) -> float:
+        return self.terrain.height_m(north_m, east_m)
+
+    # --- diagnostics -----------------------------------------------------------------------------
+    @property
+    def counters(self) -> dict[str, int]:
+        """Event counts since start: steps, latches, splits, touchdowns, hard landings, rejected latches."""
+        c = self._CNT
+        return {
+            "steps": int(c[L.CNT_STEPS]),
+            "latches": int(c[L.CNT_LATCHES]),
+            "splits": int(c[L.CNT_SPLITS]),
+            "touchdowns": int(c[L.CNT_TOUCHDOWNS]),
+            "hard_landings": int(c[L.CNT_HARD_LANDINGS]),
+            "rejected_latches": int(c[L.CNT_REJECTED_LATCH]),
+            "nan_commands": self.nan_commands,
+        }
+
+    def docking_alignment(self) -> tuple[bool, float, bool]:
+        """(top over the base's face, face gap in m, within funnel tolerance) for the pair."""
+        if self.top_index < 0:
+            raise ValueError("no pair: this world has a single Cobot")
+        over, gap, aligned = top_gap_and_alignment(self._S, self._CP, self._G)
+        return bool(over), float(gap), bool(aligned)
