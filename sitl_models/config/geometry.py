@@ -11,7 +11,10 @@ Frames (see docs/frames.md):
   rotors 1-4 (paper: f_cmd = sum f_1..4 - sum f_5..8). The *base* Cobot (the one that lands and
   is docked onto, lying on its shell with propellers pointing to the ground) has its FRD frame
   equal to P. The *top* Cobot (the one that flies onto it) is turned 180 deg about x_P:
-  x_top = x_P, y_top = -y_P, z_top = -z_P.
+  x_top = x_P, y_top = -y_P, z_top = -z_P. At rest in dock pose z_P points up (the base's FRD z
+  is flipped), so the top Cobot and its rotors 1-4 are on the +z_P side (z = +h/2) and the base's
+  rotors 5-8 on the -z_P side (z = -h/2): each Cobot's rotors lie on its own far side of the
+  docking plane, as in ``physics/docking.py`` (top CoM at +face, base CoM at -face).
 
 Paper pairs A..D are the opposite rotors (1,5), (2,6), (3,7), (4,8). With M's rows
 tau_x = c(-fA + fB + fC - fD), tau_y = c(-fA - fB + fC + fD), tau_z = k_tau(-fA + fB - fC + fD)
@@ -75,19 +78,23 @@ _PAIR_YAW: tuple[float, ...] = (-1.0, +1.0, -1.0, +1.0)  # paper M row 4 for rot
 def pair_rotors_P(cobot: Cobot, height_rotor_to_rotor_m: float) -> tuple[Rotor, ...]:
     """The eight rotors 1..8 of the docked pair in frame P (paper's numbering).
 
-    Rotors 1-4 thrust along +z_P and sit at z = -h/2 (the top Cobot's side); rotors 5-8 thrust
-    along -z_P at z = +h/2. Reaction torques follow the paper's M: rotor i in 1-4 reacts
-    ``_PAIR_YAW`` k_tau f_i about z_P, its opposite rotor i+4 the negative of that about -z_P,
-    i.e. the same sign about z_P times -1 relative to its own thrust (opposite spin).
+    Rotors 1-4 thrust along +z_P and sit at z = +h/2 (the top Cobot's side); rotors 5-8 thrust
+    along -z_P at z = -h/2 (the base's side). The torques do not depend on z (every thrust is
+    along z_P); the positions set each rotor's airspeed while rolling (v + omega x r).
+
+    Reaction torques follow the paper's M: rotor i in 1-4 reacts ``_PAIR_YAW[i]`` k_tau f_i about
+    z_P, rotor i+4 reacts ``-_PAIR_YAW[i]`` k_tau f_(i+4), so the pair X reacts
+    ``_PAIR_YAW[i]`` k_tau (f_i - f_(i+4)) = ``_PAIR_YAW[i]`` k_tau f_X. Seen from +z_P, rotors
+    i and i+4 spin opposite ways (paper: "(1, 5) have opposite directions of rotation").
     """
     c = cobot.c_m
     h2 = 0.5 * height_rotor_to_rotor_m
     top = [
-        Rotor((sx * c, sy * c, -h2), (0.0, 0.0, 1.0), (0.0, 0.0, yaw))
+        Rotor((sx * c, sy * c, +h2), (0.0, 0.0, 1.0), (0.0, 0.0, yaw))
         for (sx, sy), yaw in zip(_PAIR_XY, _PAIR_YAW, strict=True)
     ]
     base = [
-        Rotor((sx * c, sy * c, +h2), (0.0, 0.0, -1.0), (0.0, 0.0, -yaw))
+        Rotor((sx * c, sy * c, -h2), (0.0, 0.0, -1.0), (0.0, 0.0, -yaw))
         for (sx, sy), yaw in zip(_PAIR_XY, _PAIR_YAW, strict=True)
     ]
     return tuple(top + base)
