@@ -18,7 +18,8 @@ thrust axis n = +-z_b, seen at rotation angle phi, moves through the air with
     u = v x_slope + omega y x r(phi),    u . n = sigma omega c + v sin(phi),
     |u|^2 = v^2 + 2 v omega (sigma c sin(phi) + z_b cos(phi)) + omega^2 (c^2 + z_b^2)
 
-(sigma = sign(tau), z_b = -h/2: the rotors sit on the far side of the axis from where they blow).
+(sigma = sign(tau), z_b = +h/2 for rotors 1-4 of config/geometry.py; the sign of z_b drops out of the
+mean over a revolution, as phi -> pi - phi maps one onto the other).
 Its power is ``power.rotor_electrical_power_W`` with v_axial = u . n and v_edge the rest, averaged
 over a revolution by the midpoint rule; the other active rotor class is the same one half a turn
 later, so the pair draws 4 x that mean. The mean of f (nu + u . n) is tau omega + induced power:
@@ -126,7 +127,7 @@ class EnergyModel:
     h_roll_m: float
     h_fly_m: float
     lever_arm_m: float  # c
-    rotor_z_m: float  # z_b of the active rotor class (-h/2)
+    rotor_z_m: float  # z_b of the thrust-(+z_P) rotors 1-4 (+h/2, config/geometry.py)
     f_max_rotor_N: float
     battery_energy_J: float  # one battery, after energy_source
     capacity_energy_J: float
@@ -167,7 +168,7 @@ def build_model(cfg: SimConfig, options: EnergyOptions | None = None) -> EnergyM
         h_roll_m=cfg.pair.height_rotor_to_rotor_m,
         h_fly_m=cfg.cobot.height_rotor_to_base_m,
         lever_arm_m=c,
-        rotor_z_m=-0.5 * cfg.pair.height_rotor_to_rotor_m,
+        rotor_z_m=0.5 * cfg.pair.height_rotor_to_rotor_m,
         f_max_rotor_N=cfg.cobot.max_thrust_rotor_N,
         battery_energy_J=e_one,
         capacity_energy_J=battery.energy_J,
