@@ -1,0 +1,127 @@
+"""Assemble a ground station from options: link, tlog, recording sinks, viewer, session.
+
+This is the programmatic entry point (the CLI and the demo both use it)::
+
+    from gcs.app import GcsOptions, open_gcs
+    from sitl_models.config import load_config
+
+    with open_gcs(load_config("titan"), GcsOptions(connect="udpin:127.0.0.1:14550",
+                                                   save_rrd=Path("run.rrd"), tlog=Path("run.tlog"))) as gcs:
+        gcs.wait_for_cobots((1, 2))
+        print(gcs.command("arm", 1))           # CommandResult: the ack or the refusal and its reason
+        gcs.wait_until(lambda f: f.cobot(1).armed, timeout_s=5)
+
+Closing the session (the ``with`` block) stops the I/O thread, flushes and closes the tlog and the
+``.rrd``, and stops a viewer process that it started.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from sitl_models.config import SimConfig
+
+from .fleet import Fleet
+from .frames import FrameDecoder
+from .link import open_link
+from .session import GCS_SYSID, GcsSession
+from .tlog import TlogWriter
+from .tracks import GeoOrigin
+from .viewer import ViewerProcess, open_recording, serve_web, spawn_native
+from .viz.blueprint import build_blueprint
+from .viz.geometry import HeightFn, flat_terrain
+from .viz.recorder import TelemetryRecorder
+
+VIEWERS = ("none", "spawn", "web")
+APPLICATION_ID = "shapeshifter_gcs"
+
+
+@dataclass(frozen=True, slots=True)
+class GcsOptions:
+    """How to run the GCS. ``viewer``: "none" (headless), "spawn" (native viewer), "web"
+    (rerun's web viewer on 127.0.0.1; ``web_port``/``grpc_port`` 0 picks free ports)."""
+
+    connect: str = "udpin:0.0.0.0:14550"
+    save_rrd: Path | None = None
+    tlog: Path | None = None
+    viewer: str = "none"
+    web_port: int = 0
+    grpc_port: int = 0
+    terrain: str = "flat"
+    slope_deg: float = 5.0
+    terrain_half_extent_m: float = 150.0
+    cobots: tuple[int, ...] = (1, 2)
+    gcs_sysid: int = GCS_SYSID
+    application_id: str = APPLICATION_ID
+    recording_id: str | None = None
+
+
+def terrain_height_fn(name: str, slope_deg: float = 5.0) -> HeightFn:
+    """The SITL's own terrain (``sitl_models.terrain``), so the scene draws the ground it simulates."""
+    if name == "flat":
+        return flat_terrain
+    from sitl_models.terrain import terrain_by_name
+
+    return terrain_by_name(name, slope_deg).height_m
+
+
+def geo_origin(cfg: SimConfig) -> GeoOrigin:
+    w = cfg.world
+    return GeoOrigin(w.origin_lat_deg, w.origin_lon_deg, w.origin_alt_m, w.body_radius_m)
+
+
+def new_recorder(
+    cfg: SimConfig, options: GcsOptions, viewer: ViewerProcess | None = None
+) -> TelemetryRecorder:
+    """The rerun recording (sinks from ``options``) with its static scene, and its recorder."""
+    blueprint = build_blueprint(options.cobots)
+    rec = open_recording(
+        options.application_id,
+        blueprint,
+        save=options.save_rrd,
+        viewer=viewer,
+        recording_id=options.recording_id,
+    )
+    fleet = Fleet(options.gcs_sysid, geo_origin(cfg))
+    recorder = TelemetryRecorder(
+        rec,
+        cfg,
+        fleet,
+        terrain=terrain_height_fn(options.terrain, options.slope_deg),
+        terrain_half_extent_m=options.terrain_half_extent_m,
+    )
+    known = set(options.cobots)
+
+    def resend_blueprint(sysid: int) -> None:
+        if sysid not in known:
+            known.add(sysid)
+            rec.send_blueprint(build_blueprint(known), make_active=True, make_default=True)
+
+    recorder.on_new_cobot.append(resend_blueprint)
+    recorder.log_static()
+    return recorder
+
+
+def open_gcs(cfg: SimConfig, options: GcsOptions) -> GcsSession:
+    """A started ``GcsSession``; close it (or use ``with``) to stop everything it opened."""
+    if options.viewer not in VIEWERS:
+        raise ValueError(f"viewer {options.viewer!r}: choose one of {', '.join(VIEWERS)}")
+    viewer: ViewerProcess | None = None
+    if options.viewer == "web":
+        viewer = serve_web(options.grpc_port, options.web_port)
+    elif options.viewer == "spawn":
+        viewer = spawn_native(options.grpc_port)
+    try:
+        link = open_link(options.connect)
+    except Exception:
+        if viewer is not None:
+            viewer.stop()
+        raise
+    recorder = new_recorder(cfg, options, viewer)
+    decoder = FrameDecoder()
+    recorder.counters = decoder.counters
+    tlog = TlogWriter(options.tlog) if options.tlog is not None else None
+    session = GcsSession(link, recorder, tlog=tlog, decoder=decoder, gcs_sysid=options.gcs_sysid)
+    session.viewer = viewer
+    return session.start()

@@ -1,0 +1,365 @@
+"""The GCS's picture of every system, updated message by message (pure: no I/O, no clock).
+
+``Fleet.apply(msg, t_wall_s)`` takes one decoded message (incoming, or one the GCS itself sent:
+those have ``srcSystem == gcs_sysid``) and updates the tracks; discrete changes are appended to
+``events`` for whoever drains them (the rerun recorder, the console). Live and replay call the
+same method with the same arguments, so they reach the same state.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from collections.abc import Callable
+from typing import Any
+
+from mavlink_dialect.generated import shapeshifter as mavlink
+
+from . import px4_modes
+from .events import Event, Kind, Level, severity_level
+from .names import command_name, config_name, landed_name, result_name
+from .tracks import AckRecord, CobotTrack, CompanionTrack, GeoOrigin, LinkStats
+
+MAV_TYPE_GCS = mavlink.MAV_TYPE_GCS
+MAV_TYPE_ONBOARD_CONTROLLER = mavlink.MAV_TYPE_ONBOARD_CONTROLLER
+AUTOPILOT_COMPID = 1
+_ARMED = mavlink.MAV_MODE_FLAG_SAFETY_ARMED
+_FAILSAFE_MODES = ("AUTO.RTL", "AUTO.LAND", "AUTO.LOITER")
+_MODE_COMMANDS = {
+    mavlink.MAV_CMD_DO_SET_MODE,
+    mavlink.MAV_CMD_NAV_TAKEOFF,
+    mavlink.MAV_CMD_NAV_LAND,
+    mavlink.MAV_CMD_NAV_RETURN_TO_LAUNCH,
+    mavlink.MAV_CMD_COMPONENT_ARM_DISARM,
+}
+_COMMANDED_WINDOW_S = 5.0
+
+
+class Fleet:
+    """Every Cobot, the companion, the acks and the link statistics."""
+
+    def __init__(self, gcs_sysid: int = 255, origin: GeoOrigin | None = None) -> None:
+        self.gcs_sysid = gcs_sysid
+        self.origin = origin
+        self.cobots: dict[int, CobotTrack] = {}
+        self.companion: CompanionTrack | None = None
+        self.t_vehicle_s = 0.0
+        self.t_wall_s = math.nan
+        self.acks: deque[AckRecord] = deque(maxlen=256)
+        self.ack_count = 0
+        self.links: dict[tuple[int, int], LinkStats] = {}
+        self.events: list[Event] = []
+        self.texts: deque[tuple[float, int, int, str]] = deque(maxlen=256)  # (wall, sysid, severity, text)
+        self.roll_setpoint_P_rad_s: tuple[float, float, float] = (0.0, 0.0, 0.0)
+        self.messages_seen = 0
+        self._last_command_wall: dict[int, float] = {}
+        self._handlers: dict[int, Callable[[Any, CobotTrack], None]] = {
+            mavlink.MAVLINK_MSG_ID_HEARTBEAT: self._heartbeat,
+            mavlink.MAVLINK_MSG_ID_ATTITUDE_QUATERNION: self._attitude_quaternion,
+            mavlink.MAVLINK_MSG_ID_ATTITUDE: self._attitude,
+            mavlink.MAVLINK_MSG_ID_LOCAL_POSITION_NED: self._local_position,
+            mavlink.MAVLINK_MSG_ID_GLOBAL_POSITION_INT: self._global_position,
+            mavlink.MAVLINK_MSG_ID_HIGHRES_IMU: self._highres_imu,
+            mavlink.MAVLINK_MSG_ID_SYS_STATUS: self._sys_status,
+            mavlink.MAVLINK_MSG_ID_BATTERY_STATUS: self._battery_status,
+            mavlink.MAVLINK_MSG_ID_EXTENDED_SYS_STATE: self._extended_sys_state,
+            mavlink.MAVLINK_MSG_ID_SHAPESHIFTER_DOCK_STATUS: self._dock_status,
+            mavlink.MAVLINK_MSG_ID_SHAPESHIFTER_ENERGY_STATUS: self._energy_status,
+            mavlink.MAVLINK_MSG_ID_ACTUATOR_OUTPUT_STATUS: self._actuator_output_status,
+            mavlink.MAVLINK_MSG_ID_STATUSTEXT: self._statustext,
+            mavlink.MAVLINK_MSG_ID_COMMAND_ACK: self._command_ack,
+        }
+
+    # -- entry point -------------------------------------------------------------------------
+
+    def apply(self, msg: Any, t_wall_s: float) -> CobotTrack | None:
+        """Update from one message; returns the Cobot it concerned (None for others)."""
+        self.messages_seen += 1
+        self.t_wall_s = t_wall_s
+        sysid = msg._header.srcSystem
+        compid = msg._header.srcComponent
+        key = (sysid, compid)
+        link = self.links.get(key)
+        if link is None:
+            link = self.links[key] = LinkStats()
+        link.packet(msg._header.seq, t_wall_s)
+        mid = msg._header.msgId
+        if sysid == self.gcs_sysid:
+            self._outgoing(msg, mid, t_wall_s)
+            return None
+        comp = self.companion
+        if mid == mavlink.MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION:
+            self._configuration(msg, sysid, compid, t_wall_s)
+            return None
+        if compid != AUTOPILOT_COMPID or (comp is not None and key == (comp.sysid, comp.compid)):
+            if mid == mavlink.MAVLINK_MSG_ID_HEARTBEAT and msg.type == MAV_TYPE_ONBOARD_CONTROLLER:
+                self._companion(sysid, compid).last_heartbeat_wall_s = t_wall_s
+            elif mid == mavlink.MAVLINK_MSG_ID_STATUSTEXT:
+                self._statustext_event(sysid, msg, t_wall_s)
+            elif mid == mavlink.MAVLINK_MSG_ID_COMMAND_ACK:
+                self._record_ack(msg, sysid, compid, t_wall_s)
+            elif mid == mavlink.MAVLINK_MSG_ID_SHAPESHIFTER_MOTOR_COMMAND:
+                target = self.cobots.get(msg.target_system)
+                if target is not None:
+                    s = msg.rotor_speed
+                    target.rotor_cmd_rad_s = (s[0], s[1], s[2], s[3])
+            return None
+        if mid == mavlink.MAVLINK_MSG_ID_HEARTBEAT and msg.type == MAV_TYPE_ONBOARD_CONTROLLER:
+            self._companion(sysid, compid).last_heartbeat_wall_s = t_wall_s
+            return None
+        track = self.cobots.get(sysid)
+        if track is None:
+            track = self.cobots[sysid] = CobotTrack(sysid)
+        handler = self._handlers.get(mid)
+        if handler is not None:
+            handler(msg, track)
+        return track
+
+    def drain_events(self) -> list[Event]:
+        out, self.events = self.events, []
+        return out
+
+    def acks_since(self, index: int) -> list[AckRecord]:
+        """Acks with ``index`` greater than or equal to the given one, oldest first."""
+        return [a for a in self.acks if a.index >= index]
+
+    def cobot(self, sysid: int) -> CobotTrack:
+        """The track of ``sysid``; KeyError names the systems that are known."""
+        try:
+            return self.cobots[sysid]
+        except KeyError:
+            known = ", ".join(str(s) for s in sorted(self.cobots)) or "none yet"
+            raise KeyError(f"no Cobot with sysid {sysid} (known: {known})") from None
+
+    # -- helpers -----------------------------------------------------------------------------
+
+    def _event(self, sysid: int, kind: Kind, level: Level, text: str) -> None:
+        self.events.append(Event(self.t_vehicle_s, self.t_wall_s, sysid, kind, level, text))
+
+    def _vehicle_time(self, track: CobotTrack, t_s: float) -> None:
+        track.t_vehicle_s = t_s
+        self.t_vehicle_s = max(self.t_vehicle_s, t_s)
+
+    def _companion(self, sysid: int, compid: int) -> CompanionTrack:
+        comp = self.companion
+        if comp is None or (comp.sysid, comp.compid) != (sysid, compid):
+            comp = self.companion = CompanionTrack(sysid, compid)
+            self._event(sysid, Kind.LINK, Level.INFO, f"companion found (sysid {sysid}, compid {compid})")
+        return comp
+
+    # -- outgoing (the GCS's own messages, recorded in the tlog too) -------------------------
+
+    def _outgoing(self, msg: Any, mid: int, t_wall_s: float) -> None:
+        if mid == mavlink.MAVLINK_MSG_ID_COMMAND_LONG:
+            if msg.command in _MODE_COMMANDS:
+                self._last_command_wall[msg.target_system] = t_wall_s
+            if msg.confirmation == 0:
+                p = [msg.param1, msg.param2, msg.param3, msg.param4, msg.param5, msg.param6, msg.param7]
+                shown = ", ".join("nan" if math.isnan(x) else f"{x:g}" for x in p)
+                self._event(
+                    msg.target_system,
+                    Kind.COMMAND,
+                    Level.INFO,
+                    f"sent {command_name(msg.command)}({shown}) to "
+                    f"{msg.target_system}/{msg.target_component}",
+                )
+        elif mid == mavlink.MAVLINK_MSG_ID_SHAPESHIFTER_ROLL_SETPOINT:
+            self.roll_setpoint_P_rad_s = (msg.body_rate_x, msg.body_rate_y, msg.body_rate_z)
+
+    # -- vehicle messages --------------------------------------------------------------------
+
+    def _heartbeat(self, msg: Any, t: CobotTrack) -> None:
+        first = t.heartbeats == 0
+        t.heartbeats += 1
+        t.last_heartbeat_wall_s = self.t_wall_s
+        t.mav_type = msg.type
+        t.autopilot = msg.autopilot
+        if first:
+            self._event(t.sysid, Kind.LINK, Level.INFO, f"Cobot {t.sysid} found (type {msg.type})")
+        armed = bool(msg.base_mode & _ARMED)
+        if armed != t.armed or first:
+            if not first or armed:
+                self._event(t.sysid, Kind.ARMED, Level.INFO, "armed" if armed else "disarmed")
+            t.armed = armed
+        if msg.custom_mode != t.custom_mode or first:
+            old = t.mode
+            t.custom_mode = msg.custom_mode
+            t.mode = px4_modes.mode_name(msg.custom_mode)
+            if not first:
+                commanded = (
+                    self.t_wall_s - self._last_command_wall.get(t.sysid, -math.inf) < _COMMANDED_WINDOW_S
+                )
+                if t.mode in _FAILSAFE_MODES and not commanded:
+                    self._event(t.sysid, Kind.FAILSAFE, Level.WARN, f"mode {old} -> {t.mode} (not commanded)")
+                else:
+                    self._event(t.sysid, Kind.MODE, Level.INFO, f"mode {old} -> {t.mode}")
+        if msg.system_status != t.system_status:
+            if msg.system_status >= mavlink.MAV_STATE_CRITICAL and not first:
+                self._event(t.sysid, Kind.FAILSAFE, Level.ERROR, f"system status {msg.system_status}")
+            t.system_status = msg.system_status
+
+    def _attitude_quaternion(self, msg: Any, t: CobotTrack) -> None:
+        self._vehicle_time(t, msg.time_boot_ms * 1e-3)
+        t.q_ned_frd = (msg.q1, msg.q2, msg.q3, msg.q4)
+        t.omega_B_rad_s = (msg.rollspeed, msg.pitchspeed, msg.yawspeed)
+
+    def _attitude(self, msg: Any, t: CobotTrack) -> None:
+        self._vehicle_time(t, msg.time_boot_ms * 1e-3)
+        t.omega_B_rad_s = (msg.rollspeed, msg.pitchspeed, msg.yawspeed)
+
+    def _highres_imu(self, msg: Any, t: CobotTrack) -> None:
+        if msg.time_usec < 1e15:  # time since boot (an epoch time is not a vehicle clock)
+            self._vehicle_time(t, msg.time_usec * 1e-6)
+
+    def _local_position(self, msg: Any, t: CobotTrack) -> None:
+        self._vehicle_time(t, msg.time_boot_ms * 1e-3)
+        t.t_local_ms = msg.time_boot_ms
+        p = (msg.x, msg.y, msg.z)
+        t.p_local_ned_m = p
+        t.v_local_ned_m_s = (msg.vx, msg.vy, msg.vz)
+        o = t.offset_ned_m
+        t.p_world_ned_m = (p[0] + o[0], p[1] + o[1], p[2] + o[2])
+
+    def _global_position(self, msg: Any, t: CobotTrack) -> None:
+        self._vehicle_time(t, msg.time_boot_ms * 1e-3)
+        t.global_lat_deg = msg.lat * 1e-7
+        t.global_lon_deg = msg.lon * 1e-7
+        t.global_alt_m = msg.alt * 1e-3
+        t.relative_alt_m = msg.relative_alt * 1e-3
+        if self.origin is None:
+            return
+        world = self.origin.to_ned(t.global_lat_deg, t.global_lon_deg, t.global_alt_m)
+        p = t.p_local_ned_m
+        # Learn where the vehicle's local frame sits in the world from a sample taken at the same
+        # instant (or at rest, where timing does not matter).
+        if not math.isnan(p[0]) and (msg.time_boot_ms == t.t_local_ms or t.speed_m_s < 0.3):
+            t.offset_ned_m = (world[0] - p[0], world[1] - p[1], world[2] - p[2])
+        if math.isnan(p[0]):
+            t.p_world_ned_m = world
+
+    def _sys_status(self, msg: Any, t: CobotTrack) -> None:
+        if msg.voltage_battery != 0xFFFF:
+            t.battery_voltage_V = msg.voltage_battery * 1e-3
+        if msg.current_battery >= 0:
+            t.battery_current_A = msg.current_battery * 1e-2
+        if msg.battery_remaining >= 0:
+            t.battery_remaining_pct = float(msg.battery_remaining)
+
+    def _battery_status(self, msg: Any, t: CobotTrack) -> None:
+        if msg.energy_consumed >= 0:
+            t.battery_energy_J = msg.energy_consumed * 100.0  # hJ -> J
+        if msg.battery_remaining >= 0:
+            t.battery_remaining_pct = float(msg.battery_remaining)
+        if msg.current_battery >= 0:
+            t.battery_current_A = msg.current_battery * 1e-2
+
+    def _extended_sys_state(self, msg: Any, t: CobotTrack) -> None:
+        if msg.landed_state != t.landed_state:
+            if t.landed_state != 0 or msg.landed_state != 1:
+                self._event(t.sysid, Kind.LANDED, Level.INFO, landed_name(msg.landed_state).lower())
+            t.landed_state = msg.landed_state
+
+    def _dock_status(self, msg: Any, t: CobotTrack) -> None:
+        self._vehicle_time(t, msg.time_usec * 1e-6)
+        d = t.dock
+        engaged = (msg.pem_state[0] == 1, msg.pem_state[1] == 1)
+        docked = bool(msg.docked)
+        if d.seen and (engaged != d.pem_engaged or docked != d.docked):
+            pem = "/".join("engaged" if e else "released" for e in engaged)
+            state = f"docked to {msg.partner_sysid}" if docked else "not docked"
+            self._event(t.sysid, Kind.DOCK, Level.INFO, f"PEMs {pem}, {state}")
+        d.seen = True
+        d.pem_engaged = engaged
+        d.contact = (bool(msg.contact[0]), bool(msg.contact[1]))
+        d.holding_force_N = (float(msg.holding_force_n[0]), float(msg.holding_force_n[1]))
+        d.partner_sysid = msg.partner_sysid
+        d.docked = docked
+        d.dock_pose = bool(msg.dock_pose)
+
+    def _energy_status(self, msg: Any, t: CobotTrack) -> None:
+        self._vehicle_time(t, msg.time_usec * 1e-6)
+        t.power_W = msg.electrical_power
+        t.energy_used_J = msg.energy_used * 100.0
+        t.energy_remaining_J = msg.energy_remaining * 100.0
+        t.range_roll_m = msg.range_roll
+        t.range_fly_m = msg.range_fly
+
+    def _actuator_output_status(self, msg: Any, t: CobotTrack) -> None:
+        """Measured rotor speeds, rad/s, in PX4 motor order (the SITL's convention, see docs)."""
+        if msg.time_usec < 1e15:
+            self._vehicle_time(t, msg.time_usec * 1e-6)
+        a = msg.actuator
+        t.rotor_speed_rad_s = (a[0], a[1], a[2], a[3])
+
+    def _statustext(self, msg: Any, t: CobotTrack) -> None:
+        t.texts.append((self.t_wall_s, msg.severity, _text(msg)))
+        self._statustext_event(t.sysid, msg, self.t_wall_s)
+
+    def _statustext_event(self, sysid: int, msg: Any, t_wall_s: float) -> None:
+        text = _text(msg)
+        self.texts.append((t_wall_s, sysid, msg.severity, text))
+        kind = Kind.FAILSAFE if "failsafe" in text.lower() else Kind.TEXT
+        level = severity_level(msg.severity)
+        if kind is Kind.FAILSAFE and level in (Level.INFO, Level.DEBUG):
+            level = Level.WARN
+        self._event(sysid, kind, level, text)
+
+    def _command_ack(self, msg: Any, t: CobotTrack) -> None:
+        self._record_ack(msg, t.sysid, AUTOPILOT_COMPID, self.t_wall_s)
+
+    def _record_ack(self, msg: Any, sysid: int, compid: int, t_wall_s: float) -> None:
+        rec = AckRecord(
+            self.ack_count,
+            t_wall_s,
+            sysid,
+            compid,
+            msg.command,
+            msg.result,
+            msg.progress,
+            msg.result_param2,
+            msg.target_system,
+            msg.target_component,
+        )
+        self.ack_count += 1
+        self.acks.append(rec)
+        ok = msg.result in (mavlink.MAV_RESULT_ACCEPTED, mavlink.MAV_RESULT_IN_PROGRESS)
+        text = f"{command_name(msg.command)}: {result_name(msg.result)}"
+        self._event(sysid, Kind.ACK if ok else Kind.REFUSAL, Level.INFO if ok else Level.WARN, text)
+
+    # -- companion ---------------------------------------------------------------------------
+
+    def _configuration(self, msg: Any, sysid: int, compid: int, t_wall_s: float) -> None:
+        comp = self._companion(sysid, compid)
+        if msg.time_usec < 1e15:
+            comp.t_vehicle_s = msg.time_usec * 1e-6
+        if comp.seen_configuration:
+            if msg.configuration != comp.configuration:
+                self._event(
+                    sysid,
+                    Kind.CONFIG,
+                    Level.INFO,
+                    f"configuration {config_name(comp.configuration)} -> {config_name(msg.configuration)}",
+                )
+            if msg.safety_stop and not comp.safety_stop:
+                self._event(sysid, Kind.FAILSAFE, Level.ERROR, "companion safety stop: zero torque")
+            lost = comp.link_ok & ~msg.link_ok
+            for i in range(8):
+                if lost >> i & 1:
+                    self._event(sysid, Kind.LINK, Level.WARN, f"companion lost its link to Cobot {i}")
+        else:
+            self._event(sysid, Kind.CONFIG, Level.INFO, f"configuration {config_name(msg.configuration)}")
+        comp.seen_configuration = True
+        comp.configuration = msg.configuration
+        comp.imu_sysid = msg.imu_sysid
+        comp.base_sysid = msg.base_sysid
+        comp.top_sysid = msg.top_sysid
+        comp.link_ok = msg.link_ok
+        comp.safety_stop = bool(msg.safety_stop)
+        comp.rolled_distance_m = msg.rolled_distance
+
+
+def _text(msg: Any) -> str:
+    text = msg.text
+    if isinstance(text, bytes | bytearray):
+        text = text.decode("utf-8", "replace")
+    return str(text).rstrip("\x00").strip()

@@ -1,0 +1,73 @@
+"""PX4 flight modes as MAVLink carries them: ``custom_mode = main_mode << 16 | sub_mode << 24``.
+
+Names follow QGroundControl/MAVSDK ("POSCTL", "AUTO.LOITER", "OFFBOARD"). ``DO_SET_MODE`` takes
+param1 = MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, param2 = main mode, param3 = sub mode.
+"""
+
+from __future__ import annotations
+
+MAIN_MANUAL = 1
+MAIN_ALTCTL = 2
+MAIN_POSCTL = 3
+MAIN_AUTO = 4
+MAIN_ACRO = 5
+MAIN_OFFBOARD = 6
+MAIN_STABILIZED = 7
+
+SUB_AUTO_READY = 1
+SUB_AUTO_TAKEOFF = 2
+SUB_AUTO_LOITER = 3
+SUB_AUTO_MISSION = 4
+SUB_AUTO_RTL = 5
+SUB_AUTO_LAND = 6
+
+_MAIN_NAMES = {
+    MAIN_MANUAL: "MANUAL",
+    MAIN_ALTCTL: "ALTCTL",
+    MAIN_POSCTL: "POSCTL",
+    MAIN_AUTO: "AUTO",
+    MAIN_ACRO: "ACRO",
+    MAIN_OFFBOARD: "OFFBOARD",
+    MAIN_STABILIZED: "STABILIZED",
+}
+_AUTO_SUB_NAMES = {
+    SUB_AUTO_READY: "READY",
+    SUB_AUTO_TAKEOFF: "TAKEOFF",
+    SUB_AUTO_LOITER: "LOITER",
+    SUB_AUTO_MISSION: "MISSION",
+    SUB_AUTO_RTL: "RTL",
+    SUB_AUTO_LAND: "LAND",
+}
+
+# Every mode an operator may ask for by name: name -> (main, sub).
+MODES: dict[str, tuple[int, int]] = {
+    name: (main, 0) for main, name in _MAIN_NAMES.items() if main != MAIN_AUTO
+}
+MODES.update({f"AUTO.{name}": (MAIN_AUTO, sub) for sub, name in _AUTO_SUB_NAMES.items()})
+
+
+def custom_mode(main_mode: int, sub_mode: int = 0) -> int:
+    return (main_mode << 16) | (sub_mode << 24)
+
+
+def split_custom_mode(custom: int) -> tuple[int, int]:
+    """(main_mode, sub_mode) of a PX4 ``custom_mode``."""
+    return (custom >> 16) & 0xFF, (custom >> 24) & 0xFF
+
+
+def mode_name(custom: int) -> str:
+    """QGC-style name of a PX4 ``custom_mode``; unknown values read ``UNKNOWN(main,sub)``."""
+    main, sub = split_custom_mode(custom)
+    if main == MAIN_AUTO:
+        sub_name = _AUTO_SUB_NAMES.get(sub)
+        return f"AUTO.{sub_name}" if sub_name else f"UNKNOWN({main},{sub})"
+    name = _MAIN_NAMES.get(main)
+    return name if name else f"UNKNOWN({main},{sub})"
+
+
+def parse_mode(name: str) -> tuple[int, int]:
+    """(main, sub) for a mode name (case-insensitive); ValueError lists the known names."""
+    key = name.strip().upper()
+    if key in MODES:
+        return MODES[key]
+    raise ValueError(f"unknown PX4 mode {name!r}; known: {', '.join(sorted(MODES))}")

@@ -1,0 +1,78 @@
+"""The GCS's rerun layout, written in code: the 3D scene and the event log on the left, tabs of
+time series on the right (rates against setpoints, motors, power and battery, energy, link)."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+import rerun.blueprint as rrb
+
+from . import entities as ent
+from .columns import VEHICLE_TIME
+
+
+def _per_cobot(sysids: list[int], title: str, names: Iterable[str]) -> list[rrb.TimeSeriesView]:
+    names = list(names)
+    return [
+        rrb.TimeSeriesView(
+            name=f"Cobot {s}: {title}",
+            origin="/",
+            contents=[f"+ /{ent.series(s, n)}" for n in names],
+        )
+        for s in sysids
+    ]
+
+
+def build_blueprint(sysids: Iterable[int]) -> rrb.Blueprint:
+    """Layout for the Cobots ``sysids`` (re-sent when a new Cobot appears)."""
+    ids = sorted(set(sysids)) or [1, 2]
+    rates = rrb.Vertical(
+        rrb.TimeSeriesView(
+            name="Pair body rate vs setpoint (frame P)",
+            origin="/",
+            contents=[f"+ /{ent.PAIR_OMEGA}", f"+ /{ent.PAIR_OMEGA_SETPOINT}"],
+        ),
+        *_per_cobot(ids, "body rates vs setpoint (FRD)", ["rates", "rates_setpoint"]),
+        name="Rates",
+    )
+    motors = rrb.Vertical(*_per_cobot(ids, "rotor speeds [rad/s]", ["motors/**"]), name="Motors")
+    power = rrb.Vertical(
+        *_per_cobot(ids, "power [W]", ["power_W"]),
+        *_per_cobot(ids, "battery", ["battery/**"]),
+        name="Power & battery",
+    )
+    energy = rrb.Vertical(
+        *_per_cobot(ids, "energy used: battery vs power model [J]", ["energy/**"]),
+        rrb.TimeSeriesView(name="Rolled distance [m]", origin="/", contents=[f"+ /{ent.PAIR_ROLLED}"]),
+        name="Energy",
+    )
+    link = rrb.Vertical(
+        rrb.TimeSeriesView(
+            name="Messages/s", origin="/", contents=["+ /link/*/rate_hz", "+ /link/**/rate_hz"]
+        ),
+        rrb.TimeSeriesView(
+            name="Lost packets, rejected frames",
+            origin="/",
+            contents=["+ /link/**/lost", f"+ /{ent.LINK_REJECTED}"],
+        ),
+        rrb.TimeSeriesView(name="Heartbeat age [s]", origin="/", contents=["+ /link/**/heartbeat_age_s"]),
+        name="Link",
+    )
+    flight = rrb.Vertical(
+        *_per_cobot(ids, "altitude [m] and speed [m/s]", ["altitude_m", "speed_m_s"]),
+        name="Flight",
+    )
+    left = rrb.Vertical(
+        rrb.Spatial3DView(name="Titan scene", origin=ent.WORLD),
+        rrb.TextLogView(name="Events", origin=ent.EVENTS),
+        row_shares=[3, 1],
+    )
+    right = rrb.Tabs(rates, motors, power, energy, flight, link)
+    return rrb.Blueprint(
+        rrb.Horizontal(left, right, column_shares=[3, 2]),
+        rrb.TimePanel(timeline=VEHICLE_TIME, state="collapsed"),
+        rrb.SelectionPanel(state="collapsed"),
+        rrb.BlueprintPanel(state="collapsed"),
+        auto_views=False,
+        collapse_panels=False,
+    )

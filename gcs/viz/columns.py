@@ -1,0 +1,143 @@
+"""Row buffers that leave for rerun in columns (``rr.send_columns``): the lean hot path.
+
+A message appends one row (two times and a few floats) to Python lists; ``flush()`` turns every
+non-empty buffer into numpy columns and sends them in one call per entity. Each row carries both
+timelines: ``vehicle_time`` (duration, s since the vehicle booted) and ``wall_time`` (timestamp,
+s since the Unix epoch, the reception time written in the tlog).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import rerun as rr
+
+VEHICLE_TIME = "vehicle_time"
+WALL_TIME = "wall_time"
+
+
+class _Buffer:
+    __slots__ = ("path", "rows", "vt", "wt")
+
+    def __init__(self, path: str) -> None:
+        self.path = path
+        self.vt: list[float] = []
+        self.wt: list[float] = []
+        self.rows: list[Any] = []
+
+    def add(self, t_vehicle_s: float, t_wall_s: float, row: Any) -> None:
+        self.vt.append(t_vehicle_s)
+        self.wt.append(t_wall_s)
+        self.rows.append(row)
+
+    def take(self) -> tuple[list[rr.TimeColumn], list[Any]]:
+        indexes = [
+            rr.TimeColumn(VEHICLE_TIME, duration=np.asarray(self.vt, dtype=np.float64)),
+            rr.TimeColumn(WALL_TIME, timestamp=np.asarray(self.wt, dtype=np.float64)),
+        ]
+        rows = self.rows
+        self.vt, self.wt, self.rows = [], [], []
+        return indexes, rows
+
+
+class ScalarSeries(_Buffer):
+    """``rr.Scalars`` with ``width`` values a row (one line per value in the time series view)."""
+
+    __slots__ = ("width",)
+
+    def __init__(self, path: str, width: int) -> None:
+        super().__init__(path)
+        self.width = width
+
+    def send(self, rec: rr.RecordingStream) -> None:
+        indexes, rows = self.take()
+        values = np.asarray(rows, dtype=np.float64)
+        if self.width > 1:
+            columns = rr.Scalars.columns(scalars=values.reshape(-1)).partition([self.width] * len(rows))
+        else:
+            columns = rr.Scalars.columns(scalars=values.reshape(-1))
+        rec.send_columns(self.path, indexes=indexes, columns=columns)
+
+
+class TranslationSeries(_Buffer):
+    """The translation part of an entity's ``rr.Transform3D`` (rotation logged separately)."""
+
+    __slots__ = ()
+
+    def send(self, rec: rr.RecordingStream) -> None:
+        indexes, rows = self.take()
+        columns = rr.Transform3D.columns(translation=np.asarray(rows, dtype=np.float64))
+        rec.send_columns(self.path, indexes=indexes, columns=columns)
+
+
+class RotationSeries(_Buffer):
+    """The rotation part of an entity's ``rr.Transform3D``; rows are (x, y, z, w) quaternions."""
+
+    __slots__ = ()
+
+    def send(self, rec: rr.RecordingStream) -> None:
+        indexes, rows = self.take()
+        columns = rr.Transform3D.columns(quaternion=np.asarray(rows, dtype=np.float64))
+        rec.send_columns(self.path, indexes=indexes, columns=columns)
+
+
+class ArrowSeries(_Buffer):
+    """``rr.Arrows3D`` vectors, ``count`` arrows a row (origins are logged once, static)."""
+
+    __slots__ = ("count",)
+
+    def __init__(self, path: str, count: int) -> None:
+        super().__init__(path)
+        self.count = count
+
+    def send(self, rec: rr.RecordingStream) -> None:
+        indexes, rows = self.take()
+        vectors = np.asarray(rows, dtype=np.float64).reshape(-1, 3)
+        columns = rr.Arrows3D.columns(vectors=vectors).partition([self.count] * len(rows))
+        rec.send_columns(self.path, indexes=indexes, columns=columns)
+
+
+class ColumnBatcher:
+    """All buffers of one recording. ``due()`` says when a flush is needed."""
+
+    def __init__(self, rec: rr.RecordingStream, max_rows: int = 512) -> None:
+        self.rec = rec
+        self.max_rows = max_rows
+        self._buffers: list[_Buffer] = []
+        self.rows_pending = 0
+        self.rows_sent = 0
+        self.sends = 0
+
+    def register(self, buf: _Buffer) -> _Buffer:
+        self._buffers.append(buf)
+        return buf
+
+    def scalars(self, path: str, width: int = 1) -> ScalarSeries:
+        buf = ScalarSeries(path, width)
+        self._buffers.append(buf)
+        return buf
+
+    def translation(self, path: str) -> TranslationSeries:
+        buf = TranslationSeries(path)
+        self._buffers.append(buf)
+        return buf
+
+    def rotation(self, path: str) -> RotationSeries:
+        buf = RotationSeries(path)
+        self._buffers.append(buf)
+        return buf
+
+    def arrows(self, path: str, count: int) -> ArrowSeries:
+        buf = ArrowSeries(path, count)
+        self._buffers.append(buf)
+        return buf
+
+    def flush(self) -> None:
+        for buf in self._buffers:
+            if buf.rows:
+                n = len(buf.rows)
+                buf.send(self.rec)  # type: ignore[attr-defined]
+                self.rows_sent += n
+                self.sends += 1
+        self.rows_pending = 0

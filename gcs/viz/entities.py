@@ -1,0 +1,54 @@
+"""Entity paths of the GCS's rerun recording: one place, shared by the recorder, the blueprint and
+the tests that read recordings back."""
+
+from __future__ import annotations
+
+WORLD = "world"
+TERRAIN = "world/terrain"
+HOME = "world/home"
+EVENTS = "events"
+
+
+def cobot_frame(sysid: int) -> str:
+    """Transform3D of the Cobot (FRD body in world NED); its shell, thrust and PEMs are children."""
+    return f"world/cobot/{sysid}"
+
+
+def shell(sysid: int) -> str:
+    return f"world/cobot/{sysid}/shell"
+
+
+def thrust(sysid: int) -> str:
+    return f"world/cobot/{sysid}/thrust"
+
+
+def pem(sysid: int) -> str:
+    return f"world/cobot/{sysid}/pem"
+
+
+def cylinder(sysid: int) -> str:
+    """The docked pair's cylinder, drawn in the base Cobot's frame while docked."""
+    return f"world/cobot/{sysid}/cylinder"
+
+
+def trail(sysid: int) -> str:
+    return f"world/trail/{sysid}"
+
+
+def series(sysid: int, name: str) -> str:
+    """Time series of one Cobot: rates, rates_setpoint, motors/measured, motors/commanded,
+    power_W, battery/remaining_pct, battery/voltage_V, energy/model_J, energy/battery_J,
+    altitude_m, speed_m_s, dock/holding_force_N."""
+    return f"cobot/{sysid}/{name}"
+
+
+def link(sysid: int, name: str) -> str:
+    """Link health of one system: rate_hz, lost, heartbeat_age_s."""
+    return f"link/{sysid}/{name}"
+
+
+PAIR_OMEGA = "pair/omega_P_rad_s"
+PAIR_OMEGA_SETPOINT = "pair/omega_setpoint_P_rad_s"
+PAIR_ROLLED = "pair/rolled_distance_m"
+PAIR_CONFIG = "pair/configuration"
+LINK_REJECTED = "link/gcs/rejected_frames"

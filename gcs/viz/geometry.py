@@ -1,0 +1,119 @@
+"""Shapes the 3D view draws, from the configuration (pure numpy, no rerun calls).
+
+Body frame FRD with its origin at the centre of the rotor plane, as ``config.geometry``'s
+``cobot_rotors_B``. A Cobot is half of the pair's cylinder: its shell is the half cylinder of radius
+l (``pair.cylinder_radius_m``) and width w whose axis runs along y_B at z_B = -h (h =
+``cobot.height_rotor_to_base_m``, the docking face), on the +z_B side; the docking face with its
+PEMs is the flat side at z_B = -h. Docked, the two half shells close into the cylinder around the
+axis (frame P: the base Cobot's FRD frame, shifted by -h along z).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+from numpy.typing import NDArray
+
+from sitl_models.config import SimConfig
+from sitl_models.config.geometry import cobot_rotors_B
+
+F64 = NDArray[np.float64]
+
+
+def shell_mesh_B(cfg: SimConfig, segments: int = 16) -> tuple[F64, NDArray[np.uint32]]:
+    """Vertices (N, 3) and triangles (M, 3) of one Cobot's half shell and docking face."""
+    radius = cfg.pair.cylinder_radius_m
+    half_w = 0.5 * cfg.pair.cylinder_width_m
+    h = cfg.cobot.height_rotor_to_base_m
+    theta = np.linspace(0.0, math.pi, segments + 1)
+    x = radius * np.cos(theta)
+    z = -h + radius * np.sin(theta)
+    left = np.stack([x, np.full_like(x, -half_w), z], axis=1)
+    right = np.stack([x, np.full_like(x, half_w), z], axis=1)
+    vertices = np.concatenate([left, right])
+    n = segments + 1
+    tris: list[tuple[int, int, int]] = []
+    for i in range(segments):
+        tris.append((i, i + 1, n + i))
+        tris.append((i + 1, n + i + 1, n + i))
+    # End caps (half discs) as fans around the axis points.
+    centre_left = len(vertices)
+    centre_right = centre_left + 1
+    vertices = np.concatenate([vertices, [[0.0, -half_w, -h], [0.0, half_w, -h]]])
+    for i in range(segments):
+        tris.append((centre_left, i + 1, i))
+        tris.append((centre_right, n + i, n + i + 1))
+    return vertices.astype(np.float64), np.asarray(tris, dtype=np.uint32)
+
+
+def rotor_origins_B(cfg: SimConfig) -> F64:
+    """(4, 3) rotor centres in FRD, PX4 motor order."""
+    return np.asarray([r.position_m for r in cobot_rotors_B(cfg.cobot)], dtype=np.float64)
+
+
+def thrust_vectors_B(cfg: SimConfig, rotor_speed_rad_s: F64, length_at_max_m: float = 0.25) -> F64:
+    """(..., 4, 3) thrust arrows: along -z_B, length proportional to f = k_t n^2 (full length at
+    the motor's maximum thrust). NaN speeds draw no arrow (zero length)."""
+    k_t = cfg.cobot.k_t(cfg.world)
+    f_max = cfg.cobot.max_thrust_rotor_N
+    n = np.nan_to_num(np.asarray(rotor_speed_rad_s, dtype=np.float64), nan=0.0)
+    f = k_t * n * n
+    out = np.zeros((*n.shape, 3))
+    out[..., 2] = -length_at_max_m * np.clip(f / f_max, 0.0, 1.5)
+    return out
+
+
+def pem_boxes_B(cfg: SimConfig) -> tuple[F64, F64]:
+    """Centres (2, 3) and half sizes (2, 3) of the two docking sides' PEM plates."""
+    h = cfg.cobot.height_rotor_to_base_m
+    q = 0.25 * cfg.pair.cylinder_width_m
+    side = 0.3 * cfg.pair.cylinder_radius_m
+    centres = np.array([[0.0, -q, -h], [0.0, q, -h]])
+    half = np.array([[side, 0.4 * q, 0.006]] * 2)
+    return centres, half
+
+
+def pair_axis_offset_B(cfg: SimConfig) -> F64:
+    """Where the pair's cylinder axis sits in the base Cobot's FRD frame."""
+    return np.array([0.0, 0.0, -0.5 * cfg.pair.height_rotor_to_rotor_m])
+
+
+HeightFn = Callable[[float, float], float]
+
+
+def flat_terrain(_north_m: float, _east_m: float) -> float:
+    return 0.0
+
+
+def terrain_mesh_ned(
+    height_m: HeightFn,
+    centre_ne_m: tuple[float, float] = (0.0, 0.0),
+    half_extent_m: float = 60.0,
+    n: int = 41,
+) -> tuple[F64, NDArray[np.uint32], NDArray[np.uint8]]:
+    """A square grid of the terrain in world NED (z = -height): vertices, triangles, colours."""
+    north = np.linspace(centre_ne_m[0] - half_extent_m, centre_ne_m[0] + half_extent_m, n)
+    east = np.linspace(centre_ne_m[1] - half_extent_m, centre_ne_m[1] + half_extent_m, n)
+    nn, ee = np.meshgrid(north, east, indexing="ij")
+    up = np.array(
+        [
+            [height_m(float(a), float(b)) for a, b in zip(ra, rb, strict=True)]
+            for ra, rb in zip(nn, ee, strict=True)
+        ]
+    )
+    vertices = np.stack([nn.ravel(), ee.ravel(), -up.ravel()], axis=1)
+    idx = np.arange(n * n).reshape(n, n)
+    a = idx[:-1, :-1].ravel()
+    b = idx[1:, :-1].ravel()
+    c = idx[:-1, 1:].ravel()
+    d = idx[1:, 1:].ravel()
+    tris = np.concatenate([np.stack([a, b, c], 1), np.stack([b, d, c], 1)]).astype(np.uint32)
+    span = float(up.max() - up.min())
+    shade = (up.ravel() - up.min()) / span if span > 1e-9 else np.full(n * n, 0.5)
+    # Titan's tholin-orange ground, lighter with height; a checker so that motion is visible.
+    checker = ((np.arange(n)[:, None] + np.arange(n)[None, :]) % 2).ravel() * 0.06
+    base = np.array([150.0, 100.0, 55.0])
+    colours = np.clip(base[None, :] * (0.8 + 0.4 * shade[:, None] + checker[:, None]), 0, 255)
+    return vertices, tris, colours.astype(np.uint8)

@@ -1,0 +1,402 @@
+"""Every MAVLink message into the fleet state and the rerun recording: the one code path that the
+live GCS and ``shapeshifter replay`` share.
+
+``handle(msg, t_wall_s)`` updates ``Fleet`` and appends rows to column buffers (no rerun call on
+the hot path); ``tick(t_wall_s)`` flushes every ``flush_interval_s`` of wall time and samples link
+health; events (mode changes, acks, refusals, failsafes) go to the ``events`` TextLog at once.
+Replay drives it with the tlog's timestamps, so both produce the same series.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import rerun as rr
+
+from gcs.events import Event, Level
+from gcs.fleet import Fleet
+from gcs.frames import DecodeCounters
+from gcs.tracks import CobotTrack
+from mavlink_dialect.generated import shapeshifter as mavlink
+from sitl_models.config import SimConfig
+from sitl_models.config.geometry import base_to_pair_rate, top_to_pair_rate
+
+from . import entities as ent
+from . import geometry
+from .columns import VEHICLE_TIME, WALL_TIME, ColumnBatcher
+
+_LEVEL_COLOURS = {
+    Level.DEBUG: (150, 150, 150),
+    Level.INFO: (220, 220, 220),
+    Level.WARN: (255, 190, 60),
+    Level.ERROR: (255, 80, 60),
+    Level.CRITICAL: (255, 40, 200),
+}
+_COBOT_COLOURS = ((70, 160, 255), (255, 120, 60), (120, 220, 90), (220, 90, 220))
+_DOCKED = (2, 3)  # SHAPESHIFTER_CONFIG_DOCKED, _ROLLING
+_ROLLING = 3
+_Q_Z_TO_Y = (-math.sqrt(0.5), 0.0, 0.0, math.sqrt(0.5))  # xyzw: rotates the cylinder's z axis onto y
+
+
+class _CobotViz:
+    """Buffers of one Cobot's entities."""
+
+    __slots__ = (
+        "altitude",
+        "battery_J",
+        "battery_V",
+        "battery_pct",
+        "colour",
+        "model_J",
+        "motors_cmd",
+        "motors_meas",
+        "pem_key",
+        "power",
+        "rates",
+        "rates_sp",
+        "rotation",
+        "speed",
+        "thrust",
+        "trail",
+        "trail_next_s",
+        "translation",
+    )
+
+    def __init__(self, b: ColumnBatcher, sysid: int, colour: tuple[int, int, int]) -> None:
+        self.colour = colour
+        self.translation = b.translation(ent.cobot_frame(sysid))
+        self.rotation = b.rotation(ent.cobot_frame(sysid))
+        self.thrust = b.arrows(ent.thrust(sysid), 4)
+        self.rates = b.scalars(ent.series(sysid, "rates"), 3)
+        self.rates_sp = b.scalars(ent.series(sysid, "rates_setpoint"), 3)
+        self.motors_meas = b.scalars(ent.series(sysid, "motors/measured"), 4)
+        self.motors_cmd = b.scalars(ent.series(sysid, "motors/commanded"), 4)
+        self.power = b.scalars(ent.series(sysid, "power_W"))
+        self.battery_pct = b.scalars(ent.series(sysid, "battery/remaining_pct"))
+        self.battery_V = b.scalars(ent.series(sysid, "battery/voltage_V"))
+        self.model_J = b.scalars(ent.series(sysid, "energy/model_J"))
+        self.battery_J = b.scalars(ent.series(sysid, "energy/battery_J"))
+        self.altitude = b.scalars(ent.series(sysid, "altitude_m"))
+        self.speed = b.scalars(ent.series(sysid, "speed_m_s"))
+        self.trail: deque[tuple[float, float, float]] = deque(maxlen=600)
+        self.trail_next_s = -math.inf
+        self.pem_key: tuple[bool, bool, bool, bool] | None = None
+
+
+class TelemetryRecorder:
+    """Fleet state plus rerun logging; construct with the recording stream it writes to."""
+
+    def __init__(
+        self,
+        rec: rr.RecordingStream,
+        cfg: SimConfig,
+        fleet: Fleet,
+        *,
+        terrain: geometry.HeightFn = geometry.flat_terrain,
+        terrain_half_extent_m: float = 60.0,
+        counters: DecodeCounters | None = None,
+        flush_interval_s: float = 0.1,
+        max_rows: int = 2048,
+        trail_period_s: float = 0.25,
+        health_period_s: float = 0.5,
+    ) -> None:
+        self.rec = rec
+        self.cfg = cfg
+        self.fleet = fleet
+        self.counters = counters
+        self.batcher = ColumnBatcher(rec)
+        self._terrain = terrain
+        self._terrain_half_extent_m = terrain_half_extent_m
+        self._flush_interval_s = flush_interval_s
+        self._max_rows = max_rows
+        self._trail_period_s = trail_period_s
+        self._health_period_s = health_period_s
+        self._pending = 0
+        self._last_flush_wall = -math.inf
+        self._next_health_wall = -math.inf
+        self._viz: dict[int, _CobotViz] = {}
+        self._pair_omega = self.batcher.scalars(ent.PAIR_OMEGA, 3)
+        self._pair_sp = self.batcher.scalars(ent.PAIR_OMEGA_SETPOINT, 3)
+        self._pair_rolled = self.batcher.scalars(ent.PAIR_ROLLED)
+        self._pair_config = self.batcher.scalars(ent.PAIR_CONFIG)
+        self._cylinder_on: int = 0  # sysid the cylinder is drawn on, 0 when none
+        self.on_event: list[Callable[[Event], None]] = []
+        self.on_new_cobot: list[Callable[[int], None]] = []
+        self.events_logged = 0
+        self._thrust_origins = geometry.rotor_origins_B(cfg)
+        self._handlers: dict[int, Callable[[Any, CobotTrack, float], None]] = {
+            mavlink.MAVLINK_MSG_ID_ATTITUDE_QUATERNION: self._attitude,
+            mavlink.MAVLINK_MSG_ID_ATTITUDE: self._attitude_rates,
+            mavlink.MAVLINK_MSG_ID_LOCAL_POSITION_NED: self._position,
+            mavlink.MAVLINK_MSG_ID_GLOBAL_POSITION_INT: self._global_position,
+            mavlink.MAVLINK_MSG_ID_ACTUATOR_OUTPUT_STATUS: self._motors_measured,
+            mavlink.MAVLINK_MSG_ID_SHAPESHIFTER_ENERGY_STATUS: self._energy,
+            mavlink.MAVLINK_MSG_ID_BATTERY_STATUS: self._battery,
+            mavlink.MAVLINK_MSG_ID_SYS_STATUS: self._sys_status,
+            mavlink.MAVLINK_MSG_ID_SHAPESHIFTER_DOCK_STATUS: self._dock,
+            mavlink.MAVLINK_MSG_ID_ATTITUDE_TARGET: self._attitude_target,
+        }
+
+    # -- set-up ------------------------------------------------------------------------------
+
+    def log_static(self) -> None:
+        """World frame, terrain and Home-base: once, at the start of a recording."""
+        rec = self.rec
+        rec.log(ent.WORLD, rr.ViewCoordinates.FRD, static=True)  # NED: x north, y east, z down
+        v, t, c = geometry.terrain_mesh_ned(self._terrain, half_extent_m=self._terrain_half_extent_m)
+        rec.log(ent.TERRAIN, rr.Mesh3D(vertex_positions=v, triangle_indices=t, vertex_colors=c), static=True)
+        rec.log(
+            ent.HOME,
+            rr.Points3D(
+                [[0.0, 0.0, -self._terrain(0.0, 0.0)]],
+                radii=0.15,
+                colors=[(255, 255, 255)],
+                labels=["Home-base"],
+            ),
+            static=True,
+        )
+        for name, labels in (
+            (ent.PAIR_OMEGA, ["x_P", "y_P (roll)", "z_P"]),
+            (ent.PAIR_OMEGA_SETPOINT, ["x_P setpoint", "y_P setpoint", "z_P setpoint"]),
+        ):
+            rec.log(name, rr.SeriesLines(names=labels), static=True)
+
+    def _cobot_viz(self, sysid: int) -> _CobotViz:
+        viz = self._viz.get(sysid)
+        if viz is not None:
+            return viz
+        colour = _COBOT_COLOURS[len(self._viz) % len(_COBOT_COLOURS)]
+        viz = self._viz[sysid] = _CobotViz(self.batcher, sysid, colour)
+        rec = self.rec
+        verts, tris = geometry.shell_mesh_B(self.cfg)
+        rec.log(
+            ent.shell(sysid),
+            rr.Mesh3D(vertex_positions=verts, triangle_indices=tris, albedo_factor=colour),
+            static=True,
+        )
+        rec.log(
+            ent.thrust(sysid),
+            rr.Arrows3D.from_fields(origins=self._thrust_origins, colors=[(255, 230, 80)] * 4),
+            static=True,
+        )
+        rec.log(ent.cobot_frame(sysid), rr.Transform3D.from_fields(axis_length=0.25), static=True)
+        rec.log(ent.series(sysid, "rates"), rr.SeriesLines(names=["p", "q", "r"]), static=True)
+        rec.log(
+            ent.series(sysid, "rates_setpoint"), rr.SeriesLines(names=["p sp", "q sp", "r sp"]), static=True
+        )
+        for kind in ("measured", "commanded"):
+            rec.log(
+                ent.series(sysid, f"motors/{kind}"),
+                rr.SeriesLines(names=[f"{kind} {i}" for i in range(1, 5)]),
+                static=True,
+            )
+        for cb in self.on_new_cobot:
+            cb(sysid)
+        return viz
+
+    # -- the hot path ------------------------------------------------------------------------
+
+    def handle(self, msg: Any, t_wall_s: float) -> None:
+        fleet = self.fleet
+        track = fleet.apply(msg, t_wall_s)
+        mid = msg._header.msgId
+        if track is not None:
+            handler = self._handlers.get(mid)
+            if handler is not None:
+                handler(msg, track, t_wall_s)
+                self._pending += 1
+        elif mid == mavlink.MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION:
+            self._configuration(msg, t_wall_s)
+        elif mid == mavlink.MAVLINK_MSG_ID_SHAPESHIFTER_MOTOR_COMMAND:
+            target = fleet.cobots.get(msg.target_system)
+            if target is not None:
+                self._cobot_viz(target.sysid).motors_cmd.add(
+                    target.t_vehicle_s, t_wall_s, target.rotor_cmd_rad_s
+                )
+                self._pending += 1
+        elif mid == mavlink.MAVLINK_MSG_ID_SHAPESHIFTER_ROLL_SETPOINT:
+            self._pair_sp.add(fleet.t_vehicle_s, t_wall_s, fleet.roll_setpoint_P_rad_s)
+        if fleet.events:
+            self._log_events(fleet.drain_events())
+        if self._pending >= self._max_rows:
+            self.flush()
+
+    def tick(self, t_wall_s: float) -> None:
+        """Periodic work: flush the buffers, sample link health (live: the loop; replay: records)."""
+        if t_wall_s >= self._next_health_wall:
+            self._next_health_wall = t_wall_s + self._health_period_s
+            self._log_health(t_wall_s)
+        if t_wall_s - self._last_flush_wall >= self._flush_interval_s:
+            self._last_flush_wall = t_wall_s
+            self.flush()
+
+    def flush(self) -> None:
+        self.batcher.flush()
+        self._pending = 0
+
+    def log_operator_event(self, event: Event) -> None:
+        """An event that the operator code decided (a timeout, a local refusal): live only."""
+        self._log_events([event])
+
+    # -- per message -------------------------------------------------------------------------
+
+    def _attitude(self, msg: Any, t: CobotTrack, wall: float) -> None:
+        viz = self._viz.get(t.sysid) or self._cobot_viz(t.sysid)
+        vt = t.t_vehicle_s
+        q = t.q_ned_frd
+        viz.rotation.add(vt, wall, (q[1], q[2], q[3], q[0]))
+        viz.rates.add(vt, wall, t.omega_B_rad_s)
+        self._pair_rate(t, vt, wall)
+
+    def _attitude_rates(self, msg: Any, t: CobotTrack, wall: float) -> None:
+        viz = self._viz.get(t.sysid) or self._cobot_viz(t.sysid)
+        viz.rates.add(t.t_vehicle_s, wall, t.omega_B_rad_s)
+        self._pair_rate(t, t.t_vehicle_s, wall)
+
+    def _pair_rate(self, t: CobotTrack, vt: float, wall: float) -> None:
+        comp = self.fleet.companion
+        if comp is None or comp.configuration not in _DOCKED or comp.imu_sysid != t.sysid:
+            return
+        w = t.omega_B_rad_s
+        omega_P = top_to_pair_rate(w) if t.sysid == comp.top_sysid else base_to_pair_rate(w)
+        self._pair_omega.add(vt, wall, omega_P)
+
+    def _attitude_target(self, msg: Any, t: CobotTrack, wall: float) -> None:
+        viz = self._viz.get(t.sysid) or self._cobot_viz(t.sysid)
+        viz.rates_sp.add(t.t_vehicle_s, wall, (msg.body_roll_rate, msg.body_pitch_rate, msg.body_yaw_rate))
+
+    def _position(self, msg: Any, t: CobotTrack, wall: float) -> None:
+        viz = self._viz.get(t.sysid) or self._cobot_viz(t.sysid)
+        vt = t.t_vehicle_s
+        p = t.p_world_ned_m
+        viz.translation.add(vt, wall, p)
+        viz.altitude.add(vt, wall, -p[2])
+        viz.speed.add(vt, wall, t.speed_m_s)
+        if vt >= viz.trail_next_s:
+            viz.trail_next_s = vt + self._trail_period_s
+            viz.trail.append(p)
+            self._at(vt, wall)
+            self.rec.log(
+                ent.trail(t.sysid), rr.LineStrips3D([list(viz.trail)], colors=[viz.colour], radii=0.03)
+            )
+
+    def _global_position(self, msg: Any, t: CobotTrack, wall: float) -> None:
+        if math.isnan(t.p_local_ned_m[0]) and not math.isnan(t.p_world_ned_m[0]):
+            viz = self._viz.get(t.sysid) or self._cobot_viz(t.sysid)
+            viz.translation.add(t.t_vehicle_s, wall, t.p_world_ned_m)
+
+    def _motors_measured(self, msg: Any, t: CobotTrack, wall: float) -> None:
+        viz = self._viz.get(t.sysid) or self._cobot_viz(t.sysid)
+        speeds = t.rotor_speed_rad_s
+        viz.motors_meas.add(t.t_vehicle_s, wall, speeds)
+        viz.thrust.add(t.t_vehicle_s, wall, geometry.thrust_vectors_B(self.cfg, np.asarray(speeds)))
+
+    def _energy(self, msg: Any, t: CobotTrack, wall: float) -> None:
+        viz = self._viz.get(t.sysid) or self._cobot_viz(t.sysid)
+        viz.power.add(t.t_vehicle_s, wall, t.power_W)
+        viz.model_J.add(t.t_vehicle_s, wall, t.energy_used_J)
+
+    def _battery(self, msg: Any, t: CobotTrack, wall: float) -> None:
+        viz = self._viz.get(t.sysid) or self._cobot_viz(t.sysid)
+        if not math.isnan(t.battery_energy_J):
+            viz.battery_J.add(t.t_vehicle_s, wall, t.battery_energy_J)
+        if not math.isnan(t.battery_remaining_pct):
+            viz.battery_pct.add(t.t_vehicle_s, wall, t.battery_remaining_pct)
+
+    def _sys_status(self, msg: Any, t: CobotTrack, wall: float) -> None:
+        if not math.isnan(t.battery_voltage_V):
+            viz = self._viz.get(t.sysid) or self._cobot_viz(t.sysid)
+            viz.battery_V.add(t.t_vehicle_s, wall, t.battery_voltage_V)
+
+    def _dock(self, msg: Any, t: CobotTrack, wall: float) -> None:
+        viz = self._viz.get(t.sysid) or self._cobot_viz(t.sysid)
+        d = t.dock
+        key = (d.pem_engaged[0], d.pem_engaged[1], d.contact[0], d.contact[1])
+        if key == viz.pem_key:
+            return
+        viz.pem_key = key
+        centres, half = geometry.pem_boxes_B(self.cfg)
+        colours = [(60, 220, 90) if e else (140, 140, 140) for e in d.pem_engaged]
+        labels = [
+            f"PEM {i + 1} {'engaged' if e else 'released'}{' contact' if c else ''}"
+            for i, (e, c) in enumerate(zip(d.pem_engaged, d.contact, strict=True))
+        ]
+        self._at(t.t_vehicle_s, wall)
+        self.rec.log(
+            ent.pem(t.sysid),
+            rr.Boxes3D(centers=centres, half_sizes=half, colors=colours, labels=labels, fill_mode="solid"),
+        )
+
+    def _configuration(self, msg: Any, wall: float) -> None:
+        comp = self.fleet.companion
+        if comp is None:
+            return
+        vt = comp.t_vehicle_s or self.fleet.t_vehicle_s
+        self._pair_rolled.add(vt, wall, comp.rolled_distance_m)
+        self._pair_config.add(vt, wall, float(comp.configuration))
+        base = comp.base_sysid if comp.configuration in _DOCKED else 0
+        rolling = comp.configuration == _ROLLING
+        key = base * 2 + int(rolling)
+        if key == self._cylinder_on:
+            return
+        self._at(vt, wall)
+        if self._cylinder_on and self._cylinder_on // 2 != base:
+            self.rec.log(ent.cylinder(self._cylinder_on // 2), rr.Clear(recursive=False))
+        self._cylinder_on = key
+        if base:
+            colour = (255, 200, 80, 110) if rolling else (200, 200, 200, 90)
+            self.rec.log(
+                ent.cylinder(base),
+                rr.Cylinders3D(
+                    lengths=[self.cfg.pair.cylinder_width_m],
+                    radii=[self.cfg.pair.cylinder_radius_m],
+                    centers=[geometry.pair_axis_offset_B(self.cfg)],
+                    quaternions=[_Q_Z_TO_Y],
+                    colors=[colour],
+                    labels=["rolling" if rolling else "docked"],
+                ),
+            )
+
+    # -- events and link health --------------------------------------------------------------
+
+    def _at(self, t_vehicle_s: float, t_wall_s: float) -> None:
+        self.rec.set_time(VEHICLE_TIME, duration=t_vehicle_s)
+        self.rec.set_time(WALL_TIME, timestamp=t_wall_s)
+
+    def _log_events(self, events: list[Event]) -> None:
+        for ev in events:
+            self._at(ev.t_vehicle_s, ev.t_wall_s)
+            who = f"[{ev.sysid}] " if ev.sysid else ""
+            self.rec.log(
+                ent.EVENTS,
+                rr.TextLog(
+                    f"{who}{ev.kind.value}: {ev.text}", level=ev.level.value, color=_LEVEL_COLOURS[ev.level]
+                ),
+            )
+            self.events_logged += 1
+            for cb in self.on_event:
+                cb(ev)
+
+    def _log_health(self, wall: float) -> None:
+        fleet = self.fleet
+        vt = fleet.t_vehicle_s
+        self._at(vt, wall)
+        for sysid, track in fleet.cobots.items():
+            stats = fleet.links.get((sysid, 1))
+            if stats is None:
+                continue
+            age = wall - track.last_heartbeat_wall_s if track.heartbeats else math.nan
+            self.rec.log(ent.link(sysid, "rate_hz"), rr.Scalars(stats.rate_hz(wall)))
+            self.rec.log(ent.link(sysid, "lost"), rr.Scalars(float(stats.lost)))
+            self.rec.log(ent.link(sysid, "heartbeat_age_s"), rr.Scalars(age))
+        comp = fleet.companion
+        if comp is not None and not math.isnan(comp.last_heartbeat_wall_s):
+            self.rec.log(
+                ent.link(comp.sysid, "heartbeat_age_s"), rr.Scalars(wall - comp.last_heartbeat_wall_s)
+            )
+        if self.counters is not None:
+            self.rec.log(ent.LINK_REJECTED, rr.Scalars(float(self.counters.rejected)))
