@@ -44,7 +44,7 @@ class Battery:
 
     @property
     def energy_J(self) -> float:
-        """Stored energy E = Q V: 2200 mAh * 11 V = 7.92 Wh = 87.12 kJ (the paper states 870 kJ)."""
+        """Stored energy E = Q V: 2200 mAh * 11 V = 7.92 kC * 11 V = 24.2 Wh = 87.12 kJ (paper: 870 kJ)."""
         return self.capacity_C * self.nominal_voltage_V
 
 
