@@ -76,13 +76,32 @@ def test_pair_rotors_reproduce_the_papers_allocation_matrix() -> None:
 
 
 def test_worked_example_of_docs_frames() -> None:
-    """docs/frames.md: tau_y = 0.1 N m, f_cmd = 0 -> fA = fB = -0.3125 N, fC = fD = +0.3125 N."""
-    c = 0.08
-    M = np.array([[1, 1, 1, 1], [-c, c, c, -c], [-c, -c, c, c], [-K_TAU, K_TAU, -K_TAU, K_TAU]])
+    """docs/frames.md: tau_y = 0.1 N m, f_cmd = 0 on Titan -> fA = fB = -0.3129 N, fC = fD = +0.3129 N,
+    top PX4 motors 2 and 4 and base PX4 motors 1 and 3 at 205.9 rad/s, the others stopped."""
+    M = np.array([[1, 1, 1, 1], [-C, C, C, -C], [-C, -C, C, C], [-K_TAU, K_TAU, -K_TAU, K_TAU]])
     f = np.linalg.solve(M, [0.0, 0.0, 0.1, 0.0])
-    np.testing.assert_allclose(f, [-0.3125, -0.3125, 0.3125, 0.3125], atol=1e-12)
-    assert CFG.cobot.k_t(CFG.world) == pytest.approx(7.38e-6, rel=1e-3)
-    assert np.sqrt(0.3125 / CFG.cobot.k_t(CFG.world)) == pytest.approx(205.8, abs=0.1)
+    np.testing.assert_allclose(f, [-0.3129, -0.3129, 0.3129, 0.3129], atol=1e-4)
+    kt = CFG.cobot.k_t(CFG.world)
+    n_top, n_base = [0.0] * 4, [0.0] * 4
+    for k in range(4):
+        if f[k] >= 0:
+            n_top[geometry.PAIR_TO_TOP_PX4[k]] = float(np.sqrt(f[k] / kt))
+        else:
+            n_base[geometry.PAIR_TO_BASE_PX4[k]] = float(np.sqrt(-f[k] / kt))
+    np.testing.assert_allclose(n_top, [0.0, 205.9, 0.0, 205.9], atol=0.05)
+    np.testing.assert_allclose(n_base, [205.9, 0.0, 205.9, 0.0], atol=0.05)
+    # the rotors' own wrench: pure torque about y_P
+    rotors = geometry.pair_rotors_P(CFG.cobot, H)
+    speeds = [n_top[geometry.PAIR_TO_TOP_PX4[k]] for k in range(4)]
+    speeds += [n_base[geometry.PAIR_TO_BASE_PX4[k]] for k in range(4)]
+    force, torque = np.zeros(3), np.zeros(3)
+    for rotor, n in zip(rotors, speeds, strict=True):
+        fi = kt * n * n
+        force += fi * np.array(rotor.thrust_axis)
+        torque += np.cross(rotor.position_m, fi * np.array(rotor.thrust_axis))
+        torque += K_TAU * fi * np.array(rotor.reaction_axis)
+    np.testing.assert_allclose(force, 0.0, atol=1e-12)
+    np.testing.assert_allclose(torque, [0.0, 0.1, 0.0], atol=1e-12)
 
 
 def test_body_rates_of_either_cobot_map_to_P() -> None:
