@@ -20,7 +20,7 @@ from .config import SimConfig
 from .physics import layout as L  # noqa: N812
 from .physics.battery import battery_state
 from .physics.contact import extent_below, rest_hold, terrain_plane
-from .physics.docking import latch, top_gap_and_alignment
+from .physics.docking import latch, sync_docked, top_gap_and_alignment
 from .physics.kernel import advance
 from .physics.pack import StepOptions, cobot_params, cobot_rotor_table, global_params, pair_tables
 from .physics.quat import from_rotvec, rotate, rotate_inv
@@ -55,6 +55,7 @@ class World:
         base_index: int = 1,
         top_index: int = 0,
         start_docked: bool = False,
+        initial_pair_roll_rate_rad_s: float = 0.0,
         options: StepOptions | None = None,
         sensor_noise: SensorNoise | None = None,
         limits: RequestLimits | None = None,
@@ -94,7 +95,7 @@ class World:
         if start_docked:
             if not has_pair:
                 raise ValueError("start_docked needs at least two Cobots")
-            self._start_docked()
+            self._start_docked(initial_pair_roll_rate_rad_s)
 
     # --- set-up --------------------------------------------------------------------------------
     def _place(self, positions: Sequence[Vec3] | None, yaws: Sequence[float] | None) -> None:
@@ -117,13 +118,22 @@ class World:
                 rest_hold(S, i, self._CP, gx, gy, gz, nx, ny, nz, False)
         S[self._n, L.QW] = 1.0
 
-    def _start_docked(self) -> None:
-        S, base, top = self._S, self.base_index, self.top_index
+    def _start_docked(self, roll_rate_rad_s: float) -> None:
+        """The pair docked on the ground at the base's position, rolling at the given rate about y_P."""
+        S, base = self._S, self.base_index
         gx, gy, gz, nx, ny, nz = terrain_plane(self._TP, S[base, L.PX], S[base, L.PX + 1])
         rest_hold(S, base, self._CP, gx, gy, gz, nx, ny, nz, True)
         latch(S, self._CP, self._G, self._CNT)
         self._CNT[L.CNT_LATCHES] = 0
-        S[top, L.SUPPORT] = -1.0
+        b = self._n
+        S[b, L.VX : L.VX + 3] = 0.0
+        yx, yy, yz = rotate(S[b, L.QW], S[b, L.QW + 1], S[b, L.QW + 2], S[b, L.QW + 3], 0.0, 1.0, 0.0)
+        # v = w l (y x n): the no-slip velocity of the axis
+        ex, ey, ez = yy * nz - yz * ny, yz * nx - yx * nz, yx * ny - yy * nx
+        v = roll_rate_rad_s * self._G[L.G_PAIR_L]
+        S[b, L.VX], S[b, L.VX + 1], S[b, L.VX + 2] = v * ex, v * ey, v * ez
+        S[b, L.WX + 1] = roll_rate_rad_s
+        sync_docked(S, self._CP, self._G)
 
     # --- WorldLike -----------------------------------------------------------------------------
     @property
@@ -254,7 +264,7 @@ class World:
         return self._sensors[index].estimate(self.t_s, self._vec(index, L.PX), self._vec(index, L.VX), q)
 
     def _top_on_base(self) -> bool:
-        return self.top_index >= 0 and self._S[self.top_index, L.SUPPORT] == float(self.base_index)
+        return bool(self.top_index >= 0 and self._S[self.top_index, L.SUPPORT] == float(self.base_index))
 
     def dock_status(self, index: int) -> DockStatus:
         self._check(index)
@@ -268,7 +278,7 @@ class World:
             sides=(side, side),
             partner_index=self._partner(index) if (docked or contact) else -1,
             docked=docked,
-            dock_pose=bool(r[L.DOCK_POSE] > 0.5) and r[L.MODE] != L.MODE_FLIPPING,
+            dock_pose=bool(r[L.DOCK_POSE] > 0.5 and r[L.MODE] != L.MODE_FLIPPING),
         )
 
     def set_pem(self, index: int, engage: bool) -> Refusal | None:

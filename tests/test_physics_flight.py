@@ -40,23 +40,29 @@ def test_terminal_velocity_from_quadratic_drag() -> None:
 
 def test_hover_needs_m_g_of_total_thrust() -> None:
     cfg = load_config("titan")
-    w = World(cfg, cobot_count=1, initial_positions_ned_m=[(0.0, 0.0, -10.0)])
     n = _hover(cfg)
-    w.set_rotor_speed_cmd(0, (n, n, n, n))
-    w.step(1.0)  # the motor lag (20 ms) has settled
+    w = World(
+        cfg, cobot_count=1, initial_positions_ned_m=[(0.0, 0.0, -10.0)], initial_rotor_speed_rad_s=[(n,) * 4]
+    )
+    w.step(5.0)
     s = w.cobot_state(0)
     thrust = 4.0 * cfg.cobot.k_t(cfg.world) * s.rotor_speed_rad_s[0] ** 2
-    assert thrust == pytest.approx(cfg.cobot.mass_kg * cfg.world.gravity_m_s2, rel=1e-9)
-    v0 = s.v_ned_m_s[2]
-    w.step(1.0)
-    v1 = w.cobot_state(0).v_ned_m_s[2]
-    assert abs(v1) < abs(v0)  # only drag acts on the small sink left from the spin-up
-    assert w.cobot_state(0).specific_force_B_m_s2[2] == pytest.approx(-cfg.world.gravity_m_s2, abs=5e-3)
-    # 2 % more thrust climbs at 2 % of g
+    assert thrust == pytest.approx(cfg.cobot.mass_kg * cfg.world.gravity_m_s2, rel=1e-12)
+    assert s.p_ned_m[2] == pytest.approx(-10.0, abs=1e-9)
+    assert s.v_ned_m_s == pytest.approx((0.0, 0.0, 0.0), abs=1e-9)
+    assert s.specific_force_B_m_s2 == pytest.approx((0.0, 0.0, -cfg.world.gravity_m_s2), abs=1e-9)
+
+
+def test_extra_thrust_accelerates_as_newton_says() -> None:
+    cfg = load_config("earth", ["cobot.drag_coefficient=0.0"])
+    n = _hover(cfg)
+    w = World(
+        cfg, cobot_count=1, initial_positions_ned_m=[(0.0, 0.0, -10.0)], initial_rotor_speed_rad_s=[(n,) * 4]
+    )
     w.set_rotor_speed_cmd(0, (n * math.sqrt(1.02),) * 4)
-    w.step(0.5)
-    a = w.cobot_state(0).specific_force_B_m_s2[2] + cfg.world.gravity_m_s2
-    assert a == pytest.approx(-0.02 * cfg.world.gravity_m_s2, rel=0.05)
+    w.step(30.0 * cfg.cobot.motor_time_constant_s)  # the motor lag has settled
+    a_up = -(w.cobot_state(0).specific_force_B_m_s2[2] + cfg.world.gravity_m_s2)
+    assert a_up == pytest.approx(0.02 * cfg.world.gravity_m_s2, rel=1e-6)
 
 
 def test_yaw_torque_spins_the_cobot_about_z_in_the_px4_sense() -> None:

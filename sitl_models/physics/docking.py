@@ -29,7 +29,7 @@ from numpy.typing import NDArray
 from . import layout as L  # noqa: N812
 from .contact import extent_below, lifts_off, rest_hold, terrain_plane
 from .jit import jit
-from .quat import mul, rotate, rotate_inv
+from .quat import mul, normalize4, rotate, rotate_inv
 
 Arr = NDArray[np.float64]
 IArr = NDArray[np.int64]
@@ -155,7 +155,7 @@ def sync_docked(S: Arr, CP: Arr, G: Arr) -> None:
             S[c, L.AX + k] = S[b, L.AX + k] + a[k]
         if sign > 0.0:  # the top is turned 180 deg about x_P
             q = mul(q0, q1, q2, q3, 0.0, 1.0, 0.0, 0.0)
-            S[c, L.QW], S[c, L.QW + 1], S[c, L.QW + 2], S[c, L.QW + 3] = q
+            S[c, L.QW], S[c, L.QW + 1], S[c, L.QW + 2], S[c, L.QW + 3] = normalize4(q[0], q[1], q[2], q[3])
             S[c, L.WX], S[c, L.WX + 1], S[c, L.WX + 2] = wx, -wy, -wz
             S[c, L.ALX], S[c, L.ALX + 1], S[c, L.ALX + 2] = ax, -ay, -az
         else:

@@ -165,6 +165,11 @@ def rolling_step(S: Arr, CP: Arr, PROT: Arr, PMAP: IArr, G: Arr, TP: Arr, dt: fl
         w_new = w + (drive - sgn * resist) / inertia * dt
         if w_new * sgn < 0.0:  # resistance cannot reverse the motion: stop at zero
             w_new = 0.0
+    if w == 0.0 and w_new == 0.0:  # at rest: hold the pose exactly (no re-projection jitter)
+        for k in range(3):
+            S[b, L.AX + k] = 0.0
+            S[b, L.ALX + k] = 0.0
+        return
     alpha = (w_new - w) / dt
     dq = from_rotvec(0.0, 0.5 * (w + w_new) * dt, 0.0)
     q = mul(S[b, L.QW], S[b, L.QW + 1], S[b, L.QW + 2], S[b, L.QW + 3], dq[0], dq[1], dq[2], dq[3])
