@@ -1,0 +1,240 @@
+"""``shapeshifter sitl``: the physics plus one PX4-like MAVLink vehicle per Cobot.
+
+Ports as PX4 SITL (instance N = Cobot N, sysid N+1, compid 1):
+
+* API/offboard link: binds ``--api-bind-base``+N (14580+N), sends to ``--api-remote-base``+N
+  (14540+N) until a client talks, then to whoever sent last (MAVSDK: ``udpin://0.0.0.0:14540``).
+* GCS link: binds ``--gcs-bind-base``+N (18570+N), sends to ``--gcs-remote-port`` (14550);
+  ``--no-gcs-link`` disables it, ``--key FILE`` signs it (MAVLink 2 signing).
+
+Explicit per-Cobot lists (``--api-bind-ports 0,0``: 0 lets the OS choose) override the bases. When
+the sockets are bound a JSON line ``{"event": "ready", ...}`` with every port goes to stdout; on exit
+a JSON line ``{"event": "stopped", ...}`` with the counters.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import signal
+import socket
+import sys
+from collections.abc import Sequence
+from types import FrameType
+from typing import Any
+
+from .config.cli import add_config_arguments
+from .config.loader import ConfigError, dump_effective, load_config
+from .sim_loop import LoopOptions, SimLoop
+from .terrain import terrain_by_name
+from .vehicle.link import Signing, UdpMavLink, read_key_file
+from .vehicle.vehicle import Vehicle
+from .world import World
+
+log = logging.getLogger("shapeshifter.sitl")
+
+
+def _ports(text: str) -> list[int]:
+    try:
+        ports = [int(x) for x in text.split(",") if x.strip()]
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(f"expected comma-separated port numbers, got {text!r}") from exc
+    if any(not 0 <= p <= 65535 for p in ports):
+        raise argparse.ArgumentTypeError(f"ports must be in 0..65535, got {text!r}")
+    return ports
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    add_config_arguments(parser)
+    parser.add_argument("--cobots", type=int, default=2, help="number of Cobots (default 2)")
+    parser.add_argument(
+        "--terrain", choices=("flat", "slope", "sotra"), default="flat", help="terrain (default flat)"
+    )
+    parser.add_argument("--slope-deg", type=float, default=5.0, help="slope of --terrain slope, uphill north")
+    parser.add_argument(
+        "--base-index", type=int, default=1, help="the base Cobot (reversed propellers), default 1"
+    )
+    parser.add_argument(
+        "--speed", type=float, default=1.0, help="simulation speed x real time; 0 = as fast as possible"
+    )
+    parser.add_argument(
+        "--lockstep", action="store_true", help="advance only as the API clients answer TIMESYNC"
+    )
+    parser.add_argument(
+        "--lockstep-timeout", type=float, default=1.0, help="wall seconds before free-running"
+    )
+    parser.add_argument(
+        "--lockstep-start-timeout", type=float, default=10.0, help="same, before the first reply"
+    )
+    parser.add_argument("--seed", type=int, default=0, help="sensor noise seed")
+    parser.add_argument(
+        "--key", metavar="FILE", help="MAVLink 2 signing key for the GCS link (32 bytes or 64 hex)"
+    )
+    parser.add_argument(
+        "--duration", type=float, default=None, help="stop after this much simulated time [s]"
+    )
+    parser.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1)")
+    parser.add_argument("--remote-host", default="127.0.0.1", help="where the default remotes are")
+    parser.add_argument("--api-bind-base", type=int, default=14580)
+    parser.add_argument("--api-remote-base", type=int, default=14540)
+    parser.add_argument("--gcs-bind-base", type=int, default=18570)
+    parser.add_argument("--gcs-remote-port", type=int, default=14550)
+    parser.add_argument("--api-bind-ports", type=_ports, help="per-Cobot list, overrides --api-bind-base")
+    parser.add_argument("--api-remote-ports", type=_ports, help="per-Cobot list, overrides --api-remote-base")
+    parser.add_argument("--gcs-bind-ports", type=_ports, help="per-Cobot list, overrides --gcs-bind-base")
+    parser.add_argument(
+        "--no-gcs-link", action="store_true", help="no GCS link (the companion routes the GCS)"
+    )
+    parser.add_argument("--log-level", default="WARNING", help="logging level (default WARNING)")
+
+
+def _list(explicit: list[int] | None, base: int, n: int, what: str) -> list[int]:
+    if explicit is None:
+        return [base + i for i in range(n)]
+    if len(explicit) != n:
+        raise ValueError(f"{what}: {len(explicit)} ports for {n} Cobots")
+    return explicit
+
+
+def _bind(host: str, port: int) -> socket.socket:
+    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 20)
+    s.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, 1 << 20)
+    try:
+        s.bind((host, port))
+    except OSError:
+        s.close()
+        raise
+    return s
+
+
+def build(args: argparse.Namespace) -> tuple[World, list[Vehicle], SimLoop]:
+    """World, vehicles (with bound sockets) and loop from parsed options."""
+    cfg = load_config(args.world, args.overrides)
+    n = args.cobots
+    if not 1 <= n <= 16:
+        raise ValueError(f"--cobots must be in 1..16, got {n}")
+    world = World(
+        cfg,
+        terrain=terrain_by_name(args.terrain, args.slope_deg),
+        cobot_count=n,
+        seed=args.seed,
+        base_index=args.base_index if n >= 2 else 1,
+        top_index=(0 if args.base_index != 0 else 1) if n >= 2 else 0,
+    )
+    api_bind = _list(args.api_bind_ports, args.api_bind_base, n, "--api-bind-ports")
+    api_remote = _list(args.api_remote_ports, args.api_remote_base, n, "--api-remote-ports")
+    gcs_bind = _list(args.gcs_bind_ports, args.gcs_bind_base, n, "--gcs-bind-ports")
+    key = read_key_file(args.key) if args.key else None
+    vehicles = []
+    for i in range(n):
+        api = UdpMavLink(
+            _bind(args.host, api_bind[i]), (args.remote_host, api_remote[i]), i + 1, 1, f"cobot{i}-api"
+        )
+        gcs = None
+        if not args.no_gcs_link:
+            signing = Signing(key, link_id=i) if key is not None else None
+            gcs = UdpMavLink(
+                _bind(args.host, gcs_bind[i]),
+                (args.remote_host, args.gcs_remote_port),
+                i + 1,
+                1,
+                f"cobot{i}-gcs",
+                signing=signing,
+            )
+        reversed_spin = n >= 2 and i == world.base_index
+        vehicles.append(Vehicle(world, i, cfg, api, gcs, reversed_spin=reversed_spin))
+    opts = LoopOptions(
+        speed=args.speed,
+        lockstep=args.lockstep,
+        lockstep_timeout_s=args.lockstep_timeout,
+        lockstep_start_timeout_s=args.lockstep_start_timeout,
+    )
+    return world, vehicles, SimLoop(world, vehicles, opts)
+
+
+def describe(vehicles: Sequence[Vehicle], args: argparse.Namespace) -> dict[str, Any]:
+    cobots = []
+    for v in vehicles:
+        d: dict[str, Any] = {
+            "index": v.index,
+            "sysid": v.sysid,
+            "base": v.reversed_spin,
+            "api_bind": v.api.local_port,
+            "api_remote": v.api.default_remote[1] if v.api.default_remote else None,
+        }
+        if v.gcs is not None:
+            d["gcs_bind"] = v.gcs.local_port
+            d["gcs_remote"] = v.gcs.default_remote[1] if v.gcs.default_remote else None
+            d["signed"] = v.gcs.signing is not None
+        cobots.append(d)
+    return {
+        "event": "ready",
+        "world": args.world,
+        "speed": args.speed,
+        "lockstep": args.lockstep,
+        "cobots": cobots,
+    }
+
+
+def counters(world: World, vehicles: Sequence[Vehicle], loop: SimLoop) -> dict[str, Any]:
+    return {
+        "event": "stopped",
+        "loop": loop.stats.as_dict(),
+        "world": world.counters,
+        "vehicles": [
+            {
+                "sysid": v.sysid,
+                "vehicle": dict(v.counters),
+                "motors": {
+                    "accepted": v.motors.accepted,
+                    "lost": v.motors.lost,
+                    "timeouts": v.motors.timeouts,
+                },
+                "links": {lk.name: dict(lk.counters) for lk in v.links},
+            }
+            for v in vehicles
+        ],
+    }
+
+
+def run(args: argparse.Namespace) -> int:
+    logging.basicConfig(
+        level=getattr(logging, str(args.log_level).upper(), logging.WARNING),
+        format="%(asctime)s %(name)s %(levelname)s %(message)s",
+        stream=sys.stderr,
+    )
+    if args.print_config:
+        print(dump_effective(args.world, args.overrides))
+        return 0
+    try:
+        world, vehicles, loop = build(args)
+    except (ConfigError, ValueError, OSError) as exc:
+        print(f"shapeshifter sitl: {exc}", file=sys.stderr)
+        return 2
+
+    def _stop(signum: int, _frame: FrameType | None) -> None:
+        loop.stop_requested = True
+
+    signal.signal(signal.SIGINT, _stop)
+    signal.signal(signal.SIGTERM, _stop)
+    print(json.dumps(describe(vehicles, args)), flush=True)
+    try:
+        loop.run(args.duration)
+    finally:
+        print(json.dumps(counters(world, vehicles, loop)), flush=True)
+        for v in vehicles:
+            for lk in v.links:
+                lk.close()
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="shapeshifter sitl", description=__doc__)
+    add_arguments(parser)
+    return run(parser.parse_args(argv))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,374 @@
+"""Arming, flight modes and failsafes of one Cobot, in the manner of PX4's commander and navigator.
+
+No I/O and no clock of its own: every call carries the vehicle time. Requests return an
+``Outcome`` (a MAV_RESULT and, for refusals, the reason PX4 would print), and ``update`` turns
+the mode into the setpoint for the flight controller. Messages for the operator collect in
+``outbox`` as (MAV_SEVERITY, text).
+
+Emulated: arm/disarm with PX4's refusals (no disarm in the air unless forced with 21196), takeoff
+to MIS_TAKEOFF_ALT (or a given AMSL altitude), Hold (loiter at the stopping point, or a
+reposition target), Land (descend at MPC_LAND_SPEED, auto-disarm COM_DISARM_LAND after landing),
+Return (climb to RTL_RETURN_ALT above home, fly home at MPC_XY_CRUISE, land), Offboard (needs a
+fresh setpoint stream to enter; falls back to COM_OBL_RC_ACT after COM_OF_LOSS_T without one),
+preflight auto-disarm (COM_DISARM_PRFLT), battery warnings and COM_LOW_BAT_ACT, termination.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from mavlink_dialect.generated import shapeshifter as mavlink
+
+from .auto_reference import Limits, Reference, advance, reached, stopping_point
+from .flight_controller import AttitudeSetpoint, Idle, RateSetpoint, Setpoint, Stop
+from .land_detector import LandState, land_detect
+from .params import ParamStore
+from .position_control import NAN, TrajectorySetpoint
+from .px4_modes import FlightMode
+from .quat import Quat, Vec3
+
+ACCEPTED = mavlink.MAV_RESULT_ACCEPTED
+TEMP_REJECTED = mavlink.MAV_RESULT_TEMPORARILY_REJECTED
+DENIED = mavlink.MAV_RESULT_DENIED
+FORCE_DISARM_MAGIC = 21196.0
+SEV_INFO = mavlink.MAV_SEVERITY_INFO
+SEV_WARNING = mavlink.MAV_SEVERITY_WARNING
+SEV_CRITICAL = mavlink.MAV_SEVERITY_CRITICAL
+SEV_EMERGENCY = mavlink.MAV_SEVERITY_EMERGENCY
+
+OffboardSetpoint = TrajectorySetpoint | AttitudeSetpoint | RateSetpoint
+
+
+@dataclass(frozen=True, slots=True)
+class Outcome:
+    result: int
+    reason: str = ""
+
+
+OK = Outcome(ACCEPTED)
+
+
+@dataclass(frozen=True, slots=True)
+class Sensed:
+    """What the commander reads each tick (estimate for control, physics flags for contact)."""
+
+    t_s: float
+    p_ned_m: Vec3
+    v_ned_m_s: Vec3
+    q_ned_frd: Quat
+    on_ground: bool
+    docked: bool
+    dock_pose: bool
+    battery_fraction: float
+
+
+@dataclass(slots=True)
+class _Auto:
+    target: Vec3
+    ref: Reference
+    rtl_phase: str = ""  # "climb", "return", "land" in Return
+
+
+@dataclass(slots=True)
+class Commander:
+    params: ParamStore
+    hover_thrust_N: float
+    home_ned_m: Vec3 = (0.0, 0.0, 0.0)
+    armed: bool = False
+    mode: FlightMode = FlightMode.HOLD
+    engaged: bool = False  # the flight controller flies (False: idle on the ground)
+    land: LandState = field(default_factory=LandState)
+    terminated: bool = False
+    flown_since_arming: bool = False
+    armed_t_s: float = 0.0
+    landed_t_s: float = 0.0
+    offboard_sp: OffboardSetpoint | None = None
+    offboard_t_s: float = -math.inf
+    failsafe: str = ""
+    battery_level: int = 0  # 0 ok, 1 low, 2 critical, 3 emergency
+    home_changed: bool = True
+    last_thrust_cmd_N: float = 0.0
+    outbox: list[tuple[int, str]] = field(default_factory=list)
+    _auto: _Auto | None = None
+    _last: Sensed | None = None
+
+    # ---- helpers -------------------------------------------------------------------------
+    @property
+    def landed(self) -> bool:
+        return self.land.landed
+
+    def _say(self, severity: int, text: str) -> None:
+        self.outbox.append((severity, text))
+
+    def _limits(self, cruise: bool = False) -> Limits:
+        g = self.params.get
+        v_xy = g("MPC_XY_CRUISE") if cruise else g("MPC_XY_VEL_MAX")
+        return Limits(
+            v_xy_m_s=min(v_xy, g("MPC_XY_VEL_MAX")),
+            v_up_m_s=g("MPC_TKO_SPEED") if self.mode is FlightMode.TAKEOFF else g("MPC_Z_VEL_MAX_UP"),
+            v_dn_m_s=g("MPC_Z_VEL_MAX_DN"),
+            a_xy_m_s2=g("MPC_ACC_HOR"),
+            a_z_m_s2=min(g("MPC_ACC_UP_MAX"), g("MPC_ACC_DOWN_MAX")),
+        )
+
+    def offboard_available(self, t_s: float) -> bool:
+        """PX4: a setpoint newer than the loss timeout; we also ask for >= 2 Hz (0.5 s)."""
+        window = min(0.5, self.params.get("COM_OF_LOSS_T"))
+        return self.offboard_sp is not None and t_s - self.offboard_t_s <= window
+
+    def landed_state(self) -> int:
+        """MAV_LANDED_STATE for EXTENDED_SYS_STATE."""
+        if self.landed:
+            if self.armed and self.engaged:
+                return int(mavlink.MAV_LANDED_STATE_TAKEOFF)
+            return int(mavlink.MAV_LANDED_STATE_ON_GROUND)
+        if self.mode is FlightMode.TAKEOFF:
+            return int(mavlink.MAV_LANDED_STATE_TAKEOFF)
+        if self.mode is FlightMode.LAND or (self._auto is not None and self._auto.rtl_phase == "land"):
+            return int(mavlink.MAV_LANDED_STATE_LANDING)
+        return int(mavlink.MAV_LANDED_STATE_IN_AIR)
+
+    # ---- requests ------------------------------------------------------------------------
+    def arm(self, s: Sensed) -> Outcome:
+        if self.armed:
+            return OK
+        if self.terminated:
+            return Outcome(TEMP_REJECTED, "Arming denied: flight terminated, restart the simulator")
+        if s.battery_fraction < self.params.get("BAT_CRIT_THR"):
+            return Outcome(TEMP_REJECTED, f"Arming denied: battery {s.battery_fraction:.0%} below critical")
+        if self.mode is FlightMode.OFFBOARD and not self.offboard_available(s.t_s):
+            return Outcome(TEMP_REJECTED, "Arming denied: no offboard setpoint stream")
+        self.armed = True
+        self.armed_t_s = s.t_s
+        self.flown_since_arming = False
+        self.engaged = False
+        if self.landed:
+            self.home_ned_m = s.p_ned_m
+            self.home_changed = True
+        self._say(SEV_INFO, "Armed by external command")
+        if self.mode is FlightMode.TAKEOFF:
+            self._enter(FlightMode.TAKEOFF, s)
+        return OK
+
+    def disarm(self, s: Sensed, force: bool, reason: str = "external command") -> Outcome:
+        if not self.armed:
+            return OK
+        if not self.landed and not force and not s.docked:
+            return Outcome(TEMP_REJECTED, "Disarming denied: not landed")
+        self.armed = False
+        self.engaged = False
+        self._auto = None
+        self._say(SEV_INFO, f"Disarmed by {reason}")
+        return OK
+
+    def set_mode(self, mode: FlightMode, s: Sensed) -> Outcome:
+        if mode is FlightMode.OFFBOARD and not self.offboard_available(s.t_s):
+            return Outcome(TEMP_REJECTED, "Switching to Offboard is currently not available")
+        if mode is FlightMode.TAKEOFF and (s.docked or s.dock_pose):
+            return Outcome(TEMP_REJECTED, "Takeoff denied: docked or in dock pose")
+        self.failsafe = ""
+        self._enter(mode, s)
+        return OK
+
+    def takeoff(self, s: Sensed, z_target_ned_m: float | None) -> Outcome:
+        if not self.armed:
+            return Outcome(TEMP_REJECTED, "Takeoff denied: disarmed, arm first")
+        if s.docked or s.dock_pose:
+            return Outcome(
+                TEMP_REJECTED, "Takeoff denied: docked or in dock pose, release and turn over first"
+            )
+        self.failsafe = ""
+        self._enter(FlightMode.TAKEOFF, s, z_target_ned_m)
+        return OK
+
+    def reposition(self, s: Sensed, target_ned_m: Vec3) -> Outcome:
+        if not self.armed or self.landed:
+            return Outcome(TEMP_REJECTED, "Reposition denied: not flying")
+        self._enter(FlightMode.HOLD, s)
+        if self._auto is not None:
+            self._auto.target = target_ned_m
+        return OK
+
+    def terminate(self, s: Sensed) -> Outcome:
+        self.terminated = True
+        self.armed = False
+        self.engaged = False
+        self._say(SEV_EMERGENCY, "Flight termination active: motors off")
+        return OK
+
+    def offboard_setpoint(self, sp: OffboardSetpoint, t_s: float) -> None:
+        self.offboard_sp = sp
+        self.offboard_t_s = t_s
+
+    def offboard_keepalive(self, t_s: float) -> None:
+        """A direct motor command counts as an offboard signal (as PX4 <= 1.13 actuator controls)."""
+        self.offboard_t_s = t_s
+        if self.offboard_sp is None:
+            self.offboard_sp = TrajectorySetpoint()
+
+    # ---- mode entry ----------------------------------------------------------------------
+    def _enter(self, mode: FlightMode, s: Sensed, z_target_ned_m: float | None = None) -> None:
+        if mode is not self.mode:
+            self._say(SEV_INFO, f"Mode: {mode.name.capitalize()}")
+        self.mode = mode
+        p, v = s.p_ned_m, s.v_ned_m_s
+        lim = self._limits()
+        if mode is FlightMode.TAKEOFF:
+            alt = self.params.get("MIS_TAKEOFF_ALT")
+            z = z_target_ned_m if z_target_ned_m is not None else min(self.home_ned_m[2], p[2]) - alt
+            self._auto = _Auto((p[0], p[1], z), Reference(p, (0.0, 0.0, 0.0) if self.landed else v))
+        elif mode in (FlightMode.HOLD, FlightMode.LAND):
+            self._auto = _Auto(stopping_point(p, v, lim), Reference(p, v))
+        elif mode is FlightMode.RTL:
+            climb_z = min(p[2], self.home_ned_m[2] - self.params.get("RTL_RETURN_ALT"))
+            self._auto = _Auto((p[0], p[1], climb_z), Reference(p, v), rtl_phase="climb")
+        else:
+            self._auto = None
+
+    # ---- the tick ------------------------------------------------------------------------
+    def update(self, s: Sensed, dt_s: float) -> Setpoint:
+        self._last = s
+        self._battery(s)
+        lost = s.t_s - self.offboard_t_s > self.params.get("COM_OF_LOSS_T")
+        if self.armed and self.mode is FlightMode.OFFBOARD and lost:
+            self._offboard_lost(s)
+        self.land = land_detect(
+            self.land,
+            s.t_s,
+            self.engaged,
+            s.on_ground,
+            s.v_ned_m_s[2],
+            self.last_thrust_cmd_N,
+            self.hover_thrust_N,
+        )
+        if not self.armed:
+            self.engaged = False
+            return Stop()
+        if s.docked or s.dock_pose:
+            self.engaged = False
+            return Stop()
+        if not self.landed:
+            self.flown_since_arming = True
+        sp = self._mode_setpoint(s, dt_s)
+        if self.landed:
+            wants = self._wants_lift(sp, s)
+            if self.engaged and not wants:
+                self.engaged = False
+                self.landed_t_s = s.t_s
+                if self.flown_since_arming:
+                    self._say(SEV_INFO, "Landing detected")
+            elif not self.engaged and wants:
+                self.engaged = True
+        else:
+            self.engaged = True
+        if self.landed and not self.engaged:
+            self._auto_disarm(s)
+            return Idle() if self.armed else Stop()
+        return sp
+
+    def _wants_lift(self, sp: Setpoint, s: Sensed) -> bool:
+        if self.mode is FlightMode.TAKEOFF:
+            return True
+        if self.mode is not FlightMode.OFFBOARD:
+            return False
+        if isinstance(sp, TrajectorySetpoint):
+            vz, z, az = sp.v_ned_m_s[2], sp.p_ned_m[2], sp.a_ned_m_s2[2]
+            return (
+                (math.isfinite(vz) and vz < -0.1)
+                or (math.isfinite(z) and z < s.p_ned_m[2] - 0.2)
+                or (math.isfinite(az) and az < -0.1)
+            )
+        if isinstance(sp, AttitudeSetpoint | RateSetpoint):
+            return sp.thrust_N > 1.05 * self.hover_thrust_N
+        return False
+
+    def _mode_setpoint(self, s: Sensed, dt_s: float) -> Setpoint:
+        mode = self.mode
+        if mode is FlightMode.OFFBOARD:
+            return self.offboard_sp if self.offboard_sp is not None else TrajectorySetpoint(p_ned_m=s.p_ned_m)
+        a = self._auto
+        if a is None:
+            self._enter(mode, s)
+            a = self._auto
+            assert a is not None
+        if mode is FlightMode.LAND or a.rtl_phase == "land":
+            a.ref = advance(a.ref, (a.target[0], a.target[1], s.p_ned_m[2]), self._limits(), dt_s)
+            land_v = self.params.get("MPC_LAND_SPEED")
+            return TrajectorySetpoint(
+                p_ned_m=(a.ref.p_ned_m[0], a.ref.p_ned_m[1], NAN),
+                v_ned_m_s=(a.ref.v_ned_m_s[0], a.ref.v_ned_m_s[1], land_v),
+            )
+        cruise = mode is FlightMode.RTL
+        a.ref = advance(a.ref, a.target, self._limits(cruise), dt_s)
+        if (
+            mode is FlightMode.TAKEOFF
+            and reached(a.ref, a.target, 0.05)
+            and abs(s.p_ned_m[2] - a.target[2]) < 0.3
+        ):
+            self._say(SEV_INFO, "Takeoff complete")
+            self.mode = FlightMode.HOLD
+            self._say(SEV_INFO, "Mode: Hold")
+        elif mode is FlightMode.RTL and reached(a.ref, a.target, 0.05):
+            if a.rtl_phase == "climb":
+                a.rtl_phase = "return"
+                a.target = (self.home_ned_m[0], self.home_ned_m[1], a.target[2])
+            elif a.rtl_phase == "return":
+                a.rtl_phase = "land"
+                self._say(SEV_INFO, "Return: landing at home")
+        return TrajectorySetpoint(p_ned_m=a.ref.p_ned_m, v_ned_m_s=a.ref.v_ned_m_s)
+
+    def _offboard_lost(self, s: Sensed) -> None:
+        act = self.params.get_int("COM_OBL_RC_ACT")
+        self.failsafe = "offboard loss"
+        if act == 6:
+            self._say(SEV_CRITICAL, "Failsafe: no offboard setpoints, terminating")
+            self.terminate(s)
+            return
+        if act == 7:
+            self._say(SEV_CRITICAL, "Failsafe: no offboard setpoints, disarming")
+            self.disarm(s, force=True, reason="failsafe")
+            self.mode = FlightMode.HOLD
+            return
+        mode = {3: FlightMode.RTL, 4: FlightMode.LAND}.get(act, FlightMode.HOLD)
+        self._say(SEV_CRITICAL, f"Failsafe: no offboard setpoints, switching to {mode.name.capitalize()}")
+        self._enter(mode, s)
+
+    def _auto_disarm(self, s: Sensed) -> None:
+        g = self.params.get
+        if self.flown_since_arming:
+            limit, why = g("COM_DISARM_LAND"), "auto disarm on land"
+            since = self.landed_t_s
+        else:
+            limit, why = g("COM_DISARM_PRFLT"), "auto preflight disarming"
+            since = self.armed_t_s
+        if limit >= 0.0 and s.t_s - since >= limit:
+            self.disarm(s, force=False, reason=why)
+
+    def _battery(self, s: Sensed) -> None:
+        g = self.params.get
+        f = s.battery_fraction
+        level = (
+            3
+            if f < g("BAT_EMERGEN_THR")
+            else 2
+            if f < g("BAT_CRIT_THR")
+            else 1
+            if f < g("BAT_LOW_THR")
+            else 0
+        )
+        if level <= self.battery_level:
+            return
+        self.battery_level = level
+        names = {1: "low", 2: "critical", 3: "emergency"}
+        sev = {1: SEV_WARNING, 2: SEV_CRITICAL, 3: SEV_EMERGENCY}[level]
+        self._say(sev, f"Battery {names[level]}: {f:.0%} remaining")
+        act = self.params.get_int("COM_LOW_BAT_ACT")
+        if not self.armed or self.landed:
+            return
+        if level == 2 and act in (1, 3) and self.mode is not FlightMode.LAND:
+            self.failsafe = "battery critical"
+            self._enter(FlightMode.RTL, s)
+        elif level == 3 and act in (2, 3):
+            self.failsafe = "battery emergency"
+            self._enter(FlightMode.LAND, s)

@@ -1,0 +1,62 @@
+"""Per-link message rates, with MAVLink's SET_MESSAGE_INTERVAL semantics, on vehicle time.
+
+``interval_us``: -1 stops the stream, 0 restores the link's default, > 0 sets the interval. A
+stream is at most once per vehicle tick (the IMU period, 4 ms): faster requests are clamped to it
+and GET_MESSAGE_INTERVAL reports what is actually used. Due times accumulate (next += interval),
+so a 30 Hz stream on a 250 Hz tick averages 30 Hz.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping
+
+
+class StreamTable:
+    def __init__(self, defaults_hz: Mapping[int, float], known_ids: Iterable[int], tick_s: float) -> None:
+        self._known = frozenset(known_ids)
+        self._tick_s = tick_s
+        self._default: dict[int, float | None] = {
+            mid: (1.0 / hz if hz > 0.0 else None) for mid, hz in defaults_hz.items()
+        }
+        self.interval_s: dict[int, float | None] = dict(self._default)
+        self._next: dict[int, float] = {}
+
+    def known(self, msg_id: int) -> bool:
+        return msg_id in self._known
+
+    def set_interval(self, msg_id: int, interval_us: float) -> bool:
+        """Apply SET_MESSAGE_INTERVAL; False for a message this vehicle cannot stream."""
+        if msg_id not in self._known or not math.isfinite(interval_us):
+            return False
+        if interval_us < 0:
+            self.interval_s[msg_id] = None
+        elif interval_us == 0:
+            self.interval_s[msg_id] = self._default.get(msg_id)
+        else:
+            self.interval_s[msg_id] = max(interval_us * 1e-6, self._tick_s)
+        self._next.pop(msg_id, None)
+        return True
+
+    def interval_us(self, msg_id: int) -> int:
+        """MESSAGE_INTERVAL.interval_us: -1 off, 0 unknown message, else the interval."""
+        if msg_id not in self._known:
+            return 0
+        iv = self.interval_s.get(msg_id)
+        return -1 if iv is None else round(iv * 1e6)
+
+    def due(self, t_s: float) -> list[int]:
+        """Ids due at vehicle time ``t_s`` (advances their schedule)."""
+        out = []
+        eps = 1e-9
+        for mid, iv in self.interval_s.items():
+            if iv is None:
+                continue
+            nxt = self._next.get(mid)
+            if nxt is None or t_s + eps >= nxt:
+                out.append(mid)
+                nxt = t_s + iv if nxt is None else nxt + iv
+                if nxt <= t_s:  # fell behind (time jumped): restart from now
+                    nxt = t_s + iv
+                self._next[mid] = nxt
+        return out

@@ -1,0 +1,372 @@
+"""The PX4-like MAVLink face of one simulated Cobot: messages in, rotor commands and telemetry out.
+
+A ``Vehicle`` is handed its world, its index and its links (``UdpMavLink``, opened by the caller).
+Per vehicle tick the loop calls ``control(dt)`` (commander -> flight controller or direct motor
+commands -> ``world.set_rotor_speed_cmd``) before the physics steps and ``publish()`` after them;
+``handle(msg, link)`` is called for every message as it arrives. Commands are in ``commands.py``,
+parameters in ``param_protocol.py``.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections import Counter
+from collections.abc import Callable
+from dataclasses import replace
+from typing import Any
+
+from mavlink_dialect.generated import shapeshifter as mavlink
+from sitl_models.config.params import SimConfig
+from sitl_models.world_api import WorldLike
+
+from . import commands, param_protocol
+from .commander import Commander, Sensed
+from .flight_controller import ControlOutput, ControlState, Stop, control_step
+from .geodesy import GeoOrigin, geo_to_ned
+from .link import UdpMavLink
+from .motor_direct import MotorDirect, MotorRefusal
+from .offboard import Refused, attitude_target, position_target
+from .position_control import TrajectorySetpoint
+from .px4_modes import FlightMode
+from .quat import yaw_of
+from .streams import StreamTable
+from .telemetry import API_RATES_HZ, BUILDERS, GCS_RATES_HZ, Snapshot
+from .vehicle_params import build_gains, make_store
+
+log = logging.getLogger("shapeshifter.sitl.vehicle")
+
+_TARGETED = {
+    "COMMAND_LONG",
+    "COMMAND_INT",
+    "PARAM_REQUEST_LIST",
+    "PARAM_REQUEST_READ",
+    "PARAM_SET",
+    "SET_POSITION_TARGET_LOCAL_NED",
+    "SET_POSITION_TARGET_GLOBAL_INT",
+    "SET_ATTITUDE_TARGET",
+    "SET_ACTUATOR_CONTROL_TARGET",
+    "SHAPESHIFTER_MOTOR_COMMAND",
+    "SET_MODE",
+}
+
+
+class Vehicle:
+    def __init__(
+        self,
+        world: WorldLike,
+        index: int,
+        cfg: SimConfig,
+        api: UdpMavLink,
+        gcs: UdpMavLink | None,
+        reversed_spin: bool,
+        tick_s: float = 0.004,
+        sysid_of: Callable[[int], int] | None = None,
+        on_timesync_reply: Callable[[UdpMavLink, int], None] | None = None,
+        extra_params: dict[str, float] | None = None,
+    ) -> None:
+        self.world = world
+        self.index = index
+        self.cfg = cfg
+        self.sysid = index + 1 if sysid_of is None else sysid_of(index)
+        self.compid = 1
+        self._sysid_of = sysid_of or (lambda i: i + 1)
+        self.api = api
+        self.gcs = gcs
+        self.links = [lk for lk in (api, gcs) if lk is not None]
+        self.tick_s = tick_s
+        self.reversed_spin = reversed_spin
+        self.params = make_store(cfg, self.sysid)
+        for name, value in (extra_params or {}).items():
+            self.params.set(name, value, force=True)
+        self._gains_version = -1
+        self.gains = build_gains(self.params, cfg, reversed_spin)
+        self.hover_N = cfg.cobot.mass_kg * cfg.world.gravity_m_s2
+        self.max_thrust_N = cfg.cobot.max_thrust_total_N
+        self.geo = GeoOrigin.of(cfg.world)
+        self.sample()
+        self.commander = Commander(self.params, self.hover_N, home_ned_m=self._est.p_ned_m)
+        self.ctrl = ControlState()
+        self.ctrl_out = ControlOutput((0.0, 0.0, 0.0, 0.0), 0.0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), None)
+        self.motors = MotorDirect(cfg.cobot.max_rotor_speed_rad_s(cfg.world))
+        self.streams = {id(api): StreamTable(API_RATES_HZ, BUILDERS, tick_s)}
+        if gcs is not None:
+            self.streams[id(gcs)] = StreamTable(GCS_RATES_HZ, BUILDERS, tick_s)
+        self.counters: Counter[str] = Counter()
+        self.on_timesync_reply = on_timesync_reply
+        self._said: dict[str, float] = {}
+
+    # ---- sensing -------------------------------------------------------------------------
+    def sample(self) -> None:
+        """Read the world once for this tick (the IMU and estimate draw seeded noise per call, so
+        the number of reads per tick must not depend on what arrives on the links)."""
+        w, i = self.world, self.index
+        self._st = w.cobot_state(i)
+        self._imu = w.imu(i)
+        self._est = w.estimate(i)
+        self._dock = w.dock_status(i)
+        st, est = self._st, self._est
+        self._sensed = Sensed(
+            t_s=w.t_s,
+            p_ned_m=est.p_ned_m,
+            v_ned_m_s=est.v_ned_m_s,
+            q_ned_frd=est.q_ned_frd,
+            on_ground=st.on_ground,
+            docked=st.docked,
+            dock_pose=st.dock_pose,
+            battery_fraction=st.battery.remaining_fraction,
+        )
+
+    @property
+    def sensed(self) -> Sensed:
+        return self._sensed
+
+    # ---- operator messages ---------------------------------------------------------------
+    def statustext(
+        self, severity: int, text: str, key: str | None = None, min_interval_s: float = 0.0
+    ) -> None:
+        """STATUSTEXT on every link (PX4 chunks long texts into 50-byte pieces with an id)."""
+        t = self.world.t_s
+        k = key or text
+        if min_interval_s > 0.0 and t - self._said.get(k, -math.inf) < min_interval_s:
+            self.counters["statustext_suppressed"] += 1
+            return
+        self._said[k] = t
+        log.info("sysid %d: %s", self.sysid, text)
+        data = text.encode("utf-8", errors="replace")
+        chunks = [data[i : i + 50] for i in range(0, len(data), 50)] or [b""]
+        text_id = 0
+        if len(chunks) > 1:
+            self.counters["statustext_id"] = (self.counters["statustext_id"] % 65535) + 1
+            text_id = self.counters["statustext_id"]
+        for seq, chunk in enumerate(chunks):
+            msg = mavlink.MAVLink_statustext_message(severity, chunk, text_id, seq)
+            for lk in self.links:
+                lk.send(msg)
+
+    def _flush_commander(self) -> None:
+        for sev, text in self.commander.outbox:
+            self.statustext(sev, text)
+        self.commander.outbox.clear()
+
+    def ack(self, link: UdpMavLink, src: Any, command: int, result: int, reason: str = "") -> None:
+        if reason:
+            sev = (
+                mavlink.MAV_SEVERITY_CRITICAL
+                if result != mavlink.MAV_RESULT_ACCEPTED
+                else mavlink.MAV_SEVERITY_INFO
+            )
+            self.statustext(sev, reason)
+        self.counters[f"ack_{result}"] += 1
+        link.send(
+            mavlink.MAVLink_command_ack_message(
+                command, result, 0, 0, src.get_srcSystem(), src.get_srcComponent()
+            )
+        )
+
+    # ---- incoming ------------------------------------------------------------------------
+    def _for_me(self, msg: Any) -> bool:
+        ts = getattr(msg, "target_system", 0)
+        tc = getattr(msg, "target_component", 0)
+        if ts not in (0, self.sysid):
+            self.counters["wrong_target_system"] += 1
+            return False
+        if tc not in (0, self.compid) and msg.get_type() != "SET_MODE":
+            self.counters["wrong_target_component"] += 1
+            return False
+        return True
+
+    def handle(self, msg: Any, link: UdpMavLink) -> None:
+        """React to one incoming message (never raises: a failure is counted and logged)."""
+        t = msg.get_type()
+        try:
+            if t in _TARGETED and not self._for_me(msg):
+                return
+            self._dispatch(t, msg, link)
+        except Exception:
+            self.counters["handler_error"] += 1
+            log.exception("sysid %d: error handling %s", self.sysid, t)
+
+    def _dispatch(self, t: str, msg: Any, link: UdpMavLink) -> None:
+        c = self.commander
+        now = self.world.t_s
+        if t == "COMMAND_LONG":
+            p = (msg.param1, msg.param2, msg.param3, msg.param4, msg.param5, msg.param6, msg.param7)
+            commands.handle(self, link, msg, msg.command, p, None)
+        elif t == "COMMAND_INT":
+            p = (msg.param1, msg.param2, msg.param3, msg.param4, msg.x, msg.y, msg.z)
+            commands.handle(self, link, msg, msg.command, p, msg.frame)
+        elif t in ("PARAM_REQUEST_LIST", "PARAM_REQUEST_READ", "PARAM_SET"):
+            param_protocol.handle(self, link, msg)
+        elif t == "SET_POSITION_TARGET_LOCAL_NED":
+            s = self._sensed
+            self._offboard(position_target(msg, s.p_ned_m, yaw_of(s.q_ned_frd)), now)
+        elif t == "SET_POSITION_TARGET_GLOBAL_INT":
+            self._offboard(self._global_target(msg), now)
+        elif t == "SET_ATTITUDE_TARGET":
+            self._offboard(attitude_target(msg, self.max_thrust_N), now)
+        elif t == "SHAPESHIFTER_MOTOR_COMMAND":
+            self._motor(self.motors.command(tuple(msg.rotor_speed), now, c.armed, self._direct_ok(), msg.seq))
+        elif t == "SET_ACTUATOR_CONTROL_TARGET":
+            self._motor(self.motors.legacy(msg, now, c.armed, self._direct_ok()))
+        elif t == "SET_MODE":
+            commands.set_mode_message(self, link, msg)
+        elif t == "TIMESYNC":
+            if msg.tc1 == 0:
+                link.send(mavlink.MAVLink_timesync_message(int(now * 1e9), msg.ts1))
+            elif self.on_timesync_reply is not None:
+                self.on_timesync_reply(link, int(msg.ts1))
+        else:
+            self.counters[f"ignored_{t}"] += 1
+
+    def _direct_ok(self) -> bool:
+        s = self._sensed
+        return self.commander.mode is FlightMode.OFFBOARD or s.docked or s.dock_pose
+
+    def _motor(self, refusal: MotorRefusal | None) -> None:
+        if refusal is not None:
+            self.counters["motor_command_refused"] += 1
+            self.statustext(
+                mavlink.MAV_SEVERITY_WARNING, refusal.reason, key="motor_refused", min_interval_s=1.0
+            )
+            return
+        self.counters["motor_command_accepted"] += 1
+        self.commander.offboard_keepalive(self.world.t_s)
+
+    def _offboard(self, sp: Any, now: float) -> None:
+        if isinstance(sp, Refused):
+            self.counters["setpoint_refused"] += 1
+            self.statustext(
+                mavlink.MAV_SEVERITY_WARNING,
+                f"Offboard setpoint refused: {sp.reason}",
+                key="sp_refused",
+                min_interval_s=1.0,
+            )
+            return
+        self.counters["setpoint_accepted"] += 1
+        self.commander.offboard_setpoint(sp, now)
+
+    def _global_target(self, msg: Any) -> TrajectorySetpoint | Refused:
+        frame = int(msg.coordinate_frame)
+        rel = frame in (mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT, mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT)
+        if not rel and frame not in (mavlink.MAV_FRAME_GLOBAL, mavlink.MAV_FRAME_GLOBAL_INT):
+            return Refused(f"coordinate frame {frame} not supported")
+        if not all(math.isfinite(x) for x in (msg.alt,)):
+            return Refused("altitude is not finite")
+        alt = msg.alt + (self.geo.alt_m - self.commander.home_ned_m[2] if rel else 0.0)
+        n, e, d = geo_to_ned(self.geo, msg.lat_int * 1e-7, msg.lon_int * 1e-7, alt)
+        proxy = _LocalProxy(msg, n, e, d)
+        s = self._sensed
+        return position_target(proxy, s.p_ned_m, yaw_of(s.q_ned_frd))
+
+    # ---- the tick ------------------------------------------------------------------------
+    def control(self, dt_s: float) -> None:
+        """Commander and controller for this tick; sets the rotor speed command in the world."""
+        if self.params.version != self._gains_version:
+            self.gains = build_gains(self.params, self.cfg, self.reversed_spin)
+            self._gains_version = self.params.version
+        s = self._sensed
+        c = self.commander
+        mode_before, armed_before = c.mode, c.armed
+        sp = c.update(s, dt_s)
+        if (c.mode is not mode_before or not c.armed) and self.motors.active:
+            self.motors.release()
+        if armed_before != c.armed or (c.landed and not c.engaged):
+            self.ctrl = replace(ControlState(), gyro_lp_rad_s=self.ctrl.gyro_lp_rad_s)
+        msg = self.motors.tick(s.t_s, self.params.get("SIM_MOTOR_TO"))
+        if msg is not None:
+            self.statustext(mavlink.MAV_SEVERITY_CRITICAL, msg)
+        imu = self._imu
+        if self.motors.active and c.armed:
+            n = self.motors.speeds_rad_s
+            self.ctrl_out = ControlOutput(n, 0.0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), None)
+        else:
+            if not c.armed:
+                sp = Stop()
+            self.ctrl, self.ctrl_out = control_step(
+                self.gains, self.ctrl, sp, s.p_ned_m, s.v_ned_m_s, s.q_ned_frd, imu.gyro_B_rad_s, dt_s
+            )
+        c.last_thrust_cmd_N = self.ctrl_out.thrust_sp_N
+        self.world.set_rotor_speed_cmd(self.index, self.ctrl_out.rotor_speed_rad_s)
+        self._flush_commander()
+
+    def system_status(self) -> int:
+        c = self.commander
+        if c.terminated or c.battery_level >= 3:
+            return int(mavlink.MAV_STATE_EMERGENCY)
+        if c.failsafe or c.battery_level == 2:
+            return int(mavlink.MAV_STATE_CRITICAL)
+        return int(mavlink.MAV_STATE_ACTIVE if c.armed else mavlink.MAV_STATE_STANDBY)
+
+    def snapshot(self) -> Snapshot:
+        w, c = self.world, self.commander
+        dock = self._dock
+        partner = self._sysid_of(dock.partner_index) if dock.partner_index >= 0 else 0
+        rx = sum(lk.counters["rx_messages"] for lk in self.links)
+        bad = sum(
+            lk.counters[k]
+            for lk in self.links
+            for k in ("bad_crc", "bad_signature", "bad_prefix", "bad_length", "malformed", "truncated")
+        )
+        drop = int(10000 * bad / (rx + bad)) if rx + bad else 0
+        return Snapshot(
+            t_s=w.t_s,
+            sysid=self.sysid,
+            state=self._st,
+            imu=self._imu,
+            est=self._est,
+            dock=dock,
+            mode=c.mode,
+            armed=c.armed,
+            system_status=self.system_status(),
+            landed_state=c.landed_state(),
+            geo=self.geo,
+            home_ned_m=c.home_ned_m,
+            gyro_lp_B_rad_s=self.ctrl.gyro_lp_rad_s or (0.0, 0.0, 0.0),
+            q_sp_ned_frd=self.ctrl_out.q_sp_ned_frd,
+            rate_sp_B_rad_s=self.ctrl_out.rate_sp_B_rad_s,
+            thrust_sp_frac=self.ctrl_out.thrust_sp_N / self.max_thrust_N,
+            partner_sysid=partner,
+            cells=self.cfg.cobot.battery.cells_in_series,
+            drop_rate_comm=min(drop, 10000),
+            errors_comm=bad,
+        )
+
+    def publish(self) -> None:
+        """Send the streams due now on each link."""
+        t = self.world.t_s
+        due = {lk_id: table.due(t) for lk_id, table in self.streams.items()}
+        if self.commander.home_changed:
+            self.commander.home_changed = False
+            for ids in due.values():
+                if mavlink.MAVLINK_MSG_ID_HOME_POSITION not in ids:
+                    ids.append(mavlink.MAVLINK_MSG_ID_HOME_POSITION)
+        if not any(due.values()):
+            return
+        snap = self.snapshot()
+        built: dict[int, Any] = {}
+        for lk in self.links:
+            for mid in due[id(lk)]:
+                m = built.get(mid)
+                if m is None:
+                    m = built[mid] = BUILDERS[mid](snap)
+                lk.send(m)
+
+    def send_message_now(self, link: UdpMavLink, msg_id: int) -> bool:
+        """One message on request (MAV_CMD_REQUEST_MESSAGE); False if it cannot be built."""
+        if msg_id not in BUILDERS:
+            return False
+        link.send(BUILDERS[msg_id](self.snapshot()))
+        return True
+
+
+class _LocalProxy:
+    """A SET_POSITION_TARGET_GLOBAL_INT seen as a LOCAL_NED one (same type_mask semantics)."""
+
+    def __init__(self, msg: Any, n: float, e: float, d: float) -> None:
+        self.type_mask = msg.type_mask
+        self.coordinate_frame = mavlink.MAV_FRAME_LOCAL_NED
+        self.x, self.y, self.z = n, e, d
+        self.vx, self.vy, self.vz = msg.vx, msg.vy, msg.vz
+        self.afx, self.afy, self.afz = msg.afx, msg.afy, msg.afz
+        self.yaw, self.yaw_rate = msg.yaw, msg.yaw_rate

@@ -1,0 +1,196 @@
+"""The parameter set of an emulated Cobot (PX4 names and meanings) and the gains built from it.
+
+Thrusts are fractions of the Cobot's maximum thrust, as PX4's MPC_THR_* (``cobot.max_thrust_total_N``,
+32 N). On Titan a Cobot hovers at m g / T_max = 0.8 * 1.352 / 32 = 3.4 % of that, so MPC_THR_MIN
+is far below PX4's 12 % default (which would be 3.5 hover weights). Controller gains are in
+acceleration units (see ``rate_control``), so they do not depend on g.
+"""
+
+from __future__ import annotations
+
+import math
+
+from sitl_models.config.geometry import cobot_rotors_B
+from sitl_models.config.params import SimConfig
+
+from .attitude_control import AttitudeGains
+from .flight_controller import ControlGains
+from .mixer import build_mixer
+from .params import ParamSpec, ParamStore, f, i
+from .position_control import PositionGains
+from .rate_control import RateGains
+
+# Action codes of COM_OBL_RC_ACT (PX4 1.14): what offboard loss falls back to.
+OBL_ACTIONS = {
+    0: "Position (Hold here: no RC)",
+    1: "Altitude (Hold here: no RC)",
+    2: "Manual (Hold here: no RC)",
+    3: "Return",
+    4: "Land",
+    5: "Hold",
+    6: "Terminate",
+    7: "Disarm",
+}
+
+
+def default_specs(cfg: SimConfig, sysid: int) -> list[ParamSpec]:
+    hover = cfg.cobot.mass_kg * cfg.world.gravity_m_s2 / cfg.cobot.max_thrust_total_N
+    return [
+        i(
+            "MAV_SYS_ID",
+            sysid,
+            1,
+            250,
+            "MAVLink system id (takes effect after restart)",
+            reboot_required=True,
+        ),
+        i("MAV_COMP_ID", 1, 1, 250, "MAVLink component id", readonly=True),
+        f("MIS_TAKEOFF_ALT", 2.5, 0.5, 100.0, "takeoff altitude above home [m]"),
+        f("COM_OF_LOSS_T", 1.0, 0.0, 60.0, "offboard setpoint loss timeout [s of vehicle time]"),
+        i(
+            "COM_OBL_RC_ACT",
+            0,
+            0,
+            7,
+            "offboard loss action: " + ", ".join(f"{k} {v}" for k, v in OBL_ACTIONS.items()),
+        ),
+        f("COM_DISARM_LAND", 2.0, -1.0, 20.0, "auto-disarm this long after landing [s]; < 0 off"),
+        f(
+            "COM_DISARM_PRFLT",
+            10.0,
+            -1.0,
+            60.0,
+            "auto-disarm if armed on the ground without takeoff [s]; < 0 off",
+        ),
+        i(
+            "COM_LOW_BAT_ACT",
+            0,
+            0,
+            3,
+            "battery failsafe: 0 warn, 1 Return at critical, 2 Land at emergency, 3 both",
+        ),
+        f("BAT_LOW_THR", 0.15, 0.12, 0.5, "low battery warning [fraction]"),
+        f("BAT_CRIT_THR", 0.07, 0.05, 0.25, "critical battery [fraction]"),
+        f("BAT_EMERGEN_THR", 0.05, 0.03, 0.1, "emergency battery [fraction]"),
+        f("RTL_RETURN_ALT", 10.0, 0.0, 150.0, "Return: climb to this height above home first [m]"),
+        f("MPC_XY_P", 0.95, 0.0, 2.0, "position P horizontal [1/s]"),
+        f("MPC_Z_P", 1.0, 0.0, 2.0, "position P vertical [1/s]"),
+        f("MPC_XY_VEL_P_ACC", 1.8, 1.2, 5.0, "velocity P horizontal [1/s]"),
+        f("MPC_XY_VEL_I_ACC", 0.4, 0.0, 60.0, "velocity I horizontal [1/s^2]"),
+        f("MPC_XY_VEL_D_ACC", 0.2, 0.0, 2.0, "velocity D horizontal [-]"),
+        f("MPC_Z_VEL_P_ACC", 4.0, 2.0, 15.0, "velocity P vertical [1/s]"),
+        f("MPC_Z_VEL_I_ACC", 2.0, 0.2, 3.0, "velocity I vertical [1/s^2]"),
+        f("MPC_Z_VEL_D_ACC", 0.0, 0.0, 2.0, "velocity D vertical [-]"),
+        f(
+            "MPC_XY_VEL_MAX",
+            3.0,
+            0.0,
+            20.0,
+            "horizontal speed limit [m/s] (Titan drag: ~1.2 m/s at 45 deg tilt)",
+        ),
+        f("MPC_XY_CRUISE", 1.0, 0.1, 20.0, "cruise speed of auto modes (Return, reposition) [m/s]"),
+        f("MPC_Z_VEL_MAX_UP", 3.0, 0.5, 8.0, "climb rate limit [m/s]"),
+        f("MPC_Z_VEL_MAX_DN", 1.5, 0.5, 4.0, "descent rate limit [m/s]"),
+        f(
+            "MPC_ACC_HOR",
+            1.0,
+            0.2,
+            15.0,
+            "auto-mode horizontal acceleration [m/s^2] (Titan: tilt 45 deg gives g)",
+        ),
+        f("MPC_ACC_UP_MAX", 2.0, 0.2, 15.0, "auto-mode upward acceleration [m/s^2]"),
+        f("MPC_ACC_DOWN_MAX", 1.0, 0.2, 15.0, "auto-mode downward acceleration [m/s^2] (< g)"),
+        f("MPC_TKO_SPEED", 1.5, 1.0, 5.0, "takeoff climb rate [m/s]"),
+        f("MPC_LAND_SPEED", 0.7, 0.3, 4.0, "landing descent rate [m/s]"),
+        f("MPC_TILTMAX_AIR", 45.0, 20.0, 89.0, "tilt limit [deg]"),
+        f("MPC_THR_MIN", 0.005, 0.0, 0.5, "minimum collective thrust in flight [fraction of max]"),
+        f("MPC_THR_MAX", 1.0, 0.0, 1.0, "maximum collective thrust [fraction of max]"),
+        f("MPC_THR_XY_MARG", 0.3, 0.0, 0.5, "horizontal thrust margin [fraction of max]"),
+        f("MPC_THR_HOVER", hover, 0.0, 1.0, "hover thrust [fraction of max], m g / T_max", readonly=True),
+        f("MC_ROLL_P", 6.5, 0.0, 12.0, "roll attitude P [1/s]"),
+        f("MC_PITCH_P", 6.5, 0.0, 12.0, "pitch attitude P [1/s]"),
+        f("MC_YAW_P", 2.8, 0.0, 5.0, "yaw attitude P [1/s]"),
+        f("MC_ROLLRATE_P", 20.0, 0.0, 100.0, "roll rate P [rad/s^2 per rad/s]"),
+        f("MC_ROLLRATE_I", 10.0, 0.0, 100.0, "roll rate I [rad/s^2 per rad]"),
+        f("MC_ROLLRATE_D", 0.15, 0.0, 2.0, "roll rate D [-]"),
+        f("MC_PITCHRATE_P", 20.0, 0.0, 100.0, "pitch rate P"),
+        f("MC_PITCHRATE_I", 10.0, 0.0, 100.0, "pitch rate I"),
+        f("MC_PITCHRATE_D", 0.15, 0.0, 2.0, "pitch rate D"),
+        f("MC_YAWRATE_P", 6.0, 0.0, 50.0, "yaw rate P"),
+        f("MC_YAWRATE_I", 4.0, 0.0, 50.0, "yaw rate I"),
+        f("MC_ROLLRATE_MAX", 220.0, 0.0, 1800.0, "roll rate limit [deg/s]"),
+        f("MC_PITCHRATE_MAX", 220.0, 0.0, 1800.0, "pitch rate limit [deg/s]"),
+        f("MC_YAWRATE_MAX", 200.0, 0.0, 1800.0, "yaw rate limit [deg/s]"),
+        i("MC_AIRMODE", 1, 0, 1, "airmode for roll/pitch (raise thrust to keep torque authority)"),
+        f("IMU_GYRO_CUTOFF", 40.0, 0.0, 1000.0, "gyro low-pass cutoff [Hz]"),
+        f("SIM_MOTOR_TO", 0.1, 0.01, 5.0, "direct motor command timeout [s of vehicle time]"),
+        f(
+            "SIM_IDLE_FRAC",
+            0.3,
+            0.0,
+            1.0,
+            "idle rotor speed when armed on the ground [fraction of hover speed]",
+        ),
+    ]
+
+
+def make_store(cfg: SimConfig, sysid: int) -> ParamStore:
+    return ParamStore(default_specs(cfg, sysid))
+
+
+def build_gains(store: ParamStore, cfg: SimConfig, reversed_spin: bool) -> ControlGains:
+    """ControlGains from the current parameter values and this Cobot's geometry."""
+    c = cfg.cobot
+    w = cfg.world
+    t_max = c.max_thrust_total_N
+    g = store.get
+    position = PositionGains(
+        p_xy=g("MPC_XY_P"),
+        p_z=g("MPC_Z_P"),
+        vel_p_xy=g("MPC_XY_VEL_P_ACC"),
+        vel_i_xy=g("MPC_XY_VEL_I_ACC"),
+        vel_d_xy=g("MPC_XY_VEL_D_ACC"),
+        vel_p_z=g("MPC_Z_VEL_P_ACC"),
+        vel_i_z=g("MPC_Z_VEL_I_ACC"),
+        vel_d_z=g("MPC_Z_VEL_D_ACC"),
+        vel_max_xy_m_s=g("MPC_XY_VEL_MAX"),
+        vel_max_up_m_s=g("MPC_Z_VEL_MAX_UP"),
+        vel_max_dn_m_s=g("MPC_Z_VEL_MAX_DN"),
+        tilt_max_rad=math.radians(g("MPC_TILTMAX_AIR")),
+        thrust_min_N=g("MPC_THR_MIN") * t_max,
+        thrust_max_N=g("MPC_THR_MAX") * t_max,
+        thrust_xy_margin_N=g("MPC_THR_XY_MARG") * t_max,
+    )
+    attitude = AttitudeGains(
+        p=(g("MC_ROLL_P"), g("MC_PITCH_P"), g("MC_YAW_P")),
+        rate_max_rad_s=(
+            math.radians(g("MC_ROLLRATE_MAX")),
+            math.radians(g("MC_PITCHRATE_MAX")),
+            math.radians(g("MC_YAWRATE_MAX")),
+        ),
+    )
+    rate = RateGains(
+        p=(g("MC_ROLLRATE_P"), g("MC_PITCHRATE_P"), g("MC_YAWRATE_P")),
+        i=(g("MC_ROLLRATE_I"), g("MC_PITCHRATE_I"), g("MC_YAWRATE_I")),
+        d=(g("MC_ROLLRATE_D"), g("MC_PITCHRATE_D"), 0.0),
+    )
+    k_t = c.k_t(w)
+    mixer = build_mixer(
+        cobot_rotors_B(c, reversed_spin=reversed_spin),
+        k_t,
+        c.torque_to_thrust_m,
+        c.max_thrust_rotor_N,
+        c.min_rotor_speed_rad_s,
+        airmode=store.get_int("MC_AIRMODE") == 1,
+    )
+    return ControlGains(
+        position=position,
+        attitude=attitude,
+        rate=rate,
+        mixer=mixer,
+        inertia_kg_m2=c.inertia_flying_kg_m2,
+        mass_kg=c.mass_kg,
+        gravity_m_s2=w.gravity_m_s2,
+        idle_speed_rad_s=g("SIM_IDLE_FRAC") * c.hover_rotor_speed_rad_s(w),
+        gyro_cutoff_hz=g("IMU_GYRO_CUTOFF"),
+    )
