@@ -5,9 +5,11 @@ Paper, "Motion control strategies", rolling Shapeshifter::
     e = omega_des - omega_hat            (frame P = the paper's B)
     tau_cmd = K_p e + K_i integral(e dt)
 
-with diagonal K_p, K_i. Anti-windup (conditional integration): when the allocation has to scale
-the torque down (saturation), an axis whose error pushes its torque further in the direction it
-already points stops integrating; and |K_i integral| never exceeds ``integral_limit_Nm`` per axis.
+with diagonal K_p, K_i, plus an optional feedforward torque (the companion passes J_c alpha_cmd
+for its rate ramp, J_c = J_y + m l^2 the inertia about the contact line). Anti-windup
+(conditional integration): when the allocation has to scale the torque down (saturation), an
+axis whose error pushes its torque further in the direction it already points stops
+integrating; and |K_i integral| never exceeds ``integral_limit_Nm`` per axis.
 
 Sign conventions: omega_P about y_P positive rolls the pair toward +x_P, v = omega_y l.
 The step is pure: state in, state and output out; no clock, no I/O.
@@ -54,7 +56,7 @@ class RollPIState:
 @dataclass(frozen=True, slots=True)
 class RollOutput:
     error_P_rad_s: Vec3
-    tau_cmd_P_Nm: Vec3  # PI output before saturation
+    tau_cmd_P_Nm: Vec3  # PI output plus feedforward, before saturation
     rotors: RotorCommand  # allocation of tau_cmd (tau_applied = scale * tau_cmd)
 
 
@@ -70,6 +72,10 @@ def _pi(gains: RollGains, e: Vec3, integral: Vec3) -> Vec3:
         kp[1] * e[1] + ki[1] * integral[1],
         kp[2] * e[2] + ki[2] * integral[2],
     )
+
+
+def _add(a: Vec3, b: Vec3) -> Vec3:
+    return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
 
 
 def _clamp_integral(gains: RollGains, integral: Vec3) -> Vec3:
@@ -91,14 +97,18 @@ def roll_step(
     omega_des_P_rad_s: Vec3,
     omega_meas_P_rad_s: Vec3,
     dt_s: float,
+    tau_ff_P_Nm: Vec3 = (0.0, 0.0, 0.0),
 ) -> tuple[RollPIState, RollOutput]:
-    """One control step: PI with anti-windup, then the paper's allocation (f_cmd = 0).
+    """One control step: PI with anti-windup (plus a feedforward torque), then the allocation.
 
     ``dt_s`` is the time since the previous measurement (vehicle time); it must be finite and
-    >= 0, and is capped at ``MAX_DT_S`` for integration.
+    >= 0, and is capped at ``MAX_DT_S`` for integration. ``tau_ff_P_Nm`` is added to the PI's
+    torque (the setpoint ramp's J_c alpha; zero gives the paper's pure PI).
     """
     _finite3("omega_des_P_rad_s", omega_des_P_rad_s)
     _finite3("omega_meas_P_rad_s", omega_meas_P_rad_s)
+    _finite3("tau_ff_P_Nm", tau_ff_P_Nm)
+    ff = tau_ff_P_Nm
     if not (math.isfinite(dt_s) and dt_s >= 0.0):
         raise RollInputError(f"dt_s must be finite and >= 0, got {dt_s}")
     dt = min(dt_s, MAX_DT_S)
@@ -109,7 +119,7 @@ def roll_step(
     )
     old = state.integral_rad
     trial = _clamp_integral(gains, (old[0] + e[0] * dt, old[1] + e[1] * dt, old[2] + e[2] * dt))
-    tau = _pi(gains, e, trial)
+    tau = _add(_pi(gains, e, trial), ff)
     try:
         rotors = allocate(alloc, tau)
     except AllocationError as exc:  # unreachable with finite inputs and gains; kept explicit
@@ -119,7 +129,7 @@ def roll_step(
         kept = tuple(old[k] if e[k] * tau[k] > 0.0 else trial[k] for k in range(3))
         integral: Vec3 = (kept[0], kept[1], kept[2])
         if integral != trial:
-            tau = _pi(gains, e, integral)
+            tau = _add(_pi(gains, e, integral), ff)
             rotors = allocate(alloc, tau)
     else:
         integral = trial

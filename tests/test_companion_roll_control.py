@@ -85,3 +85,14 @@ def test_bad_inputs_are_refused(
 def test_bad_gains_are_refused() -> None:
     with pytest.raises(RollInputError, match="kp"):
         RollGains(kp_Nm_s_rad=(0.1, -1.0, 0.1))
+
+
+def test_feedforward_adds_to_the_pi_torque() -> None:
+    _, pi_only = roll_step(GAINS, ALLOC, RollPIState(), (0.0, 0.5, 0.0), (0.0, 0.5, 0.0), 0.004)
+    _, with_ff = roll_step(
+        GAINS, ALLOC, RollPIState(), (0.0, 0.5, 0.0), (0.0, 0.5, 0.0), 0.004, (0.0, 0.25, 0.0)
+    )
+    assert pi_only.tau_cmd_P_Nm == (0.0, 0.0, 0.0)
+    assert with_ff.tau_cmd_P_Nm == pytest.approx((0.0, 0.25, 0.0))
+    with pytest.raises(RollInputError, match="tau_ff"):
+        roll_step(GAINS, ALLOC, RollPIState(), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), 0.004, (math.nan, 0, 0))

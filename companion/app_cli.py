@@ -1,0 +1,164 @@
+"""``shapeshifter companion``: bridge both Cobots and the GCS, run the pair's controllers.
+
+Defaults match the SITL (and PX4 SITL): Cobot sysid 1 on ``udpin:0.0.0.0:14540``, Cobot sysid 2
+on ``udpin:0.0.0.0:14541``, the GCS at ``udpout:127.0.0.1:14550``. On hardware give serial links,
+e.g. ``--cobot0 /dev/ttyAMA0,921600``. The companion's own sysid/compid default to 191/191.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import signal
+import sys
+from pathlib import Path
+from types import FrameType
+
+from sitl_models.config.cli import add_config_arguments
+from sitl_models.config.loader import ConfigError, dump_effective, load_config
+
+from .app import Clock, Companion, VehicleClock, WallClock
+from .links import LinkError, open_link
+from .pair_state import Guards
+from .roll_control import RollGains
+from .safety import WatchdogLimits
+from .settings import MOTOR_MSG_DIALECT, MOTOR_MSG_LEGACY, CompanionSettings
+from .signing import Signer, load_key
+
+
+def _vec3(text: str) -> tuple[float, float, float]:
+    parts = [float(p) for p in text.split(",")]
+    if len(parts) != 3:
+        raise argparse.ArgumentTypeError(f"expected three comma-separated numbers, got {text!r}")
+    return (parts[0], parts[1], parts[2])
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    add_config_arguments(parser)
+    g = parser.add_argument_group("links (pymavlink connection strings)")
+    g.add_argument(
+        "--cobot0", default="udpin:0.0.0.0:14540", help="link to Cobot index 0 (default %(default)s)"
+    )
+    g.add_argument(
+        "--cobot1", default="udpin:0.0.0.0:14541", help="link to Cobot index 1 (default %(default)s)"
+    )
+    g.add_argument("--gcs", default="udpout:127.0.0.1:14550", help="link to the GCS (default %(default)s)")
+    g.add_argument("--cobot-sysids", default="1,2", help="sysids of Cobot 0 and 1 (default %(default)s)")
+    g.add_argument("--sysid", type=int, default=191, help="the companion's own sysid (default 191)")
+    g.add_argument("--compid", type=int, default=191, help="the companion's compid (default 191)")
+    g.add_argument(
+        "--key", type=Path, help="MAVLink 2 signing key file (32 bytes or 64 hex) for the GCS link"
+    )
+    r = parser.add_argument_group("pair")
+    r.add_argument("--top", type=int, default=0, help="sysid of the top Cobot (default: Cobot 0's)")
+    r.add_argument("--base", type=int, default=0, help="sysid of the base Cobot (default: Cobot 1's)")
+    r.add_argument("--imu", type=int, default=0, help="sysid whose IMU leads the rolling controller")
+    r.add_argument(
+        "--motor-message",
+        choices=(MOTOR_MSG_DIALECT, MOTOR_MSG_LEGACY),
+        default=MOTOR_MSG_DIALECT,
+        help="SHAPESHIFTER_MOTOR_COMMAND, or SET_ACTUATOR_CONTROL_TARGET for PX4 <= 1.13",
+    )
+    r.add_argument("--kp", type=_vec3, help="PI proportional gains x,y,z [N m s/rad]")
+    r.add_argument("--ki", type=_vec3, help="PI integral gains x,y,z [N m/rad]")
+    r.add_argument("--offboard-rate", type=float, default=25.0, help="offboard setpoint rate, Hz (20-50)")
+    r.add_argument("--battery-reserve", type=float, default=20.0, help="battery reserve for transitions, %%")
+    r.add_argument("--max-speed", type=float, default=0.15, help="speed bound for dock/undock, m/s")
+    r.add_argument(
+        "--link-timeout", type=float, default=0.2, help="rolling safety stop after this quiet time, s"
+    )
+    r.add_argument("--imu-timeout", type=float, default=0.05, help="rolling safety stop on a stale IMU, s")
+    t = parser.add_argument_group("time and output")
+    t.add_argument(
+        "--lockstep", action="store_true", help="run on vehicle time (HIGHRES_IMU), for a lockstep SITL"
+    )
+    t.add_argument("--duration", type=float, help="exit after this many seconds (wall time)")
+    t.add_argument("--stats", type=Path, help="write counters (JSON) here on exit")
+    t.add_argument("-v", "--verbose", action="store_true")
+
+
+def _sysid_index(sysids: tuple[int, int], sysid: int, default: int) -> int:
+    if sysid == 0:
+        return default
+    if sysid not in sysids:
+        raise ValueError(f"sysid {sysid} is not one of the Cobots {sysids}")
+    return sysids.index(sysid)
+
+
+def settings_from_args(args: argparse.Namespace, imu_default: int) -> CompanionSettings:
+    sysids_list = [int(x) for x in str(args.cobot_sysids).split(",")]
+    if len(sysids_list) != 2:
+        raise ValueError("--cobot-sysids takes two sysids, e.g. 1,2")
+    sysids = (sysids_list[0], sysids_list[1])
+    gains = RollGains()
+    gains = RollGains(
+        kp_Nm_s_rad=args.kp or gains.kp_Nm_s_rad,
+        ki_Nm_rad=args.ki or gains.ki_Nm_rad,
+        integral_limit_Nm=gains.integral_limit_Nm,
+    )
+    top = _sysid_index(sysids, args.top, 0 if args.base == 0 else 1 - _sysid_index(sysids, args.base, 1))
+    base = _sysid_index(sysids, args.base, 1 - top)
+    return CompanionSettings(
+        own_sysid=args.sysid,
+        own_compid=args.compid,
+        cobot_sysids=sysids,
+        top_index=top,
+        base_index=base,
+        imu_index=_sysid_index(sysids, args.imu, imu_default),
+        motor_message=args.motor_message,
+        offboard_rate_hz=args.offboard_rate,
+        gains=gains,
+        guards=Guards(max_speed_m_s=args.max_speed, battery_reserve_pct=args.battery_reserve),
+        watchdog=WatchdogLimits(link_timeout_s=args.link_timeout, imu_timeout_s=args.imu_timeout),
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    logging.basicConfig(
+        level=logging.INFO if args.verbose else logging.WARNING, format="%(name)s: %(message)s"
+    )
+    if args.print_config:
+        print(dump_effective(args.world, args.overrides))
+        return 0
+    try:
+        cfg = load_config(args.world, args.overrides)
+        settings = settings_from_args(args, cfg.cobot.imu_cobot_index)
+        signer = Signer(load_key(args.key)) if args.key else None
+    except (ConfigError, ValueError, OSError) as exc:
+        print(f"shapeshifter companion: {exc}", file=sys.stderr)
+        return 2
+    links = []
+    try:
+        for name, spec in (("cobot0", args.cobot0), ("cobot1", args.cobot1), ("gcs", args.gcs)):
+            links.append(open_link(spec, name))
+    except LinkError as exc:
+        for link in links:
+            link.close()
+        print(f"shapeshifter companion: {exc}", file=sys.stderr)
+        return 2
+    clock: Clock = VehicleClock() if args.lockstep else WallClock()
+    companion = Companion(links[:2], links[2], cfg, settings, clock, signer)
+    stop = {"flag": False}
+
+    def _on_signal(signum: int, frame: FrameType | None) -> None:
+        stop["flag"] = True
+
+    signal.signal(signal.SIGTERM, _on_signal)
+    signal.signal(signal.SIGINT, _on_signal)
+    print(
+        f"shapeshifter companion: sysid {settings.own_sysid}, Cobots {settings.cobot_sysids} on "
+        f"{args.cobot0} / {args.cobot1}, GCS {args.gcs}{' (signed)' if signer else ''}"
+        f"{', lockstep' if args.lockstep else ''}",
+        file=sys.stderr,
+        flush=True,
+    )
+    try:
+        companion.run(lambda: stop["flag"], args.duration)
+    finally:
+        stats = companion.stats()
+        companion.close()
+        if args.stats:
+            args.stats.write_text(json.dumps(stats, indent=2))
+        print(json.dumps(stats), file=sys.stderr)
+    return 0

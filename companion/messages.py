@@ -1,0 +1,117 @@
+"""The frames the companion itself sends, packed with the dialect's pymavlink codec (MAVLink 2).
+
+One :class:`Encoder` per companion: its sysid/compid (default 191/191, MAV_COMP_ID_ONBOARD_COMPUTER)
+and one sequence counter, as a MAVLink component has. Methods return the packed frame; sending
+is the caller's business.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from mavlink_dialect.generated import shapeshifter as d
+from mavlink_dialect.loader import new_codec
+
+from .offboard import OffboardSetpoint, position_target_args
+
+STATUSTEXT_MAX = 50
+
+
+class Encoder:
+    def __init__(self, sysid: int, compid: int) -> None:
+        self.sysid = sysid
+        self.compid = compid
+        self.mav = new_codec(sysid, compid)
+        self._text_id = 0
+
+    def heartbeat(self, system_status: int = d.MAV_STATE_ACTIVE) -> bytes:
+        msg = self.mav.heartbeat_encode(
+            d.MAV_TYPE_ONBOARD_CONTROLLER, d.MAV_AUTOPILOT_INVALID, 0, 0, system_status
+        )
+        return bytes(msg.pack(self.mav))
+
+    def configuration(
+        self,
+        time_usec: int,
+        configuration: int,
+        imu_sysid: int,
+        base_sysid: int,
+        top_sysid: int,
+        link_ok_bits: int,
+        safety_stop: bool,
+        rolled_distance_m: float,
+    ) -> bytes:
+        msg = self.mav.shapeshifter_configuration_encode(
+            time_usec,
+            configuration,
+            imu_sysid,
+            base_sysid,
+            top_sysid,
+            link_ok_bits,
+            1 if safety_stop else 0,
+            rolled_distance_m,
+        )
+        return bytes(msg.pack(self.mav))
+
+    def statustext(self, text: str, severity: int) -> list[bytes]:
+        """STATUSTEXT frames; a text longer than 50 bytes goes in chunks (MAVLink 2 id/chunk_seq)."""
+        raw = text.encode("utf-8", errors="replace")
+        if len(raw) <= STATUSTEXT_MAX:
+            return [bytes(self.mav.statustext_encode(severity, raw).pack(self.mav))]
+        self._text_id = self._text_id % 0xFFFF + 1
+        chunks = [raw[i : i + STATUSTEXT_MAX] for i in range(0, len(raw), STATUSTEXT_MAX)]
+        if len(chunks[-1]) == STATUSTEXT_MAX:
+            chunks.append(b"")  # a short (NUL-terminated) last chunk ends the text
+        return [
+            bytes(self.mav.statustext_encode(severity, c, self._text_id, k).pack(self.mav))
+            for k, c in enumerate(chunks)
+        ]
+
+    def command_ack(self, command: int, result: int, target_system: int, target_component: int) -> bytes:
+        msg = self.mav.command_ack_encode(command, result, 0, 0, target_system, target_component)
+        return bytes(msg.pack(self.mav))
+
+    def command_long(
+        self,
+        target_system: int,
+        target_component: int,
+        command: int,
+        confirmation: int,
+        params: Sequence[float],
+    ) -> bytes:
+        msg = self.mav.command_long_encode(target_system, target_component, command, confirmation, *params)
+        return bytes(msg.pack(self.mav))
+
+    def position_target(
+        self, sp: OffboardSetpoint, time_boot_ms: int, target_system: int, target_component: int
+    ) -> bytes:
+        args = position_target_args(sp, time_boot_ms, target_system, target_component)
+        msg = self.mav.set_position_target_local_ned_encode(*args)
+        return bytes(msg.pack(self.mav))
+
+    def motor_command(
+        self,
+        target_system: int,
+        target_component: int,
+        time_usec: int,
+        seq: int,
+        rotor_speed_rad_s: Sequence[float],
+        zero_torque: bool,
+    ) -> bytes:
+        flags = d.SHAPESHIFTER_MOTOR_FLAG_ZERO_TORQUE if zero_torque else 0
+        msg = self.mav.shapeshifter_motor_command_encode(
+            target_system, target_component, time_usec, seq & 0xFFFFFFFF, list(rotor_speed_rad_s), flags
+        )
+        return bytes(msg.pack(self.mav))
+
+    def actuator_control_target(
+        self, target_system: int, target_component: int, time_usec: int, controls: Sequence[float]
+    ) -> bytes:
+        """Legacy (PX4 <= 1.13) direct actuator message: 8 controls, group 0."""
+        c = [*controls, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0][:8]
+        msg = self.mav.set_actuator_control_target_encode(time_usec, 0, target_system, target_component, c)
+        return bytes(msg.pack(self.mav))
+
+    def timesync(self, tc1: int, ts1: int) -> bytes:
+        msg = self.mav.timesync_encode(tc1, ts1)
+        return bytes(msg.pack(self.mav))

@@ -1,0 +1,47 @@
+"""Everything the companion is configured with (frozen), built from the CLI or by a test."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from .pair_state import Guards
+from .procedures import DockingParams
+from .roll_control import RollGains
+from .roll_supervisor import RollLimits
+from .safety import WatchdogLimits
+
+MOTOR_MSG_DIALECT = "dialect"  # SHAPESHIFTER_MOTOR_COMMAND (PX4 >= 1.14 has no MAVLink message for it)
+MOTOR_MSG_LEGACY = "legacy"  # SET_ACTUATOR_CONTROL_TARGET, as PX4 <= 1.13 took it
+
+
+@dataclass(frozen=True, slots=True)
+class CompanionSettings:
+    own_sysid: int = 191
+    own_compid: int = 191  # MAV_COMP_ID_ONBOARD_COMPUTER
+    cobot_sysids: tuple[int, int] = (1, 2)
+    top_index: int = 0  # the Cobot that flies onto the other (sysid 1)
+    base_index: int = 1  # the Cobot that lands and is docked onto (sysid 2)
+    imu_index: int = 0  # whose HIGHRES_IMU leads the rolling controller
+    motor_message: str = MOTOR_MSG_DIALECT
+    offboard_rate_hz: float = 25.0
+    heartbeat_period_s: float = 1.0
+    configuration_period_s: float = 0.5  # 2 Hz
+    procedure_period_s: float = 0.04
+    hold_period_s: float = 0.02  # zero-speed commands when the leading IMU cannot clock them
+    timesync_period_s: float = 1.0
+    link_health_timeout_s: float = 0.5  # link_ok for guards and CONFIGURATION.link_ok
+    gains: RollGains = field(default_factory=RollGains)
+    guards: Guards = field(default_factory=Guards)
+    watchdog: WatchdogLimits = field(default_factory=WatchdogLimits)
+    docking: DockingParams = field(default_factory=DockingParams)
+    roll: RollLimits = field(default_factory=RollLimits)
+
+    def __post_init__(self) -> None:
+        if self.motor_message not in (MOTOR_MSG_DIALECT, MOTOR_MSG_LEGACY):
+            raise ValueError(f"motor message must be {MOTOR_MSG_DIALECT!r} or {MOTOR_MSG_LEGACY!r}")
+        if {self.top_index, self.base_index} != {0, 1}:
+            raise ValueError("top and base must be Cobot indices 0 and 1, one each")
+        if self.imu_index not in (0, 1):
+            raise ValueError("imu index must be 0 or 1")
+        if len(set(self.cobot_sysids)) != 2 or self.own_sysid in self.cobot_sysids:
+            raise ValueError("the Cobots and the companion need three distinct sysids")
