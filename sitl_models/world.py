@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from math import isfinite as _isfinite
 
 import numpy as np
 
@@ -84,7 +85,13 @@ class World:
         self._G = global_params(cfg, self.top_index, self.base_index, self.options)
         self._TP = np.ascontiguousarray(self.terrain.params, dtype=np.float64)
         self._CNT = np.zeros(L.NCNT, dtype=np.int64)
+        self._steps = 0  # mirror of CNT[CNT_STEPS], kept in Python for the hot path
         self._t_target_s = 0.0
+        self._limits = [
+            (float(self._CP[i, L.CP_NMIN]), float(self._CP[i, L.CP_NMAX])) for i in range(cobot_count)
+        ]
+        self._cmd_views = [self._S[i, L.C0 : L.C0 + 4] for i in range(cobot_count)]
+        self._args = (self._S, self._CP, self._ROT, self._PROT, self._PMAP, self._G, self._TP, self._CNT)
         self.nan_commands = 0  # rotor commands with NaN/inf entries (treated as 0)
         noise = sensor_noise or SensorNoise()
         self._sensors = [CobotSensors(noise, seed, i) for i in range(cobot_count)]
@@ -138,7 +145,7 @@ class World:
     # --- WorldLike -----------------------------------------------------------------------------
     @property
     def t_s(self) -> float:
-        return int(self._CNT[L.CNT_STEPS]) * self._dt
+        return self._steps * self._dt
 
     @property
     def cobot_count(self) -> int:
@@ -157,39 +164,41 @@ class World:
         if not (math.isfinite(dt_s) and dt_s >= 0.0):
             raise ValueError(f"step: dt_s must be finite and >= 0, got {dt_s}")
         self._t_target_s += dt_s
-        n = math.floor(self._t_target_s / self._dt + 1e-6) - int(self._CNT[L.CNT_STEPS])
+        n = math.floor(self._t_target_s / self._dt + 1e-6) - self._steps
         if n > 0:
-            advance(
-                self._S,
-                self._CP,
-                self._ROT,
-                self._PROT,
-                self._PMAP,
-                self._G,
-                self._TP,
-                self._CNT,
-                n,
-                self._dt,
-            )
+            advance(*self._args, n, self._dt)
+            self._steps += n
 
     def _check(self, index: int) -> None:
         if not 0 <= index < self._n:
             raise IndexError(f"Cobot index {index} out of range 0..{self._n - 1}")
 
     def set_rotor_speed_cmd(self, index: int, n_cmd_rad_s: Vec4) -> None:
-        self._check(index)
-        if len(n_cmd_rad_s) != 4:
-            raise ValueError(f"Cobot {index}: need 4 rotor speeds, got {len(n_cmd_rad_s)}")
-        lo, hi = self._CP[index, L.CP_NMIN], self._CP[index, L.CP_NMAX]
-        row = self._S[index]
-        bad = False
-        for r in range(4):
-            n = float(n_cmd_rad_s[r])
-            if not math.isfinite(n):
-                n, bad = 0.0, True
-            row[L.C0 + r] = min(max(n, lo), hi)
-        if bad:
+        """Command Cobot ``index``'s rotor speeds (PX4 order, rad/s), clamped to its limits.
+
+        NaN or infinite entries are treated as 0 and counted in ``counters["nan_commands"]``.
+        (Hot path: called for every Cobot at up to 1 kHz, so it is written for speed.)
+        """
+        try:
+            lo, hi = self._limits[index]
+        except IndexError:
+            self._check(index)
+            raise
+        if index < 0:
+            self._check(index)
+        try:
+            a, b, c, d = n_cmd_rad_s
+        except (TypeError, ValueError):
+            raise ValueError(f"Cobot {index}: need 4 rotor speeds, got {n_cmd_rad_s!r}") from None
+        if not (_isfinite(a) and _isfinite(b) and _isfinite(c) and _isfinite(d)):
             self.nan_commands += 1
+            a, b, c, d = (x if _isfinite(x) else 0.0 for x in (a, b, c, d))
+        self._cmd_views[index][:] = (
+            lo if a < lo else hi if a > hi else a,
+            lo if b < lo else hi if b > hi else b,
+            lo if c < lo else hi if c > hi else c,
+            lo if d < lo else hi if d > hi else d,
+        )
 
     def rotor_speed_limits_rad_s(self, index: int) -> tuple[float, float]:
         self._check(index)
@@ -243,7 +252,7 @@ class World:
             on_ground=bool(
                 mode in (L.MODE_LANDED, L.MODE_FLIPPING) or (docked and pair_mode == L.PAIR_ROLLING)
             ),
-            dock_pose=bool(r[L.DOCK_POSE] > 0.5) and mode != L.MODE_FLIPPING,
+            dock_pose=bool(r[L.DOCK_POSE] > 0.5 and mode != L.MODE_FLIPPING),
             docked=docked,
             partner_index=self._partner(index) if docked else -1,
             height_above_ground_m=self._height_above_ground(index),

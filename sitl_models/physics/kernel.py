@@ -17,7 +17,7 @@ from .contact import flip_step, lifts_off, terrain_plane, terrain_touchdown
 from .docking import maybe_split, pem_pull_ned, sync_docked, top_contact, top_on_base_step
 from .jit import jit
 from .rigid_body import cobot_free_force, cobot_power_W, integrate_free, motor_lag
-from .rolling import pair_external_force, pair_free_step, pair_power, pair_touchdown, rolling_step
+from .rolling import pair_free_step, pair_power, pair_touchdown, rolling_step
 
 Arr = NDArray[np.float64]
 IArr = NDArray[np.int64]
@@ -75,11 +75,10 @@ def advance(
             motor_lag(S, i, CP, dt)
         pair_mode = S[b, L.MODE]
         if pair_mode != L.PAIR_INACTIVE:
-            _, _, top_fz = pair_external_force(S, CP, PROT, PMAP, G)
             if pair_mode == L.PAIR_ROLLING:
-                rolling_step(S, CP, PROT, PMAP, G, TP, dt)
+                top_fz = rolling_step(S, CP, PROT, PMAP, G, TP, dt)
             else:
-                pair_free_step(S, CP, PROT, PMAP, G, dt)
+                top_fz = pair_free_step(S, CP, PROT, PMAP, G, dt)
                 pair_touchdown(S, G, TP)
             sync_docked(S, CP, G)
             split = maybe_split(S, CP, G, TP, CNT, top_fz)

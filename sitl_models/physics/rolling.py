@@ -73,10 +73,12 @@ def pair_external_force(
 
 
 @jit
-def pair_free_step(S: Arr, CP: Arr, PROT: Arr, PMAP: IArr, G: Arr, dt: float) -> None:
+def pair_free_step(S: Arr, CP: Arr, PROT: Arr, PMAP: IArr, G: Arr, dt: float) -> float:
+    """One free-flight step of the pair; returns the top's thrust along +z_P (for the split check)."""
     b = S.shape[0] - 1
-    f, tau, _ = pair_external_force(S, CP, PROT, PMAP, G)
+    f, tau, top_fz = pair_external_force(S, CP, PROT, PMAP, G)
     integrate_free(S, b, G[L.G_PAIR_MASS], G[L.G_PJX], G[L.G_PJY], G[L.G_PJZ], f, tau, dt)
+    return top_fz
 
 
 @jit
@@ -139,18 +141,19 @@ def pair_touchdown(S: Arr, G: Arr, TP: Arr) -> None:
 
 
 @jit
-def rolling_step(S: Arr, CP: Arr, PROT: Arr, PMAP: IArr, G: Arr, TP: Arr, dt: float) -> None:
-    """One step of the no-slip rolling pair (module doc); leaves the ground when r.n < 0."""
+def rolling_step(S: Arr, CP: Arr, PROT: Arr, PMAP: IArr, G: Arr, TP: Arr, dt: float) -> float:
+    """One step of the no-slip rolling pair (module doc); leaves the ground when r.n < 0.
+
+    Returns the top Cobot's thrust along +z_P (for the split check)."""
     b = S.shape[0] - 1
     l = G[L.G_PAIR_L]
     m = G[L.G_PAIR_MASS]
     _, _, _, nx, ny, nz = terrain_plane(TP, S[b, L.PX], S[b, L.PX + 1])
-    f, tau, _ = pair_external_force(S, CP, PROT, PMAP, G)
+    f, tau, top_fz = pair_external_force(S, CP, PROT, PMAP, G)
     normal_load = -(f[0] * nx + f[1] * ny + f[2] * nz)  # r.n
     if normal_load < 0.0:
         S[b, L.MODE] = L.PAIR_FREE
-        pair_free_step(S, CP, PROT, PMAP, G, dt)
-        return
+        return pair_free_step(S, CP, PROT, PMAP, G, dt)
     yx, yy, yz, ex, ey, ez = _ground_axes(S, b, nx, ny, nz)
     # torque about the ground-projected axis (tau is in P; y_P is within a step of the projection)
     tx, ty, tz = rotate(S[b, L.QW], S[b, L.QW + 1], S[b, L.QW + 2], S[b, L.QW + 3], tau[0], tau[1], tau[2])
@@ -169,7 +172,7 @@ def rolling_step(S: Arr, CP: Arr, PROT: Arr, PMAP: IArr, G: Arr, TP: Arr, dt: fl
         for k in range(3):
             S[b, L.AX + k] = 0.0
             S[b, L.ALX + k] = 0.0
-        return
+        return top_fz
     alpha = (w_new - w) / dt
     dq = from_rotvec(0.0, 0.5 * (w + w_new) * dt, 0.0)
     q = mul(S[b, L.QW], S[b, L.QW + 1], S[b, L.QW + 2], S[b, L.QW + 3], dq[0], dq[1], dq[2], dq[3])
@@ -185,6 +188,7 @@ def rolling_step(S: Arr, CP: Arr, PROT: Arr, PMAP: IArr, G: Arr, TP: Arr, dt: fl
     S[b, L.AX], S[b, L.AX + 1], S[b, L.AX + 2] = alpha * l * ex, alpha * l * ey, alpha * l * ez
     S[b, L.WX], S[b, L.WX + 1], S[b, L.WX + 2] = 0.0, w_new, 0.0
     S[b, L.ALX], S[b, L.ALX + 1], S[b, L.ALX + 2] = 0.0, alpha, 0.0
+    return top_fz
 
 
 @jit
