@@ -1,7 +1,10 @@
 """The ``shapeshifter`` console script: one entry, a subcommand per process or tool.
 
 Handled here for every subcommand: ``--print-config`` (print the effective configuration and exit 0)
-and a bad ``--world``/``--set`` (``ConfigError``: one line naming the key on stderr, exit 2).
+and a bad ``--world``/``--set`` (``ConfigError``: one line naming the key on stderr, exit 2). A
+subcommand whose module does not exist says "not built yet" (exit 2); one whose module exists but
+fails to import is listed as BROKEN with the reason and exits 1 when used, without breaking the
+others.
 """
 
 from __future__ import annotations
@@ -30,17 +33,26 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name, (module_name, help_text) in SUBCOMMANDS.items():
-        p = sub.add_parser(name, help=help_text, description=help_text)
         try:
             module = importlib.import_module(module_name)
         except ModuleNotFoundError as exc:
-            if not exc.name or not module_name.startswith(exc.name):
-                raise
-            p.set_defaults(_missing=f"'shapeshifter {name}' is not built yet ({module_name})")
+            if exc.name and module_name.startswith(exc.name):  # the module (or its package) is absent
+                p = sub.add_parser(name, help=help_text, description=help_text)
+                p.set_defaults(_missing=f"'shapeshifter {name}' is not built yet ({module_name})", _rc=2)
+                continue
+            broken: Exception = exc
+        except Exception as exc:  # a module that exists but cannot be imported
+            broken = exc
+        else:
+            p = sub.add_parser(name, help=help_text, description=help_text)
+            add: Callable[[argparse.ArgumentParser], None] = module.add_arguments
+            add(p)
+            p.set_defaults(_run=module.run)
             continue
-        add: Callable[[argparse.ArgumentParser], None] = module.add_arguments
-        add(p)
-        p.set_defaults(_run=module.run)
+        # One broken module must not take the other subcommands down: say so when it is used.
+        reason = f"{module_name} fails to import: {type(broken).__name__}: {broken}"
+        p = sub.add_parser(name, help=f"{help_text} [BROKEN]", description=f"{help_text}\n\nBROKEN: {reason}")
+        p.set_defaults(_missing=f"'shapeshifter {name}' is broken: {reason}", _rc=1)
     return parser
 
 
@@ -53,7 +65,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     missing = getattr(args, "_missing", None)
     if missing:
         print(missing, file=sys.stderr)
-        return 2
+        rc: int = args._rc
+        return rc
     from sitl_models.config import ConfigError, dump_effective
 
     run: Callable[[argparse.Namespace], int] = args._run
