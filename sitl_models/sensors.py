@@ -17,7 +17,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .physics.quat import from_rotvec, mul, normalize4
 from .world_api import Estimate, ImuSample, Quat, Vec3
 
 _BLOCK = 3 * 2048
@@ -40,6 +39,22 @@ class SensorNoise:
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):
                 raise ValueError(f"SensorNoise.{name} must be finite and >= 0, got {value}")
+
+
+def _perturb(q: Quat, rx: float, ry: float, rz: float) -> Quat:
+    """q times the small body rotation exp(r), normalised with w >= 0 (plain Python: hot path)."""
+    angle = math.sqrt(rx * rx + ry * ry + rz * rz)
+    k = math.sin(0.5 * angle) / angle if angle > 1e-12 else 0.5
+    bw, bx, by, bz = math.cos(0.5 * angle), rx * k, ry * k, rz * k
+    aw, ax, ay, az = q
+    w = aw * bw - ax * bx - ay * by - az * bz
+    x = aw * bx + ax * bw + ay * bz - az * by
+    y = aw * by - ax * bz + ay * bw + az * bx
+    z = aw * bz + ax * by - ay * bx + az * bw
+    norm = math.sqrt(w * w + x * x + y * y + z * z)
+    if w < 0.0:
+        norm = -norm
+    return w / norm, x / norm, y / norm, z / norm
 
 
 class _Stream:
@@ -104,9 +119,7 @@ class CobotSensors:
         n = self.noise
         dp, dv, da = self._pos.three(), self._vel.three(), self._att.three()
         s = n.attitude_noise_rad
-        r = from_rotvec(s * da[0], s * da[1], s * da[2])
-        q = mul(q_ned_frd[0], q_ned_frd[1], q_ned_frd[2], q_ned_frd[3], r[0], r[1], r[2], r[3])
-        qn = normalize4(q[0], q[1], q[2], q[3])
+        qn = _perturb(q_ned_frd, s * da[0], s * da[1], s * da[2])
         return Estimate(
             t_s=t_s,
             p_ned_m=(
@@ -119,5 +132,5 @@ class CobotSensors:
                 v_ned_m_s[1] + n.velocity_noise_m_s * dv[1],
                 v_ned_m_s[2] + n.velocity_noise_m_s * dv[2],
             ),
-            q_ned_frd=(float(qn[0]), float(qn[1]), float(qn[2]), float(qn[3])),
+            q_ned_frd=qn,
         )

@@ -20,11 +20,11 @@ import numpy as np
 from .config import SimConfig
 from .physics import layout as L  # noqa: N812
 from .physics.battery import battery_state
-from .physics.contact import extent_below, rest_hold, terrain_plane
+from .physics.contact import readout, rest_hold, terrain_plane
 from .physics.docking import latch, sync_docked, top_gap_and_alignment
 from .physics.kernel import advance
 from .physics.pack import StepOptions, cobot_params, cobot_rotor_table, global_params, pair_tables
-from .physics.quat import from_rotvec, rotate, rotate_inv
+from .physics.quat import from_rotvec, rotate
 from .physics.requests import RequestLimits, refuse_dock_pose, refuse_release
 from .sensors import CobotSensors, SensorNoise
 from .terrain import FlatTerrain, Terrain
@@ -39,6 +39,21 @@ from .world_api import (
     Vec3,
     Vec4,
 )
+
+
+def _rotate_inv(
+    qw: float, qx: float, qy: float, qz: float, vx: float, vy: float, vz: float
+) -> tuple[float, float, float]:
+    """q^-1 v q in plain Python (as ``physics.quat.rotate_inv``, without the compiled dispatch)."""
+    qx, qy, qz = -qx, -qy, -qz
+    tx = 2.0 * (qy * vz - qz * vy)
+    ty = 2.0 * (qz * vx - qx * vz)
+    tz = 2.0 * (qx * vy - qy * vx)
+    return (
+        vx + qw * tx + (qy * tz - qz * ty),
+        vy + qw * ty + (qz * tx - qx * tz),
+        vz + qw * tz + (qx * ty - qy * tx),
+    )
 
 
 class World:
@@ -85,6 +100,7 @@ class World:
         self._G = global_params(cfg, self.top_index, self.base_index, self.options)
         self._TP = np.ascontiguousarray(self.terrain.params, dtype=np.float64)
         self._CNT = np.zeros(L.NCNT, dtype=np.int64)
+        self._g = float(self._G[L.G_GRAV])
         self._steps = 0  # mirror of CNT[CNT_STEPS], kept in Python for the hot path
         self._t_target_s = 0.0
         self._limits = [
@@ -204,59 +220,35 @@ class World:
         self._check(index)
         return float(self._CP[index, L.CP_NMIN]), float(self._CP[index, L.CP_NMAX])
 
-    def _vec(self, i: int, col: int) -> Vec3:
-        r = self._S[i]
-        return float(r[col]), float(r[col + 1]), float(r[col + 2])
-
-    def _specific_force_B(self, i: int) -> Vec3:
-        r = self._S[i]
-        g = self._G[L.G_GRAV]
-        sx, sy, sz = rotate_inv(
-            r[L.QW], r[L.QW + 1], r[L.QW + 2], r[L.QW + 3], r[L.AX], r[L.AX + 1], r[L.AX + 2] - g
+    # Read-outs work on one ``tolist()`` of the row and at most one compiled call: each call of a
+    # compiled function from Python costs a dispatch (~0.5 us), more than the arithmetic here.
+    def _specific_force_B(self, r: list[float]) -> Vec3:
+        """What an ideal accelerometer reads: (a - g) in the body frame."""
+        return _rotate_inv(
+            r[L.QW], r[L.QW + 1], r[L.QW + 2], r[L.QW + 3], r[L.AX], r[L.AX + 1], r[L.AX + 2] - self._g
         )
-        return float(sx), float(sy), float(sz)
-
-    def _height_above_ground(self, i: int) -> float:
-        S = self._S
-        docked = S[i, L.MODE] == L.MODE_DOCKED
-        b = self._n if docked else i
-        r = S[b]
-        gx, gy, gz, nx, ny, nz = terrain_plane(self._TP, r[L.PX], r[L.PX + 1])
-        s = (r[L.PX] - gx) * nx + (r[L.PX + 1] - gy) * ny + (r[L.PX + 2] - gz) * nz
-        if docked:
-            _, dy, _ = rotate_inv(r[L.QW], r[L.QW + 1], r[L.QW + 2], r[L.QW + 3], -nx, -ny, -nz)
-            reach = self._G[L.G_PAIR_L] * math.sqrt(max(1.0 - dy * dy, 0.0)) + 0.5 * self._G[
-                L.G_PAIR_W
-            ] * abs(dy)
-        else:
-            reach = extent_below(
-                r[L.QW], r[L.QW + 1], r[L.QW + 2], r[L.QW + 3], nx, ny, nz,
-                self._CP[i, L.CP_L], self._CP[i, L.CP_W], self._CP[i, L.CP_FACE],
-            )  # fmt: skip
-        return max(float(s - reach), 0.0)
 
     def cobot_state(self, index: int) -> CobotState:
         self._check(index)
-        r = self._S[index]
+        r = self._S[index].tolist()
         mode = r[L.MODE]
-        docked = bool(mode == L.MODE_DOCKED)
-        pair_mode = self._S[self._n, L.MODE]
+        docked = mode == L.MODE_DOCKED
+        rolling = docked and self._S[self._n, L.MODE] == L.PAIR_ROLLING
+        sx, sy, sz, clearance = readout(self._S, self._CP, self._G, self._TP, index)
         return CobotState(
             t_s=self.t_s,
-            p_ned_m=self._vec(index, L.PX),
-            v_ned_m_s=self._vec(index, L.VX),
-            q_ned_frd=(float(r[L.QW]), float(r[L.QW + 1]), float(r[L.QW + 2]), float(r[L.QW + 3])),
-            omega_B_rad_s=self._vec(index, L.WX),
-            specific_force_B_m_s2=self._specific_force_B(index),
-            rotor_speed_rad_s=(float(r[L.N0]), float(r[L.N0 + 1]), float(r[L.N0 + 2]), float(r[L.N0 + 3])),
-            on_ground=bool(
-                mode in (L.MODE_LANDED, L.MODE_FLIPPING) or (docked and pair_mode == L.PAIR_ROLLING)
-            ),
-            dock_pose=bool(r[L.DOCK_POSE] > 0.5 and mode != L.MODE_FLIPPING),
+            p_ned_m=(r[L.PX], r[L.PX + 1], r[L.PX + 2]),
+            v_ned_m_s=(r[L.VX], r[L.VX + 1], r[L.VX + 2]),
+            q_ned_frd=(r[L.QW], r[L.QW + 1], r[L.QW + 2], r[L.QW + 3]),
+            omega_B_rad_s=(r[L.WX], r[L.WX + 1], r[L.WX + 2]),
+            specific_force_B_m_s2=(sx, sy, sz),
+            rotor_speed_rad_s=(r[L.N0], r[L.N0 + 1], r[L.N0 + 2], r[L.N0 + 3]),
+            on_ground=mode in (L.MODE_LANDED, L.MODE_FLIPPING) or bool(rolling),
+            dock_pose=r[L.DOCK_POSE] > 0.5 and mode != L.MODE_FLIPPING,
             docked=docked,
             partner_index=self._partner(index) if docked else -1,
-            height_above_ground_m=self._height_above_ground(index),
-            battery=battery_state(self.cfg.cobot.battery, float(r[L.ENERGY]), float(r[L.POWER])),
+            height_above_ground_m=clearance,
+            battery=battery_state(self.cfg.cobot.battery, r[L.ENERGY], r[L.POWER]),
         )
 
     def _partner(self, index: int) -> int:
@@ -264,13 +256,19 @@ class World:
 
     def imu(self, index: int) -> ImuSample:
         self._check(index)
-        return self._sensors[index].imu(self.t_s, self._vec(index, L.WX), self._specific_force_B(index))
+        r = self._S[index].tolist()
+        omega = (r[L.WX], r[L.WX + 1], r[L.WX + 2])
+        return self._sensors[index].imu(self.t_s, omega, self._specific_force_B(r))
 
     def estimate(self, index: int) -> Estimate:
         self._check(index)
-        r = self._S[index]
-        q = (float(r[L.QW]), float(r[L.QW + 1]), float(r[L.QW + 2]), float(r[L.QW + 3]))
-        return self._sensors[index].estimate(self.t_s, self._vec(index, L.PX), self._vec(index, L.VX), q)
+        r = self._S[index].tolist()
+        return self._sensors[index].estimate(
+            self.t_s,
+            (r[L.PX], r[L.PX + 1], r[L.PX + 2]),
+            (r[L.VX], r[L.VX + 1], r[L.VX + 2]),
+            (r[L.QW], r[L.QW + 1], r[L.QW + 2], r[L.QW + 3]),
+        )
 
     def _top_on_base(self) -> bool:
         return bool(self.top_index >= 0 and self._S[self.top_index, L.SUPPORT] == float(self.base_index))

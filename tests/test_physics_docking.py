@@ -186,3 +186,34 @@ def test_undock_refused_while_rolling() -> None:
     assert w.dock_status(0).sides[0].engaged  # nothing changed
     w.step(0.2)
     assert _phase(w) == DockPhase.DOCKED
+
+
+def test_undock_refused_unless_the_top_is_up() -> None:
+    cfg = load_config("titan", ["cobot.drag_coefficient=0.0"])
+    m, l, jy = cfg.pair_mass_kg(), cfg.pair.cylinder_radius_m, cfg.pair_inertia_kg_m2()[1]
+    decel = cfg.pair.rolling_resistance * m * cfg.world.gravity_m_s2 * l / (jy + m * l * l)
+    w0 = math.sqrt(2.0 * decel * math.pi)  # stops after half a turn: the top Cobot underneath
+    w = World(cfg, start_docked=True, initial_pair_roll_rate_rad_s=w0)
+    w.step(w0 / decel + 1.0)
+    assert w.cobot_state(1).omega_B_rad_s[1] == 0.0
+    r = w.set_pem(1, False)
+    assert r is not None
+    assert "from upright" in r.reason
+
+
+def test_the_docked_pair_flies_on_its_top_rotors_and_lands_rolling() -> None:
+    w = World(CFG, start_docked=True)
+    n_pair_hover = math.sqrt(CFG.pair_mass_kg() * CFG.world.gravity_m_s2 / 4.0 / CFG.cobot.k_t(CFG.world))
+    w.set_rotor_speed_cmd(0, (1.2 * n_pair_hover,) * 4)  # rotors 1-4 thrust along +z_P = up
+    w.step(2.0)
+    top = w.cobot_state(0)
+    assert _phase(w) == DockPhase.DOCKED  # engaged PEMs hold (the top pulls, the base hangs)
+    assert not top.on_ground
+    assert top.height_above_ground_m > 0.2
+    w.set_rotor_speed_cmd(0, (0.8 * n_pair_hover,) * 4)
+    for _ in range(100):
+        w.step(0.1)
+        if w.cobot_state(0).on_ground:
+            break
+    assert w.cobot_state(0).on_ground
+    assert w.cobot_state(1).height_above_ground_m == pytest.approx(0.0, abs=1e-9)

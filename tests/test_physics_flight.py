@@ -179,3 +179,17 @@ def test_imu_noise_statistics_and_bias() -> None:
     assert abs(mean) < 0.01  # a bias of 1-sigma 2 mrad/s
     acc = w.imu(0).accel_B_m_s2
     assert acc[2] == pytest.approx(-cfg.world.gravity_m_s2, abs=0.2)  # at rest: reads -g on z
+
+
+def test_estimate_is_truth_plus_small_seeded_noise() -> None:
+    cfg = load_config("titan")
+    w = World(cfg, cobot_count=1, seed=5)
+    truth = w.cobot_state(0)
+    samples = [w.estimate(0) for _ in range(2000)]
+    mean_n = sum(e.p_ned_m[0] for e in samples) / len(samples)
+    std_n = math.sqrt(sum((e.p_ned_m[0] - mean_n) ** 2 for e in samples) / len(samples))
+    assert mean_n == pytest.approx(truth.p_ned_m[0], abs=2e-3)
+    assert std_n == pytest.approx(0.01, rel=0.1)
+    for e in samples[:50]:
+        assert sum(a * b for a, b in zip(e.q_ned_frd, truth.q_ned_frd, strict=True)) > 0.9999
+        assert sum(x * x for x in e.q_ned_frd) == pytest.approx(1.0)

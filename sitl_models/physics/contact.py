@@ -149,3 +149,25 @@ def flip_step(S: Arr, i: int, CP: Arr, G: Arr, TP: Arr, dt: float) -> None:
     h = h_feet + (h_shell - h_feet) * frac
     S[i, L.PX], S[i, L.PX + 1], S[i, L.PX + 2] = gx + h * nx, gy + h * ny, gz + h * nz
     S[i, L.WX], S[i, L.WX + 1], S[i, L.WX + 2] = rate, 0.0, 0.0
+
+
+@jit
+def readout(S: Arr, CP: Arr, G: Arr, TP: Arr, i: int) -> tuple[float, float, float, float]:
+    """Specific force (a - g) in Cobot ``i``'s body frame and its clearance above the terrain.
+
+    Docked, the clearance is the pair cylinder's. One compiled call for ``World.cobot_state``.
+    """
+    q0, q1, q2, q3 = S[i, L.QW], S[i, L.QW + 1], S[i, L.QW + 2], S[i, L.QW + 3]
+    sx, sy, sz = rotate_inv(q0, q1, q2, q3, S[i, L.AX], S[i, L.AX + 1], S[i, L.AX + 2] - G[L.G_GRAV])
+    docked = S[i, L.MODE] == L.MODE_DOCKED
+    b = S.shape[0] - 1 if docked else i
+    px, py, pz = S[b, L.PX], S[b, L.PX + 1], S[b, L.PX + 2]
+    gx, gy, gz, nx, ny, nz = terrain_plane(TP, px, py)
+    s = (px - gx) * nx + (py - gy) * ny + (pz - gz) * nz
+    b0, b1, b2, b3 = S[b, L.QW], S[b, L.QW + 1], S[b, L.QW + 2], S[b, L.QW + 3]
+    if docked:
+        _, dy, _ = rotate_inv(b0, b1, b2, b3, -nx, -ny, -nz)
+        reach = G[L.G_PAIR_L] * math.sqrt(max(1.0 - dy * dy, 0.0)) + 0.5 * G[L.G_PAIR_W] * abs(dy)
+    else:
+        reach = extent_below(b0, b1, b2, b3, nx, ny, nz, CP[i, L.CP_L], CP[i, L.CP_W], CP[i, L.CP_FACE])
+    return sx, sy, sz, max(s - reach, 0.0)
