@@ -9,10 +9,11 @@ torque ``k_tau f_i e_i`` gives
 (T along -z_B, the FRD body's "up"). The base Cobot spins its propellers the other way from PX4's
 quad-X (``reversed_spin=True``), so only its yaw row changes sign; the same code serves both.
 
-Saturation, in the manner of PX4's sequential desaturation with airmode for roll and pitch
-(``MC_AIRMODE`` = 1): roll/pitch torque first (collective thrust shifted up or down to make room,
-and the roll/pitch part scaled down only when the spread does not fit), then yaw with whatever
-headroom is left. Rotor force limits are [k_t n_min^2, f_max]; f = k_t n^2 (paper).
+Saturation, in the manner of PX4's sequential desaturation: without airmode (``MC_AIRMODE`` 0,
+PX4's default) the collective thrust is kept and the roll/pitch torque is scaled down until every
+rotor fits; with airmode the thrust is shifted up or down to make room (and roll/pitch scaled only
+when their spread does not fit). Yaw then gets whatever headroom is left.
+Rotor force limits are [k_t n_min^2, f_max]; f = k_t n^2 (paper).
 """
 
 from __future__ import annotations
@@ -122,30 +123,28 @@ def allocate(m: Mixer, thrust_N: float, torque_B_Nm: Vec3) -> MixerOutput:
     lo, hi = m.f_min_N, m.f_max_N
     u_t = _col(m, 0)
     f_rp = _rp_part(m, tx, ty)
+    base = (t * u_t[0], t * u_t[1], t * u_t[2], t * u_t[3])
     sat_rp = False
-    span = max(f_rp) - min(f_rp)
-    if span > hi - lo:
-        k = (hi - lo) / span
-        f_rp = (f_rp[0] * k, f_rp[1] * k, f_rp[2] * k, f_rp[3] * k)
-        sat_rp = True
-    f = (t * u_t[0] + f_rp[0], t * u_t[1] + f_rp[1], t * u_t[2] + f_rp[2], t * u_t[3] + f_rp[3])
-    f_lo, f_hi = min(f), max(f)
-    shift = 0.0  # along u_t, in N of collective thrust
-    u_min = min(u_t)
-    if f_lo < lo:
-        if m.airmode or sat_rp:
-            shift = (lo - f_lo) / u_min
-        else:
-            # no airmode: scale roll/pitch down instead of raising thrust
-            base = (t * u_t[0], t * u_t[1], t * u_t[2], t * u_t[3])
-            k = _headroom_scale(base, f_rp, lo, hi)
+    if not m.airmode:
+        # PX4 mixAirmodeDisabled: thrust is never raised; roll/pitch shrink to fit around it
+        k = _headroom_scale(base, f_rp, lo, hi)
+        if k < 1.0:
             f_rp = (f_rp[0] * k, f_rp[1] * k, f_rp[2] * k, f_rp[3] * k)
-            sat_rp = sat_rp or k < 1.0
-            f = (base[0] + f_rp[0], base[1] + f_rp[1], base[2] + f_rp[2], base[3] + f_rp[3])
-    elif f_hi > hi:
-        shift = (hi - f_hi) / u_min
-    if shift != 0.0:
-        f = (f[0] + shift * u_t[0], f[1] + shift * u_t[1], f[2] + shift * u_t[2], f[3] + shift * u_t[3])
+            sat_rp = True
+        f = (base[0] + f_rp[0], base[1] + f_rp[1], base[2] + f_rp[2], base[3] + f_rp[3])
+    else:
+        span = max(f_rp) - min(f_rp)
+        if span > hi - lo:
+            k = (hi - lo) / span
+            f_rp = (f_rp[0] * k, f_rp[1] * k, f_rp[2] * k, f_rp[3] * k)
+            sat_rp = True
+        f = (base[0] + f_rp[0], base[1] + f_rp[1], base[2] + f_rp[2], base[3] + f_rp[3])
+        # airmode: shift the collective thrust up (or down) until every rotor is inside
+        f_lo, f_hi = min(f), max(f)
+        u_min = min(u_t)
+        shift = (lo - f_lo) / u_min if f_lo < lo else (hi - f_hi) / u_min if f_hi > hi else 0.0
+        if shift != 0.0:
+            f = (f[0] + shift * u_t[0], f[1] + shift * u_t[1], f[2] + shift * u_t[2], f[3] + shift * u_t[3])
     # clamp residual rounding
     f = (min(max(f[0], lo), hi), min(max(f[1], lo), hi), min(max(f[2], lo), hi), min(max(f[3], lo), hi))
     u_y = _col(m, 3)

@@ -211,6 +211,13 @@ class Vehicle:
             self._motor(self.motors.legacy(msg, now, c.armed, self._direct_ok()))
         elif t == "SET_MODE":
             commands.set_mode_message(self, link, msg)
+        elif t == "PING":
+            if msg.target_system == 0 and msg.target_component == 0:  # a request (PX4 answers these)
+                link.send(
+                    mavlink.MAVLink_ping_message(
+                        msg.time_usec, msg.seq, msg.get_srcSystem(), msg.get_srcComponent()
+                    )
+                )
         elif t == "TIMESYNC":
             if msg.tc1 == 0:
                 link.send(mavlink.MAVLink_timesync_message(int(now * 1e9), msg.ts1))
