@@ -15,10 +15,12 @@ import math
 import shlex
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from tqdm import tqdm
 
 from sitl_models.config.cli import add_config_arguments
 from sitl_models.config.loader import ConfigError, dump_effective, load_config
@@ -154,19 +156,18 @@ def _run_sweep(args: argparse.Namespace, model: EnergyModel, curve_crr: float) -
     line = transition_slopes_deg(model, c_line, -10.0, 40.0, progress=True)
     contour = zero_crossings(hm)
     fs = static_resistance_N(model, np.radians(slopes)[None, :], crrs[:, None])
-    files = {
-        "range_vs_velocity_png": plots.plot_range_vs_velocity(
+    window = (args.slope_min_deg, args.slope_max_deg, args.crr_min, args.crr_max)
+    writers: dict[str, Callable[[], Path]] = {
+        "range_vs_velocity_png": lambda: plots.plot_range_vs_velocity(
             curves, out / "range_vs_velocity.png", args.world
         ),
-        "heatmap_png": plots.plot_heatmap(hm, out / "heatmap.png", args.world),
-        "transition_png": plots.plot_transition(
-            c_line, line, (args.slope_min_deg, args.slope_max_deg, args.crr_min, args.crr_max),
-            out / "transition.png",
-        ),
-        "range_vs_velocity_csv": report.write_curves_csv(out / "range_vs_velocity.csv", curves),
-        "heatmap_csv": report.write_heatmap_csv(out / "heatmap.csv", hm, fs),
-        "transition_csv": report.write_transition_csv(out / "transition.csv", c_line, line),
-    }  # fmt: skip
+        "heatmap_png": lambda: plots.plot_heatmap(hm, out / "heatmap.png", args.world),
+        "transition_png": lambda: plots.plot_transition(c_line, line, window, out / "transition.png"),
+        "range_vs_velocity_csv": lambda: report.write_curves_csv(out / "range_vs_velocity.csv", curves),
+        "heatmap_csv": lambda: report.write_heatmap_csv(out / "heatmap.csv", hm, fs),
+        "transition_csv": lambda: report.write_transition_csv(out / "transition.csv", c_line, line),
+    }
+    files = {name: write() for name, write in tqdm(writers.items(), desc="writing", leave=False)}
     paper_scale = model.paper_energy_J / model.battery_energy_J
     best = {
         mode: {

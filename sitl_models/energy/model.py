@@ -44,8 +44,9 @@ from sitl_models.physics.power import rotor_electrical_power_W
 
 Array = NDArray[np.float64]
 
-_PITCH_SCAN_POINTS = 48
-_PITCH_BISECTIONS = 44
+_PITCH_SCAN_POINTS = 32
+_PITCH_ILLINOIS_MAX = 40
+_PITCH_TOL_RAD = 1e-14
 
 
 class RollArea(StrEnum):
@@ -247,7 +248,8 @@ def fly_tilt_rad(model: EnergyModel, v_m_s: ArrayLike, slope_rad: ArrayLike) -> 
     """Forward tilt a of the thrust from the vertical that holds height at speed v on slope theta.
 
     Root of G(a) = m g sin a - D(a) cos(a + theta) on [0, pi/2 - theta): G(0) < 0 < G(end). The
-    smallest root (the one reached accelerating from rest) by a scan and bisection.
+    smallest root (the one reached accelerating from rest): a scan brackets the first sign change,
+    the Illinois variant of regula falsi closes the bracket (superlinear, never leaves it).
     """
     v, th = np.broadcast_arrays(np.asarray(v_m_s, dtype=np.float64), np.asarray(slope_rad, dtype=np.float64))
     mg = model.cobot_mass_kg * model.gravity_m_s2
@@ -270,12 +272,28 @@ def fly_tilt_rad(model: EnergyModel, v_m_s: ArrayLike, slope_rad: ArrayLike) -> 
     first = np.maximum(first, 1)
     lo = np.take_along_axis(grid, (first - 1)[..., None], axis=-1)[..., 0]
     hi = np.take_along_axis(grid, first[..., None], axis=-1)[..., 0]
-    for _ in range(_PITCH_BISECTIONS):
-        mid = 0.5 * (lo + hi)
-        pos = g_fn(mid) >= 0.0
-        hi = np.where(pos, mid, hi)
-        lo = np.where(pos, lo, mid)
-    tilt: Array = 0.5 * (lo + hi)
+    g_lo = np.take_along_axis(gv, (first - 1)[..., None], axis=-1)[..., 0]
+    g_hi = np.take_along_axis(gv, first[..., None], axis=-1)[..., 0]
+    side = np.zeros(lo.shape, dtype=np.int8)  # which end was replaced last (Illinois halving)
+    best, g_best = np.where(-g_lo < g_hi, lo, hi), np.minimum(-g_lo, g_hi)
+    for _ in range(_PITCH_ILLINOIS_MAX):
+        denom = g_hi - g_lo
+        secant = (lo * g_hi - hi * g_lo) / np.where(denom > 0.0, denom, 1.0)
+        x = np.where(denom > 0.0, secant, 0.5 * (lo + hi))
+        x = np.clip(x, lo, hi)
+        gx = g_fn(x)
+        closer = np.abs(gx) < g_best
+        moved = float(np.max(np.abs(np.where(closer, x - best, 0.0)), initial=0.0))
+        best, g_best = np.where(closer, x, best), np.where(closer, np.abs(gx), g_best)
+        pos = gx >= 0.0
+        lo, g_lo_new = np.where(pos, lo, x), np.where(pos, g_lo, gx)
+        hi, g_hi_new = np.where(pos, x, hi), np.where(pos, gx, g_hi)
+        g_lo = np.where(pos & (side == 1), 0.5 * g_lo_new, g_lo_new)  # lo kept twice: halve it
+        g_hi = np.where(~pos & (side == -1), 0.5 * g_hi_new, g_hi_new)
+        side = np.where(pos, 1, -1).astype(np.int8)
+        if moved < _PITCH_TOL_RAD:
+            break
+    tilt: Array = best
     return tilt
 
 
