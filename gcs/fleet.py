@@ -33,6 +33,7 @@ _MODE_COMMANDS = {
     mavlink.MAV_CMD_COMPONENT_ARM_DISARM,
 }
 _COMMANDED_WINDOW_S = 5.0
+_STATUSTEXT_LEN = 50
 
 
 class Fleet:
@@ -52,6 +53,7 @@ class Fleet:
         self.texts: deque[tuple[float, int, int, str]] = deque(maxlen=256)  # (wall, sysid, severity, text)
         self.roll_setpoint_P_rad_s: tuple[float, float, float] = (0.0, 0.0, 0.0)
         self.messages_seen = 0
+        self._text_chunks: dict[tuple[int, int], dict[int, str]] = {}
         self._last_command_wall: dict[int, float] = {}
         self._handlers: dict[int, Callable[[Any, CobotTrack], None]] = {
             mavlink.MAVLINK_MSG_ID_HEARTBEAT: self._heartbeat,
@@ -60,6 +62,7 @@ class Fleet:
             mavlink.MAVLINK_MSG_ID_LOCAL_POSITION_NED: self._local_position,
             mavlink.MAVLINK_MSG_ID_GLOBAL_POSITION_INT: self._global_position,
             mavlink.MAVLINK_MSG_ID_HIGHRES_IMU: self._highres_imu,
+            mavlink.MAVLINK_MSG_ID_ATTITUDE_TARGET: self._attitude_target,
             mavlink.MAVLINK_MSG_ID_SYS_STATUS: self._sys_status,
             mavlink.MAVLINK_MSG_ID_BATTERY_STATUS: self._battery_status,
             mavlink.MAVLINK_MSG_ID_EXTENDED_SYS_STATE: self._extended_sys_state,
@@ -211,6 +214,9 @@ class Fleet:
         if msg.time_usec < 1e15:  # time since boot (an epoch time is not a vehicle clock)
             self._vehicle_time(t, msg.time_usec * 1e-6)
 
+    def _attitude_target(self, msg: Any, t: CobotTrack) -> None:
+        self._vehicle_time(t, msg.time_boot_ms * 1e-3)
+
     def _local_position(self, msg: Any, t: CobotTrack) -> None:
         self._vehicle_time(t, msg.time_boot_ms * 1e-3)
         t.t_local_ms = msg.time_boot_ms
@@ -292,17 +298,32 @@ class Fleet:
         t.rotor_speed_rad_s = (a[0], a[1], a[2], a[3])
 
     def _statustext(self, msg: Any, t: CobotTrack) -> None:
-        t.texts.append((self.t_wall_s, msg.severity, _text(msg)))
-        self._statustext_event(t.sysid, msg, self.t_wall_s)
+        text = self._statustext_event(t.sysid, msg, self.t_wall_s)
+        if text is not None:
+            t.texts.append((self.t_wall_s, msg.severity, text))
 
-    def _statustext_event(self, sysid: int, msg: Any, t_wall_s: float) -> None:
-        text = _text(msg)
+    def _statustext_event(self, sysid: int, msg: Any, t_wall_s: float) -> str | None:
+        """Record a STATUSTEXT (chunks of a long one, MAVLink 2 ``id``/``chunk_seq``, are joined:
+        a chunk shorter than 50 characters ends the text); returns the text once complete."""
+        part = _text(msg, strip=False)
+        if msg.id:
+            key = (sysid, int(msg.id))
+            chunks = self._text_chunks.setdefault(key, {})
+            chunks[int(msg.chunk_seq)] = part
+            if len(part) >= _STATUSTEXT_LEN:
+                if len(self._text_chunks) > 64:  # a sender that never finishes: forget the oldest
+                    self._text_chunks.pop(next(iter(self._text_chunks)))
+                return None
+            part = "".join(chunks[k] for k in sorted(chunks))
+            del self._text_chunks[key]
+        text = part.strip()
         self.texts.append((t_wall_s, sysid, msg.severity, text))
         kind = Kind.FAILSAFE if "failsafe" in text.lower() else Kind.TEXT
         level = severity_level(msg.severity)
         if kind is Kind.FAILSAFE and level in (Level.INFO, Level.DEBUG):
             level = Level.WARN
         self._event(sysid, kind, level, text)
+        return text
 
     def _command_ack(self, msg: Any, t: CobotTrack) -> None:
         self._record_ack(msg, t.sysid, AUTOPILOT_COMPID, self.t_wall_s)
@@ -358,8 +379,9 @@ class Fleet:
         comp.rolled_distance_m = msg.rolled_distance
 
 
-def _text(msg: Any) -> str:
+def _text(msg: Any, strip: bool = True) -> str:
     text = msg.text
     if isinstance(text, bytes | bytearray):
         text = text.decode("utf-8", "replace")
-    return str(text).rstrip("\x00").strip()
+    text = str(text).split("\x00", 1)[0]
+    return text.strip() if strip else text

@@ -26,7 +26,7 @@ from .fleet import Fleet
 from .frames import FrameDecoder
 from .link import Address, UdpLink
 from .names import command_name, result_name
-from .tlog import TlogWriter
+from .tlog import TlogWriter, wall_time_us
 from .viewer import ViewerProcess
 from .viz.recorder import TelemetryRecorder
 
@@ -182,18 +182,20 @@ class GcsSession:
             now = time.monotonic()
             wait = min(wait, max(0.0, min(s.next_s for s in self._streams.values()) - now))
         datagrams = self.link.recv_all() if self.link.wait_readable(wait) else []
-        now_wall = time.time()
+        now_us = wall_time_us()
         with self._lock:
             for data, addr in datagrams:
-                self.ingest(data, now_wall, addr)
+                self.ingest(data, now_us, addr)
             self._send_due(time.monotonic())
-            self.recorder.tick(now_wall)
+            self.recorder.tick(now_us * 1e-6)
             if self.tlog is not None:
                 self.tlog.tick()
             self._cond.notify_all()
 
-    def ingest(self, datagram: bytes, t_wall_s: float, addr: Address | None = None) -> int:
-        """Decode one datagram and record each message (the hot path; also the benchmark's)."""
+    def ingest(self, datagram: bytes, t_us: int, addr: Address | None = None) -> int:
+        """Decode one datagram received at ``t_us`` (wall, us) and record each message (the hot
+        path; the benchmark drives it too)."""
+        t_wall_s = t_us * 1e-6
         msgs = self.decoder.decode(datagram)
         tlog = self.tlog
         handle = self.recorder.handle
@@ -201,7 +203,7 @@ class GcsSession:
             if addr is not None:
                 self._peer_of[msg._header.srcSystem] = addr
             if tlog is not None:
-                tlog.write(t_wall_s, msg.get_msgbuf())
+                tlog.write(t_us, msg.get_msgbuf())
             handle(msg, t_wall_s)
         return len(msgs)
 
@@ -237,11 +239,11 @@ class GcsSession:
             frame = bytes(msg.pack(self._codec))
             peer = self._peer_of.get(target_sysid) if target_sysid else None
             sent = self.link.send(frame, peer) > 0
-            now_wall = time.time()
+            now_us = wall_time_us()
             for m in self._self_decoder.decode(frame):
                 if self.tlog is not None:
-                    self.tlog.write(now_wall, m.get_msgbuf())
-                self.recorder.handle(m, now_wall)
+                    self.tlog.write(now_us, m.get_msgbuf())
+                self.recorder.handle(m, now_us * 1e-6)
             return sent
 
     @property
@@ -267,7 +269,7 @@ class GcsSession:
     def operator_event(self, kind: Kind, level: Level, text: str, sysid: int = 0) -> None:
         """Log an event that only the live GCS knows (in the recording, not derivable from the tlog)."""
         with self._lock:
-            ev = Event(self.fleet.t_vehicle_s, time.time(), sysid, kind, level, text)
+            ev = Event(self.fleet.t_vehicle_s, wall_time_us() * 1e-6, sysid, kind, level, text)
             self.recorder.log_operator_event(ev)
 
     # -- commands ----------------------------------------------------------------------------

@@ -28,10 +28,21 @@ class TlogError(ValueError):
 
 @dataclass(frozen=True, slots=True)
 class TlogRecord:
-    """One record: wall time of reception (s since the Unix epoch) and the raw MAVLink frame."""
+    """One record: wall time of reception (us since the Unix epoch) and the raw MAVLink frame."""
 
-    t_wall_s: float
+    t_us: int
     frame: bytes
+
+    @property
+    def t_wall_s(self) -> float:
+        """The same float the live GCS used (``wall_time_us() * 1e-6``)."""
+        return self.t_us * 1e-6
+
+
+def wall_time_us() -> int:
+    """Now, in integer microseconds since the Unix epoch: the clock of tlog records. The GCS
+    uses ``t_us * 1e-6`` as the wall time of everything it logs, so replay gets identical floats."""
+    return time.time_ns() // 1000
 
 
 class TlogWriter:
@@ -52,9 +63,9 @@ class TlogWriter:
         self.records_written = 0
         self.bytes_written = 0
 
-    def write(self, t_wall_s: float, frame: bytes) -> None:
-        """Append one record (``t_wall_s``: seconds since the Unix epoch)."""
-        self._file.write(_STAMP.pack(int(t_wall_s * 1e6)))
+    def write(self, t_us: int, frame: bytes) -> None:
+        """Append one record (``t_us``: microseconds since the Unix epoch)."""
+        self._file.write(_STAMP.pack(t_us))
         self._file.write(frame)
         self.records_written += 1
         self.bytes_written += 8 + len(frame)
@@ -118,5 +129,5 @@ def read_tlog(path: str | Path) -> Iterator[TlogRecord]:
         end = i + 8 + length
         if end > n:
             return
-        yield TlogRecord(t_us * 1e-6, data[i + 8 : end])
+        yield TlogRecord(t_us, data[i + 8 : end])
         i = end

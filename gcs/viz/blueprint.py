@@ -32,7 +32,7 @@ def build_blueprint(sysids: Iterable[int]) -> rrb.Blueprint:
             origin="/",
             contents=[f"+ /{ent.PAIR_OMEGA}", f"+ /{ent.PAIR_OMEGA_SETPOINT}"],
         ),
-        *_per_cobot(ids, "body rates vs setpoint (FRD)", ["rates", "rates_setpoint"]),
+        *_per_cobot(ids, "body rates vs setpoint (FRD)", ["rates", "rates_setpoint", "gyro"]),
         name="Rates",
     )
     motors = rrb.Vertical(*_per_cobot(ids, "rotor speeds [rad/s]", ["motors/**"]), name="Motors")

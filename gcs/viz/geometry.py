@@ -1,11 +1,12 @@
 """Shapes the 3D view draws, from the configuration (pure numpy, no rerun calls).
 
-Body frame FRD with its origin at the centre of the rotor plane, as ``config.geometry``'s
-``cobot_rotors_B``. A Cobot is half of the pair's cylinder: its shell is the half cylinder of radius
-l (``pair.cylinder_radius_m``) and width w whose axis runs along y_B at z_B = -h (h =
-``cobot.height_rotor_to_base_m``, the docking face), on the +z_B side; the docking face with its
-PEMs is the flat side at z_B = -h. Docked, the two half shells close into the cylinder around the
-axis (frame P: the base Cobot's FRD frame, shifted by -h along z).
+Body frame FRD with its origin at the Cobot's centre of mass (the pose the vehicle reports), as
+the SITL's docking model (``physics/pack.py``, ``physics/docking.py``): the flat docking face with
+its PEMs lies d = h_rotor_to_rotor / 4 below the CoM (z_B = +d) and the rotors d above it (z_B = -d,
+each Cobot's rotors on its own far side of the docking plane, ``config/geometry.py``). The shell is
+the half cylinder of radius l (``pair.cylinder_radius_m``) and width w whose axis runs along y_B in
+the face, on the -z_B side (a dome over the rotors in flight). Docked, the two half shells close
+into the cylinder around the axis; frame P is the base Cobot's FRD frame, its origin the axis.
 """
 
 from __future__ import annotations
@@ -26,10 +27,10 @@ def shell_mesh_B(cfg: SimConfig, segments: int = 16) -> tuple[F64, NDArray[np.ui
     """Vertices (N, 3) and triangles (M, 3) of one Cobot's half shell and docking face."""
     radius = cfg.pair.cylinder_radius_m
     half_w = 0.5 * cfg.pair.cylinder_width_m
-    h = cfg.cobot.height_rotor_to_base_m
+    h = face_offset_B_m(cfg)
     theta = np.linspace(0.0, math.pi, segments + 1)
     x = radius * np.cos(theta)
-    z = -h + radius * np.sin(theta)
+    z = h - radius * np.sin(theta)
     left = np.stack([x, np.full_like(x, -half_w), z], axis=1)
     right = np.stack([x, np.full_like(x, half_w), z], axis=1)
     vertices = np.concatenate([left, right])
@@ -41,16 +42,23 @@ def shell_mesh_B(cfg: SimConfig, segments: int = 16) -> tuple[F64, NDArray[np.ui
     # End caps (half discs) as fans around the axis points.
     centre_left = len(vertices)
     centre_right = centre_left + 1
-    vertices = np.concatenate([vertices, [[0.0, -half_w, -h], [0.0, half_w, -h]]])
+    vertices = np.concatenate([vertices, [[0.0, -half_w, h], [0.0, half_w, h]]])
     for i in range(segments):
         tris.append((centre_left, i + 1, i))
         tris.append((centre_right, n + i, n + i + 1))
     return vertices.astype(np.float64), np.asarray(tris, dtype=np.uint32)
 
 
+def face_offset_B_m(cfg: SimConfig) -> float:
+    """z_B of the docking face below the CoM (and of the rotors above it, negated)."""
+    return 0.25 * cfg.pair.height_rotor_to_rotor_m
+
+
 def rotor_origins_B(cfg: SimConfig) -> F64:
-    """(4, 3) rotor centres in FRD, PX4 motor order."""
-    return np.asarray([r.position_m for r in cobot_rotors_B(cfg.cobot)], dtype=np.float64)
+    """(4, 3) rotor centres in FRD about the CoM, PX4 motor order."""
+    xy = np.asarray([r.position_m for r in cobot_rotors_B(cfg.cobot)], dtype=np.float64)
+    xy[:, 2] = -face_offset_B_m(cfg)
+    return xy
 
 
 def thrust_vectors_B(cfg: SimConfig, rotor_speed_rad_s: F64, length_at_max_m: float = 0.25) -> F64:
@@ -67,17 +75,17 @@ def thrust_vectors_B(cfg: SimConfig, rotor_speed_rad_s: F64, length_at_max_m: fl
 
 def pem_boxes_B(cfg: SimConfig) -> tuple[F64, F64]:
     """Centres (2, 3) and half sizes (2, 3) of the two docking sides' PEM plates."""
-    h = cfg.cobot.height_rotor_to_base_m
+    h = face_offset_B_m(cfg)
     q = 0.25 * cfg.pair.cylinder_width_m
     side = 0.3 * cfg.pair.cylinder_radius_m
-    centres = np.array([[0.0, -q, -h], [0.0, q, -h]])
+    centres = np.array([[0.0, -q, h], [0.0, q, h]])
     half = np.array([[side, 0.4 * q, 0.006]] * 2)
     return centres, half
 
 
 def pair_axis_offset_B(cfg: SimConfig) -> F64:
-    """Where the pair's cylinder axis sits in the base Cobot's FRD frame."""
-    return np.array([0.0, 0.0, -0.5 * cfg.pair.height_rotor_to_rotor_m])
+    """Where the pair's cylinder axis sits in the base Cobot's FRD frame (its docking face)."""
+    return np.array([0.0, 0.0, face_offset_B_m(cfg)])
 
 
 HeightFn = Callable[[float, float], float]

@@ -39,6 +39,13 @@ _LEVEL_COLOURS = {
 _COBOT_COLOURS = ((70, 160, 255), (255, 120, 60), (120, 220, 90), (220, 90, 220))
 _DOCKED = (2, 3)  # SHAPESHIFTER_CONFIG_DOCKED, _ROLLING
 _ROLLING = 3
+_SERIES_NAMES = {
+    "rates": ["p", "q", "r"],
+    "rates_setpoint": ["p setpoint", "q setpoint", "r setpoint"],
+    "gyro": ["gyro x", "gyro y", "gyro z"],
+    "motors/measured": [f"rotor {i} measured" for i in range(1, 5)],
+    "motors/commanded": [f"rotor {i} commanded" for i in range(1, 5)],
+}
 _Q_Z_TO_Y = (-math.sqrt(0.5), 0.0, 0.0, math.sqrt(0.5))  # xyzw: rotates the cylinder's z axis onto y
 
 
@@ -51,6 +58,7 @@ class _CobotViz:
         "battery_V",
         "battery_pct",
         "colour",
+        "gyro",
         "model_J",
         "motors_cmd",
         "motors_meas",
@@ -73,6 +81,7 @@ class _CobotViz:
         self.thrust = b.arrows(ent.thrust(sysid), 4)
         self.rates = b.scalars(ent.series(sysid, "rates"), 3)
         self.rates_sp = b.scalars(ent.series(sysid, "rates_setpoint"), 3)
+        self.gyro = b.scalars(ent.series(sysid, "gyro"), 3)
         self.motors_meas = b.scalars(ent.series(sysid, "motors/measured"), 4)
         self.motors_cmd = b.scalars(ent.series(sysid, "motors/commanded"), 4)
         self.power = b.scalars(ent.series(sysid, "power_W"))
@@ -139,6 +148,7 @@ class TelemetryRecorder:
             mavlink.MAVLINK_MSG_ID_SYS_STATUS: self._sys_status,
             mavlink.MAVLINK_MSG_ID_SHAPESHIFTER_DOCK_STATUS: self._dock,
             mavlink.MAVLINK_MSG_ID_ATTITUDE_TARGET: self._attitude_target,
+            mavlink.MAVLINK_MSG_ID_HIGHRES_IMU: self._imu,
         }
 
     # -- set-up ------------------------------------------------------------------------------
@@ -183,17 +193,9 @@ class TelemetryRecorder:
             rr.Arrows3D.from_fields(origins=self._thrust_origins, colors=[(255, 230, 80)] * 4),
             static=True,
         )
-        rec.log(ent.cobot_frame(sysid), rr.Transform3D.from_fields(axis_length=0.25), static=True)
-        rec.log(ent.series(sysid, "rates"), rr.SeriesLines(names=["p", "q", "r"]), static=True)
-        rec.log(
-            ent.series(sysid, "rates_setpoint"), rr.SeriesLines(names=["p sp", "q sp", "r sp"]), static=True
-        )
-        for kind in ("measured", "commanded"):
-            rec.log(
-                ent.series(sysid, f"motors/{kind}"),
-                rr.SeriesLines(names=[f"{kind} {i}" for i in range(1, 5)]),
-                static=True,
-            )
+        rec.log(ent.cobot_frame(sysid), rr.TransformAxes3D(axis_length=0.25), static=True)
+        for name, labels in _SERIES_NAMES.items():
+            rec.log(ent.series(sysid, name), rr.SeriesLines(names=labels), static=True)
         for cb in self.on_new_cobot:
             cb(sysid)
         return viz
@@ -268,6 +270,10 @@ class TelemetryRecorder:
     def _attitude_target(self, msg: Any, t: CobotTrack, wall: float) -> None:
         viz = self._viz.get(t.sysid) or self._cobot_viz(t.sysid)
         viz.rates_sp.add(t.t_vehicle_s, wall, (msg.body_roll_rate, msg.body_pitch_rate, msg.body_yaw_rate))
+
+    def _imu(self, msg: Any, t: CobotTrack, wall: float) -> None:
+        viz = self._viz.get(t.sysid) or self._cobot_viz(t.sysid)
+        viz.gyro.add(t.t_vehicle_s, wall, (msg.xgyro, msg.ygyro, msg.zgyro))
 
     def _position(self, msg: Any, t: CobotTrack, wall: float) -> None:
         viz = self._viz.get(t.sysid) or self._cobot_viz(t.sysid)

@@ -1,0 +1,178 @@
+"""``shapeshifter gcs``: the operator console with the rerun live view and the recordings.
+
+shapeshifter gcs                                  # udpin:0.0.0.0:14550, native viewer, console
+shapeshifter gcs --save run.rrd --tlog run.tlog   # headless: records, console on stdin
+shapeshifter gcs --serve-web                      # web viewer on 127.0.0.1 (URL printed)
+shapeshifter gcs --mission hop.toml --save run.rrd  # run a mission file, exit 0 if it completed
+shapeshifter gcs --duration 60 --save run.rrd     # record for 60 s, no console
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as dt
+import signal
+import sys
+import threading
+from pathlib import Path
+from typing import Any
+
+from sitl_models.config import ConfigError, load_config
+from sitl_models.config.cli import add_config_arguments
+
+from .app import GcsOptions, open_gcs
+from .link import LinkError
+from .mission_file import MissionError, load_mission, run_mission
+from .viewer import ViewerError, ViewerProcess, serve_web, spawn_native
+
+TERRAINS = ("flat", "slope", "sotra")
+
+
+def _cobot_list(text: str) -> list[int]:
+    try:
+        return [int(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected sysids like 1,2 -- got {text!r}") from None
+
+
+def add_view_arguments(parser: argparse.ArgumentParser) -> None:
+    """Where the rerun recording goes (shared by ``gcs`` and ``replay``)."""
+    parser.add_argument(
+        "--save", type=Path, default=None, metavar="FILE.rrd", help="record into an .rrd file"
+    )
+    parser.add_argument("--serve-web", action="store_true", help="serve rerun's web viewer on 127.0.0.1")
+    parser.add_argument(
+        "--spawn", action="store_true", help="start the native rerun viewer (default without --save)"
+    )
+    parser.add_argument("--web-port", type=int, default=9090, help="web viewer HTTP port (0: free port)")
+    parser.add_argument("--grpc-port", type=int, default=0, help="viewer gRPC port (0: free port)")
+    parser.add_argument(
+        "--terrain", choices=TERRAINS, default="flat", help="ground drawn in the scene (as the SITL)"
+    )
+    parser.add_argument("--slope-deg", type=float, default=5.0, help="slope of --terrain slope")
+    parser.add_argument(
+        "--cobots", type=_cobot_list, default=[1, 2], help="sysids laid out in the blueprint (1,2)"
+    )
+
+
+def viewer_mode(args: argparse.Namespace) -> str:
+    if args.serve_web:
+        return "web"
+    if args.spawn or args.save is None:
+        return "spawn"
+    return "none"
+
+
+def viewer_from_args(args: argparse.Namespace) -> ViewerProcess | None:
+    mode = viewer_mode(args)
+    if mode == "web":
+        return serve_web(args.grpc_port, args.web_port)
+    if mode == "spawn":
+        return spawn_native(args.grpc_port)
+    return None
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    add_config_arguments(parser)
+    parser.add_argument(
+        "--connect",
+        default="udpin:0.0.0.0:14550",
+        help="udpin:HOST:PORT (listen, as QGC) or udpout:HOST:PORT (default udpin:0.0.0.0:14550)",
+    )
+    parser.add_argument(
+        "--tlog",
+        default="auto",
+        metavar="FILE.tlog",
+        help="record every MAVLink message (auto: gcs-<UTC time>.tlog here; none: off)",
+    )
+    add_view_arguments(parser)
+    parser.add_argument("--mission", type=Path, default=None, help="run this mission file (TOML), then exit")
+    parser.add_argument(
+        "--duration", type=float, default=None, help="record for this many seconds, no console"
+    )
+    parser.add_argument(
+        "--wait-cobots",
+        type=float,
+        default=10.0,
+        help="before a mission, wait this long (s) for the --cobots heartbeats",
+    )
+
+
+def _tlog_path(text: str) -> Path | None:
+    if text == "none":
+        return None
+    if text == "auto":
+        return Path(f"gcs-{dt.datetime.now(dt.UTC).strftime('%Y%m%dT%H%M%SZ')}.tlog")
+    return Path(text)
+
+
+def run(args: argparse.Namespace) -> int:
+    try:
+        cfg = load_config(args.world, args.overrides)
+    except ConfigError as exc:
+        print(f"gcs: {exc}", file=sys.stderr)
+        return 2
+    mission = None
+    if args.mission is not None:
+        try:
+            mission = load_mission(args.mission)
+        except MissionError as exc:
+            print(f"gcs: {exc}", file=sys.stderr)
+            return 2
+    options = GcsOptions(
+        connect=args.connect,
+        save_rrd=args.save,
+        tlog=_tlog_path(args.tlog),
+        viewer=viewer_mode(args),
+        web_port=args.web_port,
+        grpc_port=args.grpc_port,
+        terrain=args.terrain,
+        slope_deg=args.slope_deg,
+        cobots=tuple(args.cobots),
+    )
+    try:
+        session = open_gcs(cfg, options)
+    except (LinkError, ViewerError, ValueError) as exc:
+        print(f"gcs: {exc}", file=sys.stderr)
+        return 1
+    stop = threading.Event()
+
+    def on_signal(_signum: int, _frame: Any) -> None:
+        stop.set()
+        raise KeyboardInterrupt
+
+    old = signal.signal(signal.SIGTERM, on_signal)
+    code = 0
+    try:
+        print(
+            f"gcs: listening on {options.connect} (local {session.link.local_address[0]}:"
+            f"{session.link.local_address[1]})",
+            flush=True,
+        )
+        if options.tlog is not None:
+            print(f"gcs: tlog {options.tlog}", flush=True)
+        if session.viewer is not None and session.viewer.web_url:
+            print(f"gcs: web viewer {session.viewer.web_url}", flush=True)
+        if mission is not None:
+            session.wait_for_cobots(tuple(args.cobots), args.wait_cobots)
+            result = run_mission(session, mission, on_step=lambda r: print(r.line(), flush=True))
+            print(f"mission {mission.name}: {'completed' if result.ok else 'FAILED'}", flush=True)
+            code = 0 if result.ok else 1
+        elif args.duration is not None:
+            stop.wait(args.duration)
+        else:
+            from .console import run_console
+
+            run_console(session)
+    except KeyboardInterrupt:
+        print("\ngcs: stopping", flush=True)
+    finally:
+        signal.signal(signal.SIGTERM, old)
+        session.close()
+        c = session.decoder.counters
+        print(
+            f"gcs: {c.messages} messages received, {c.rejected} rejected ({c.malformed} malformed, "
+            f"{c.truncated} truncated, {c.unknown_id} unknown ids)",
+            flush=True,
+        )
+    return code

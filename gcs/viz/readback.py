@@ -1,0 +1,86 @@
+"""Read a GCS recording (.rrd) back with rerun's own reader (``rerun.chunk.RrdReader``).
+
+Used by the tests (what the GCS wrote agrees with the tlog; replay reproduces the series) and by
+anything that wants numbers out of a recording (a mission report). Rows of every temporal chunk
+are gathered per entity and component, ordered by (vehicle time, wall time), nulls skipped.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from rerun.chunk import RrdReader
+
+from .columns import VEHICLE_TIME, WALL_TIME
+
+
+@dataclass(frozen=True, slots=True)
+class Series:
+    """One component of one entity over time."""
+
+    t_vehicle_s: NDArray[np.float64]
+    t_wall_s: NDArray[np.float64]
+    values: list[Any]  # one entry a row: the component's instances (a list)
+
+    def __len__(self) -> int:
+        return len(self.values)
+
+    def array(self) -> NDArray[np.float64]:
+        """Rows as a float array (rows, instances) -- or (rows, instances, n) for vectors."""
+        return np.asarray(self.values, dtype=np.float64)
+
+
+@dataclass(frozen=True, slots=True)
+class Recording:
+    temporal: dict[str, dict[str, Series]]
+    static: dict[str, dict[str, Any]]
+
+    def series(self, entity: str, component: str) -> Series:
+        """``series("/cobot/1/rates", "Scalars:scalars")``; KeyError lists what exists."""
+        try:
+            return self.temporal[entity][component]
+        except KeyError:
+            have = sorted(self.temporal.get(entity, {})) or sorted(self.temporal)
+            raise KeyError(f"{entity} {component}: not recorded (have: {have})") from None
+
+    @property
+    def entities(self) -> set[str]:
+        return set(self.temporal) | set(self.static)
+
+
+def read_recording(path: str | Path) -> Recording:
+    rows: dict[str, dict[str, list[tuple[int, int, Any]]]] = defaultdict(lambda: defaultdict(list))
+    static: dict[str, dict[str, Any]] = defaultdict(dict)
+    for chunk in RrdReader(path).stream():
+        batch = chunk.to_record_batch()
+        names = batch.schema.names
+        data_cols = [n for n in names if ":" in n and not n.startswith("rerun.")]
+        entity = chunk.entity_path
+        if chunk.is_static:
+            for n in data_cols:
+                static[entity][n] = batch.column(n).to_pylist()[-1]
+            continue
+        if VEHICLE_TIME not in names:
+            continue
+        vt = batch.column(VEHICLE_TIME).cast("int64").to_pylist()
+        wt = batch.column(WALL_TIME).cast("int64").to_pylist() if WALL_TIME in names else [0] * len(vt)
+        for n in data_cols:
+            for t_v, t_w, value in zip(vt, wt, batch.column(n).to_pylist(), strict=True):
+                if value is not None:
+                    rows[entity][n].append((t_v, t_w, value))
+    temporal: dict[str, dict[str, Series]] = {}
+    for entity, comps in rows.items():
+        temporal[entity] = {}
+        for n, items in comps.items():
+            items.sort(key=lambda r: (r[0], r[1]))
+            temporal[entity][n] = Series(
+                np.array([r[0] for r in items], dtype=np.float64) * 1e-9,
+                np.array([r[1] for r in items], dtype=np.float64) * 1e-9,
+                [r[2] for r in items],
+            )
+    return Recording(temporal, dict(static))
