@@ -69,6 +69,8 @@ def refuse_dock_pose(
     something_on_top: bool,
 ) -> str | None:
     """Only the base Cobot, landed, motors (nearly) stopped, may turn onto its shell and back."""
+    if base_index < 0:
+        return "dock pose refused: this world has a single Cobot, there is nothing to dock with"
     if index != base_index:
         return (
             f"dock pose refused: Cobot {index} is not the base Cobot (index {base_index}, reversed "
