@@ -9,6 +9,7 @@ import pytest
 from scipy.optimize import minimize_scalar
 
 from sitl_models.config import load_config
+from sitl_models.energy import range_remaining_m
 from sitl_models.energy.model import (
     EnergyModel,
     ModelError,
@@ -17,7 +18,7 @@ from sitl_models.energy.model import (
     roll_power_W,
     static_resistance_N,
 )
-from sitl_models.energy.optimum import optimal_roll_from_resistance, optimum, range_remaining_m
+from sitl_models.energy.optimum import optimal_roll_from_resistance, optimum
 from sitl_models.energy.sweep import heatmap, paper_grid, transition_slopes_deg, zero_crossings
 
 CFG = load_config("titan")
@@ -108,15 +109,23 @@ def test_downhill_steeper_than_rolling_resistance_coasts() -> None:
 
 def test_range_remaining_is_linear_in_energy_and_matches_optimum() -> None:
     roll = optimum(MODEL, "roll", 0.0, CFG.pair.rolling_resistance)
-    assert range_remaining_m(CFG, roll.energy_J, "roll") == pytest.approx(roll.range_m, rel=1e-12)
-    assert range_remaining_m(CFG, roll.energy_J / 4, "roll") == pytest.approx(roll.range_m / 4, rel=1e-12)
-    fly = optimum(MODEL, "fly", 1.0, 0.01)
-    assert range_remaining_m(CFG, 1000.0, "fly", slope_deg=1.0) == pytest.approx(
-        1000.0 * fly.speed_m_s / fly.power_W
-    )
+    assert range_remaining_m(CFG, roll.energy_J, "roll") == pytest.approx(roll.range_m, rel=1e-5)
+    assert range_remaining_m(CFG, roll.energy_J / 4, "roll") == pytest.approx(roll.range_m / 4, rel=1e-5)
+    rng = np.random.default_rng(3)
+    for slope, crr in zip(rng.uniform(-0.4, 12.0, 12), rng.uniform(0.01, 0.3, 12), strict=True):
+        for mode in ("roll", "fly"):
+            exact = optimum(MODEL, mode, float(slope), float(crr))
+            table = range_remaining_m(CFG, exact.energy_J, mode, slope_deg=float(slope), crr=float(crr))
+            assert table == pytest.approx(exact.range_m, rel=1e-5), (mode, slope, crr)
+    steep = optimum(MODEL, "fly", 44.0, 0.01)  # outside the table: the exact optimum
+    steep_table = range_remaining_m(CFG, steep.energy_J, "fly", slope_deg=44.0)
+    assert steep_table == pytest.approx(steep.range_m, rel=1e-9)
     assert math.isnan(range_remaining_m(CFG, math.nan, "fly"))
+    assert math.isnan(range_remaining_m(CFG, 10.0, "roll", slope_deg=math.nan))
     assert range_remaining_m(CFG, -5.0, "fly") == 0.0
     assert range_remaining_m(CFG, 10.0, "roll", slope_deg=-3.0) == math.inf
+    with pytest.raises(ModelError, match="mode"):
+        range_remaining_m(CFG, 10.0, "swim")
 
 
 @pytest.mark.parametrize(

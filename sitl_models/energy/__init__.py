@@ -8,6 +8,7 @@ range-maximising speed, ``sweep`` the heat map and curves, ``plots`` the figures
 from __future__ import annotations
 
 from .model import EnergyOptions, ModelError, build_model
-from .optimum import Optimum, optimum, range_remaining_m
+from .optimum import Optimum, optimum
+from .range_table import range_remaining_m
 
 __all__ = ["EnergyOptions", "ModelError", "Optimum", "build_model", "optimum", "range_remaining_m"]

@@ -16,18 +16,13 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from functools import lru_cache
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from sitl_models.config.params import SimConfig
-
 from .model import (
     EnergyModel,
-    EnergyOptions,
     ModelError,
-    build_model,
     fly_power_W,
     range_m,
     roll_drag_area_m2,
@@ -172,40 +167,3 @@ def optimum(model: EnergyModel, mode: str, slope_deg: float, crr: float) -> Opti
         energy_J=model.energy_J(mode),
         at_bound=bool(opt.at_bound),
     )
-
-
-@lru_cache(maxsize=256)
-def _range_per_joule(
-    cfg: SimConfig, options: EnergyOptions, mode: str, slope_deg: float, crr: float
-) -> float:
-    model = build_model(cfg, options)
-    opt = optimum(model, mode, slope_deg, crr)
-    if opt.power_W == 0.0:
-        return math.inf
-    return opt.speed_m_s / opt.power_W
-
-
-def range_remaining_m(
-    cfg: SimConfig,
-    energy_J: float,
-    mode: str,
-    slope_deg: float = 0.0,
-    crr: float | None = None,
-    options: EnergyOptions | None = None,
-) -> float:
-    """Range (m) that ``energy_J`` buys at the optimal steady speed (for the vehicle face's
-    SHAPESHIFTER_ENERGY_STATUS.range_roll / range_fly).
-
-    ``energy_J`` is the energy available to the vehicle in that mode: for "fly" one Cobot's
-    battery; for "roll" the batteries feeding the pair's rotors together (each Cobot drives two of
-    the four active rotors, so pass own + partner's, or twice one's own if the partner's is not
-    known). ``crr`` defaults to ``cfg.pair.rolling_resistance``. NaN energy gives NaN; the optimum
-    per (cfg, options, mode, slope, C_rr) is cached, so a 10 Hz caller pays for it once.
-    """
-    if not math.isfinite(energy_J):
-        return math.nan
-    c = cfg.pair.rolling_resistance if crr is None else crr
-    per_joule = _range_per_joule(cfg, options or EnergyOptions(), mode, float(slope_deg), float(c))
-    if per_joule == math.inf:
-        return math.inf if energy_J > 0.0 else 0.0
-    return max(energy_J, 0.0) * per_joule
