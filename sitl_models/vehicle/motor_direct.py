@@ -1,10 +1,12 @@
 """Direct rotor commands: SHAPESHIFTER_MOTOR_COMMAND and PX4 <= 1.13's SET_ACTUATOR_CONTROL_TARGET.
 
 Accepted only while armed and (in Offboard or docked / in dock pose); the speeds go straight to
-the rotors, bypassing the flight controller. A timeout of the vehicle's own (SIM_MOTOR_TO, vehicle
-time) stops the motors and says so; they stay stopped until the next accepted command, a mode
-change or disarming. The legacy message maps controls[0..3] in [0, 1] linearly onto
-[0, n_max] (PX4's SITL motor model: speed proportional to the normalised output).
+the rotors, bypassing the flight controller. A well-formed command refused only for the state
+(disarmed, not yet in Offboard) still counts as the offboard signal, as PX4 <= 1.13 counted
+actuator controls: that is how a client streams before the switch to Offboard. A timeout of the
+vehicle's own (SIM_MOTOR_TO, vehicle time) stops the motors and says so; they stay stopped until
+the next accepted command, a mode change or disarming. The legacy message maps controls[0..3]
+in [0, 1] linearly onto [0, n_max] (PX4's SITL motor model: speed proportional to the output).
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ Vec4 = tuple[float, float, float, float]
 @dataclass(frozen=True, slots=True)
 class MotorRefusal:
     reason: str
+    well_formed: bool = False  # valid values, refused for the vehicle's state (still an offboard signal)
 
 
 @dataclass(slots=True)
@@ -35,14 +38,14 @@ class MotorDirect:
     counters: dict[str, int] = field(default_factory=dict)
 
     def _check(self, speeds: tuple[float, ...], armed: bool, allowed_mode: bool) -> MotorRefusal | None:
-        if not armed:
-            return MotorRefusal("motor command refused: disarmed")
-        if not allowed_mode:
-            return MotorRefusal("motor command refused: needs Offboard or docked")
         if len(speeds) != 4 or not all(math.isfinite(x) for x in speeds):
             return MotorRefusal("motor command refused: non-finite rotor speed")
         if any(x < 0.0 or x > 1.05 * self.n_max_rad_s for x in speeds):
             return MotorRefusal(f"motor command refused: speed outside [0, {self.n_max_rad_s:.0f}] rad/s")
+        if not armed:
+            return MotorRefusal("motor command refused: disarmed", well_formed=True)
+        if not allowed_mode:
+            return MotorRefusal("motor command refused: needs Offboard or docked", well_formed=True)
         return None
 
     def command(

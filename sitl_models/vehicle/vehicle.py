@@ -231,6 +231,8 @@ class Vehicle:
         return self.commander.mode is FlightMode.OFFBOARD or s.docked or s.dock_pose
 
     def _motor(self, refusal: MotorRefusal | None) -> None:
+        if refusal is None or refusal.well_formed:
+            self.commander.offboard_keepalive(self.world.t_s)
         if refusal is not None:
             self.counters["motor_command_refused"] += 1
             self.statustext(
@@ -238,7 +240,6 @@ class Vehicle:
             )
             return
         self.counters["motor_command_accepted"] += 1
-        self.commander.offboard_keepalive(self.world.t_s)
 
     def _offboard(self, sp: Any, now: float) -> None:
         if isinstance(sp, Refused):

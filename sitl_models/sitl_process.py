@@ -1,0 +1,150 @@
+"""Start ``shapeshifter sitl`` as a real subprocess on free ports, for tests and tools.
+
+``SitlProcess`` runs ``python -m sitl_models.cli`` in its own process group, reads the
+``{"event": "ready", ...}`` line (every bound port), and on ``stop`` sends SIGTERM to the group,
+waits, escalates to SIGKILL, and returns the ``{"event": "stopped", ...}`` counters. Clients listen on
+the *remote* ports (the SITL sends there first, as PX4 SITL sends to 14540+N): pass the ports your
+client binds, or let ``free_udp_port`` pick them.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def free_udp_port(host: str = "127.0.0.1") -> int:
+    """A UDP port nobody holds right now (bind port 0 and release it)."""
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind((host, 0))
+        return int(s.getsockname()[1])
+
+
+class SitlError(RuntimeError):
+    """The SITL did not start or exited with an error; the message carries its stderr."""
+
+
+class SitlProcess:
+    def __init__(
+        self,
+        cobots: int = 2,
+        speed: float = 1.0,
+        lockstep: bool = False,
+        api_remote_ports: Sequence[int] | None = None,
+        gcs_remote_port: int | None = None,
+        gcs_link: bool = True,
+        extra_args: Sequence[str] = (),
+        log_level: str = "WARNING",
+        ready_timeout_s: float = 30.0,
+    ) -> None:
+        self.cobots = cobots
+        self.api_remote_ports = list(api_remote_ports or [free_udp_port() for _ in range(cobots)])
+        self.gcs_remote_port = gcs_remote_port if gcs_remote_port is not None else free_udp_port()
+        args = [
+            sys.executable,
+            "-m",
+            "sitl_models.cli",
+            "--cobots",
+            str(cobots),
+            "--speed",
+            str(speed),
+            "--api-bind-ports",
+            ",".join("0" * cobots),
+            "--api-remote-ports",
+            ",".join(str(p) for p in self.api_remote_ports),
+            "--gcs-bind-ports",
+            ",".join("0" * cobots),
+            "--gcs-remote-port",
+            str(self.gcs_remote_port),
+            "--log-level",
+            log_level,
+        ]
+        if lockstep:
+            args.append("--lockstep")
+        if not gcs_link:
+            args.append("--no-gcs-link")
+        self.args = [*args, *extra_args]
+        self.ready_timeout_s = ready_timeout_s
+        self.proc: subprocess.Popen[str] | None = None
+        self.ready: dict[str, Any] = {}
+        self.stopped: dict[str, Any] = {}
+        self.stderr_lines: list[str] = []
+        self._stdout_lines: list[str] = []
+
+    def _pump_stderr(self) -> None:
+        assert self.proc is not None
+        assert self.proc.stderr is not None
+        for line in self.proc.stderr:
+            self.stderr_lines.append(line)
+
+    def _pump_stdout(self) -> None:
+        assert self.proc is not None
+        assert self.proc.stdout is not None
+        for line in self.proc.stdout:
+            self._stdout_lines.append(line)
+
+    def start(self) -> dict[str, Any]:
+        env = dict(os.environ, PYTHONUNBUFFERED="1")
+        self.proc = subprocess.Popen(
+            self.args,
+            cwd=ROOT,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            start_new_session=True,
+            env=env,
+        )
+        threading.Thread(target=self._pump_stderr, daemon=True).start()
+        threading.Thread(target=self._pump_stdout, daemon=True).start()
+        deadline = time.monotonic() + self.ready_timeout_s
+        while time.monotonic() < deadline:
+            for line in list(self._stdout_lines):
+                if line.startswith("{") and '"ready"' in line:
+                    self.ready = json.loads(line)
+                    return self.ready
+            if self.proc.poll() is not None:
+                break
+            time.sleep(0.02)
+        self.stop()
+        raise SitlError(f"SITL not ready (exit {self.proc.returncode}): {''.join(self.stderr_lines)[-2000:]}")
+
+    def cobot(self, index: int) -> dict[str, Any]:
+        return dict(self.ready["cobots"][index])
+
+    def stop(self, timeout_s: float = 10.0) -> dict[str, Any]:
+        """SIGTERM the process group, then SIGKILL; returns the final counters if printed."""
+        p = self.proc
+        if p is None:
+            return {}
+        if p.poll() is None:
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(p.pid, signal.SIGTERM)
+            try:
+                p.wait(timeout=timeout_s)
+            except subprocess.TimeoutExpired:
+                os.killpg(p.pid, signal.SIGKILL)
+                p.wait(timeout=timeout_s)
+        time.sleep(0.05)
+        for line in self._stdout_lines:
+            if line.startswith("{") and '"stopped"' in line:
+                self.stopped = json.loads(line)
+        return self.stopped
+
+    def __enter__(self) -> SitlProcess:
+        self.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.stop()
