@@ -74,8 +74,16 @@ def _tlog_counts(path: Path) -> Counter[tuple[str, int]]:
     while (m := conn.recv_match()) is not None:
         key = (m.get_type(), m.get_srcSystem())
         counts[key] += 1
-        if key[0] == "GLOBAL_POSITION_INT" and counts[("LOCAL_POSITION_NED", key[1])] == 0:
-            counts[("GLOBAL_BEFORE_LOCAL", key[1])] += 1  # placed from the global position until then
+        # A pose row (translation + rotation) for every position, and for every attitude once a
+        # position is known; the global position places the Cobot until a local one arrives.
+        has_local = counts[("LOCAL_POSITION_NED", key[1])] > 0
+        placed = counts[("POSE", key[1])] > 0
+        pose_row = {
+            "LOCAL_POSITION_NED": True,
+            "GLOBAL_POSITION_INT": not has_local,
+            "ATTITUDE_QUATERNION": placed,
+        }.get(key[0], False)
+        counts[("POSE", key[1])] += int(pose_row)
     conn.close()
     return counts
 
@@ -120,11 +128,8 @@ def test_rrd_counts_agree_with_the_tlog(run: Run) -> None:
     for s in (1, 2):
         assert tl[("ATTITUDE_QUATERNION", s)] == TICKS
         assert len(rec.series(f"/cobot/{s}/rates", "Scalars:scalars")) == tl[("ATTITUDE_QUATERNION", s)]
-        assert (
-            len(rec.series(f"/world/cobot/{s}", "Transform3D:quaternion")) == tl[("ATTITUDE_QUATERNION", s)]
-        )
-        translations = tl[("LOCAL_POSITION_NED", s)] + tl[("GLOBAL_BEFORE_LOCAL", s)]
-        assert len(rec.series(f"/world/cobot/{s}", "Transform3D:translation")) == translations
+        assert len(rec.series(f"/world/cobot/{s}", "Transform3D:quaternion")) == tl[("POSE", s)]
+        assert len(rec.series(f"/world/cobot/{s}", "Transform3D:translation")) == tl[("POSE", s)]
         motors = tl[("ACTUATOR_OUTPUT_STATUS", s)]
         assert len(rec.series(f"/cobot/{s}/motors/measured", "Scalars:scalars")) == motors
         assert len(rec.series(f"/world/cobot/{s}/thrust", "Arrows3D:vectors")) == motors
@@ -143,7 +148,7 @@ def test_rrd_values_match_what_was_sent(run: Run) -> None:
         s = cobot.sysid
         pose = rec.series(f"/world/cobot/{s}", "Transform3D:translation")
         p = pose.array()[:, 0, :]
-        assert len(p) == TICKS + 1  # the first from GLOBAL_POSITION_INT (before any LOCAL_POSITION_NED)
+        assert len(p) == 2 * TICKS + 1  # attitudes, positions, and a first GLOBAL_POSITION_INT
         centre = np.array([0.0, 10.0 * (s - 1)])
         r = np.linalg.norm(p[:, :2] - centre, axis=1)
         assert np.allclose(r, cobot.radius_m, atol=0.02)  # the world position (local + learned offset)

@@ -63,7 +63,14 @@ def build_blueprint(sysids: Iterable[int]) -> rrb.Blueprint:
         name="Flight",
     )
     left = rrb.Vertical(
-        rrb.Spatial3DView(name="Titan scene", origin=ent.WORLD),
+        rrb.Spatial3DView(
+            name="Titan scene",
+            origin=ent.WORLD,
+            # NED: up is -z. Start near the Home-base, looking over where the Cobots fly and roll.
+            eye_controls=rrb.EyeControls3D(
+                position=[-8.0, -8.0, -9.0], look_target=[4.0, 4.0, -1.0], eye_up=[0.0, 0.0, -1.0]
+            ),
+        ),
         rrb.TextLogView(name="Events", origin=ent.EVENTS),
         row_shares=[3, 1],
     )

@@ -60,25 +60,19 @@ class ScalarSeries(_Buffer):
         rec.send_columns(self.path, indexes=indexes, columns=columns)
 
 
-class TranslationSeries(_Buffer):
-    """The translation part of an entity's ``rr.Transform3D`` (rotation logged separately)."""
+class PoseSeries(_Buffer):
+    """An entity's ``rr.Transform3D``: rows of (translation xyz, quaternion xyzw).
+
+    Both components go in every row: rerun resolves a Transform3D row as a whole, so a row with
+    only a rotation would drop the translation (and the Cobot would jump to the origin).
+    """
 
     __slots__ = ()
 
     def send(self, rec: rr.RecordingStream) -> None:
         indexes, rows = self.take()
-        columns = rr.Transform3D.columns(translation=np.asarray(rows, dtype=np.float64))
-        rec.send_columns(self.path, indexes=indexes, columns=columns)
-
-
-class RotationSeries(_Buffer):
-    """The rotation part of an entity's ``rr.Transform3D``; rows are (x, y, z, w) quaternions."""
-
-    __slots__ = ()
-
-    def send(self, rec: rr.RecordingStream) -> None:
-        indexes, rows = self.take()
-        columns = rr.Transform3D.columns(quaternion=np.asarray(rows, dtype=np.float64))
+        arr = np.asarray(rows, dtype=np.float64)
+        columns = rr.Transform3D.columns(translation=arr[:, 0:3], quaternion=arr[:, 3:7])
         rec.send_columns(self.path, indexes=indexes, columns=columns)
 
 
@@ -118,13 +112,8 @@ class ColumnBatcher:
         self._buffers.append(buf)
         return buf
 
-    def translation(self, path: str) -> TranslationSeries:
-        buf = TranslationSeries(path)
-        self._buffers.append(buf)
-        return buf
-
-    def rotation(self, path: str) -> RotationSeries:
-        buf = RotationSeries(path)
+    def pose(self, path: str) -> PoseSeries:
+        buf = PoseSeries(path)
         self._buffers.append(buf)
         return buf
 

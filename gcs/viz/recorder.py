@@ -63,21 +63,19 @@ class _CobotViz:
         "motors_cmd",
         "motors_meas",
         "pem_key",
+        "pose",
         "power",
         "rates",
         "rates_sp",
-        "rotation",
         "speed",
         "thrust",
         "trail",
         "trail_next_s",
-        "translation",
     )
 
     def __init__(self, b: ColumnBatcher, sysid: int, colour: tuple[int, int, int]) -> None:
         self.colour = colour
-        self.translation = b.translation(ent.cobot_frame(sysid))
-        self.rotation = b.rotation(ent.cobot_frame(sysid))
+        self.pose = b.pose(ent.cobot_frame(sysid))
         self.thrust = b.arrows(ent.thrust(sysid), 4)
         self.rates = b.scalars(ent.series(sysid, "rates"), 3)
         self.rates_sp = b.scalars(ent.series(sysid, "rates_setpoint"), 3)
@@ -249,8 +247,9 @@ class TelemetryRecorder:
     def _attitude(self, msg: Any, t: CobotTrack, wall: float) -> None:
         viz = self._viz.get(t.sysid) or self._cobot_viz(t.sysid)
         vt = t.t_vehicle_s
-        q = t.q_ned_frd
-        viz.rotation.add(vt, wall, (q[1], q[2], q[3], q[0]))
+        p, q = t.p_world_ned_m, t.q_ned_frd
+        if not math.isnan(p[0]):  # a pose row carries both; without a position there is none yet
+            viz.pose.add(vt, wall, (p[0], p[1], p[2], q[1], q[2], q[3], q[0]))
         viz.rates.add(vt, wall, t.omega_B_rad_s)
         self._pair_rate(t, vt, wall)
 
@@ -278,8 +277,8 @@ class TelemetryRecorder:
     def _position(self, msg: Any, t: CobotTrack, wall: float) -> None:
         viz = self._viz.get(t.sysid) or self._cobot_viz(t.sysid)
         vt = t.t_vehicle_s
-        p = t.p_world_ned_m
-        viz.translation.add(vt, wall, p)
+        p, q = t.p_world_ned_m, t.q_ned_frd
+        viz.pose.add(vt, wall, (p[0], p[1], p[2], q[1], q[2], q[3], q[0]))
         viz.altitude.add(vt, wall, -p[2])
         viz.speed.add(vt, wall, t.speed_m_s)
         if vt >= viz.trail_next_s:
@@ -293,7 +292,8 @@ class TelemetryRecorder:
     def _global_position(self, msg: Any, t: CobotTrack, wall: float) -> None:
         if math.isnan(t.p_local_ned_m[0]) and not math.isnan(t.p_world_ned_m[0]):
             viz = self._viz.get(t.sysid) or self._cobot_viz(t.sysid)
-            viz.translation.add(t.t_vehicle_s, wall, t.p_world_ned_m)
+            p, q = t.p_world_ned_m, t.q_ned_frd
+            viz.pose.add(t.t_vehicle_s, wall, (p[0], p[1], p[2], q[1], q[2], q[3], q[0]))
 
     def _motors_measured(self, msg: Any, t: CobotTrack, wall: float) -> None:
         viz = self._viz.get(t.sysid) or self._cobot_viz(t.sysid)
@@ -334,7 +334,14 @@ class TelemetryRecorder:
         self._at(t.t_vehicle_s, wall)
         self.rec.log(
             ent.pem(t.sysid),
-            rr.Boxes3D(centers=centres, half_sizes=half, colors=colours, labels=labels, fill_mode="solid"),
+            rr.Boxes3D(
+                centers=centres,
+                half_sizes=half,
+                colors=colours,
+                labels=labels,
+                fill_mode="solid",
+                show_labels=False,
+            ),
         )
 
     def _configuration(self, msg: Any, wall: float) -> None:
