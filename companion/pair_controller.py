@@ -27,6 +27,7 @@ from .offboard import OffboardStream
 from .pair_state import PairConfig, PairFacts, Refusal, request_transition
 from .procedures import (
     Command,
+    DirectSpeeds,
     Docking,
     Finished,
     MotorHold,
@@ -71,6 +72,10 @@ class PairController:
         self.procedure: Sequencer | None = None
         self.motor_hold = [False, False]
         self.rate_procedure: Vec3 | None = None  # a procedure's rate request (uprighting)
+        self.direct_speeds: dict[int, tuple[float, float, float, float]] = {}  # a procedure's lift
+        cob = cfg.cobot
+        lift_N = settings.docking.lift_thrust_factor * cob.mass_kg * cfg.world.gravity_m_s2 / cob.rotor_count
+        self.lift_speed_rad_s = math.sqrt(lift_N / cob.k_t(cfg.world))
         self.pi = RollPIState()
         self.roll = RollSupervisor(cfg.pair.cylinder_radius_m, settings.roll)
         # Inertia about the contact line (rolling without slip): J_y + m l^2, for the feedforward.
@@ -149,7 +154,9 @@ class PairController:
         if new == PairConfig.DOCKING:
             self.procedure = Docking(self.base, self.top, self.s.docking, self.cfg.world.body_radius_m)
         elif new == PairConfig.UNDOCKING:
-            self.procedure = Undocking(self.base, self.top, self.s.docking, self.cfg.world.body_radius_m)
+            self.procedure = Undocking(
+                self.base, self.top, self.s.docking, self.cfg.world.body_radius_m, self.lift_speed_rad_s
+            )
             self.rate_procedure = None
             self.pi = RollPIState()
             self.safety_stop = False
@@ -164,12 +171,14 @@ class PairController:
         elif new == PairConfig.DOCKED:
             self.procedure = None
             self.rate_procedure = None
+            self.direct_speeds.clear()
             self.motor_hold = [True, True]
             if old == PairConfig.DOCKING:
                 self.roll.reset()
         elif new == PairConfig.SINGLE_FLIGHT:
             self.procedure = None
             self.rate_procedure = None
+            self.direct_speeds.clear()
             self.motor_hold = [False, False]
             self.safety_stop = False
         self.send_configuration(now_s)
@@ -410,7 +419,10 @@ class PairController:
                 self.roll.idle()
                 self._enter(PairConfig.DOCKED, now_s, why)
         else:
-            self._send_motors({0: ZERO_SPEEDS, 1: ZERO_SPEEDS}, time_us, zero_torque=self.safety_stop)
+            held = {i: self.direct_speeds.get(i, ZERO_SPEEDS) for i in (0, 1)}
+            if self.safety_stop:
+                held = {0: ZERO_SPEEDS, 1: ZERO_SPEEDS}
+            self._send_motors(held, time_us, zero_torque=self.safety_stop)
 
     def _send_motors(
         self, speeds: dict[int, tuple[float, float, float, float]], time_us: int, zero_torque: bool
@@ -526,6 +538,11 @@ class PairController:
                 self.motor_hold[action.index] = action.hold
             elif isinstance(action, RateControl):
                 self.rate_procedure = action.omega_des_P_rad_s
+            elif isinstance(action, DirectSpeeds):
+                if action.speeds_rad_s is None:
+                    self.direct_speeds.pop(action.index, None)
+                else:
+                    self.direct_speeds[action.index] = action.speeds_rad_s
             elif isinstance(action, Report):
                 self.report(action.text, action.severity)
             elif isinstance(action, Finished):
@@ -541,7 +558,7 @@ class PairController:
                 self._abort_docking(now_s, fin.reason)
         elif fin.ok:
             self._enter(PairConfig.SINGLE_FLIGHT, now_s, fin.reason)
-        elif proc.phase in ("upright", "release"):
+        elif proc.phase in ("upright", "release", "disarm_base", "lift"):
             self._enter(PairConfig.DOCKED, now_s, fin.reason)
         else:
             self._enter(PairConfig.SINGLE_FLIGHT, now_s, fin.reason)
