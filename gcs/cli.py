@@ -25,7 +25,7 @@ from .link import LinkError
 from .mission_file import MissionError, load_mission, run_mission
 from .viewer import ViewerError, ViewerProcess, serve_web, spawn_native
 
-TERRAINS = ("flat", "slope", "sotra")
+TERRAINS = ("flat", "slope", "sotra", "sotra-flank")
 
 
 def _cobot_list(text: str) -> list[int]:

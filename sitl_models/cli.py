@@ -49,7 +49,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_config_arguments(parser)
     parser.add_argument("--cobots", type=int, default=2, help="number of Cobots (default 2)")
     parser.add_argument(
-        "--terrain", choices=("flat", "slope", "sotra"), default="flat", help="terrain (default flat)"
+        "--terrain",
+        choices=("flat", "slope", "sotra", "sotra-flank"),
+        default="flat",
+        help="terrain (default flat)",
     )
     parser.add_argument("--slope-deg", type=float, default=5.0, help="slope of --terrain slope, uphill north")
     parser.add_argument(

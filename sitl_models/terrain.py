@@ -7,6 +7,9 @@ here has height 0 at the origin. ``normal_ned`` is the upward unit normal in NED
 ``SotraPatera`` is SYNTHETIC: a smooth raised-cosine dome 1.5 km high and 40 km across, with a
 1.7 km deep raised-cosine pit on its eastern flank, loosely shaped after the Sotra Patera region
 (Lopes et al. 2013: Doom Mons ~1.45 km high next to a ~1.7 km deep pit). It is not a DEM.
+``SotraPatera.with_home_base_at(north, east)`` moves the Home-base onto the feature (the centres
+shift, and the datum rises to the ground there, so the height at the origin stays 0);
+``sotra-flank`` (``terrain_by_name``) is the demo's spot on the dome's gentle southern flank.
 
 Each terrain packs itself into a small float array (``params``) that the compiled physics step
 evaluates with ``terrain_eval``; the Python methods call the same function, so the physics and
@@ -16,7 +19,7 @@ every reader see one surface.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Protocol
 
 import numpy as np
@@ -60,7 +63,7 @@ def terrain_eval(tp: NDArray[np.float64], north_m: float, east_m: float) -> tupl
         return gn * north_m + ge * east_m, gn, ge
     h1, n1, e1 = _raised_cosine(north_m, east_m, tp[1], tp[2], tp[3], tp[4])
     h2, n2, e2 = _raised_cosine(north_m, east_m, tp[5], tp[6], tp[7], -tp[8])
-    return h1 + h2, n1 + n2, e1 + e2
+    return h1 + h2 - tp[9], n1 + n2, e1 + e2
 
 
 @jit
@@ -149,6 +152,21 @@ class SotraPatera(_Packed):
     pit_east_m: float = 10_000.0
     pit_radius_m: float = 5_000.0
     pit_depth_m: float = 1_700.0
+    datum_m: float = 0.0  # subtracted from every height: the ground height at the Home-base
+
+    def with_home_base_at(self, north_m: float, east_m: float) -> SotraPatera:
+        """The same feature seen from a Home-base at (north_m, east_m) of this frame: the centres
+        shift by minus that point and the datum rises to the ground there (height 0 at the origin)."""
+        if not (math.isfinite(north_m) and math.isfinite(east_m)):
+            raise ValueError(f"Home-base position must be finite, got ({north_m}, {east_m})")
+        return replace(
+            self,
+            dome_north_m=self.dome_north_m - north_m,
+            dome_east_m=self.dome_east_m - east_m,
+            pit_north_m=self.pit_north_m - north_m,
+            pit_east_m=self.pit_east_m - east_m,
+            datum_m=self.datum_m + self.height_m(north_m, east_m),
+        )
 
     @property
     def params(self) -> NDArray[np.float64]:
@@ -163,17 +181,29 @@ class SotraPatera(_Packed):
                 self.pit_east_m,
                 self.pit_radius_m,
                 self.pit_depth_m,
-                0.0,
+                self.datum_m,
             ]
         )
 
 
+# The demo's Home-base on the synthetic dome's southern flank, 280 m inside its foot: the ground
+# rises 0.30 deg to the north there and 0.40 deg 100 m further on (a gentle slope to roll up toward
+# the summit), below the rolling resistance C_rr = 0.01 (0.57 deg), so the docked pair rests when
+# its rotors stop (docs/physics.md, static rolling resistance).
+SOTRA_FLANK_NORTH_M = 2_280.0
+
+TERRAIN_NAMES = ("flat", "slope", "sotra", "sotra-flank")
+
+
 def terrain_by_name(name: str, slope_deg: float = 5.0) -> Terrain:
-    """``flat``, ``slope`` (``slope_deg`` uphill to the north) or ``sotra`` (synthetic)."""
+    """``flat``, ``slope`` (``slope_deg`` uphill to the north), ``sotra`` (synthetic) or
+    ``sotra-flank`` (the same with the Home-base on its gentle southern flank)."""
     if name == "flat":
         return FlatTerrain()
     if name == "slope":
         return SlopeTerrain(slope_deg)
     if name == "sotra":
         return SotraPatera()
-    raise ValueError(f"unknown terrain {name!r}; choose flat, slope or sotra")
+    if name == "sotra-flank":
+        return SotraPatera().with_home_base_at(SOTRA_FLANK_NORTH_M, 0.0)
+    raise ValueError(f"unknown terrain {name!r}; choose {', '.join(TERRAIN_NAMES)}")
