@@ -10,6 +10,7 @@ client binds, or let ``free_udp_port`` pick them.
 from __future__ import annotations
 
 import contextlib
+import fcntl
 import json
 import os
 import signal
@@ -18,11 +19,13 @@ import subprocess
 import sys
 import threading
 import time
+import venv
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 ROOT = Path(__file__).resolve().parent.parent
+MAVPROXY_VERSION = "1.8.75"
 
 
 def free_udp_port(host: str = "127.0.0.1") -> int:
@@ -148,3 +151,35 @@ class SitlProcess:
 
     def __exit__(self, *exc: object) -> None:
         self.stop()
+
+
+def mavproxy_executable(timeout_s: float = 600.0) -> Path:
+    """``mavproxy.py`` from a venv of its own (MAVProxy pulls in opencv, vtk, wx-less matplotlib).
+
+    The venv lives in ``$SHAPESHIFTER_MAVPROXY_VENV`` or ``<repo>/.venv-mavproxy`` and is created
+    (``pip install mavproxy==MAVPROXY_VERSION``, about a minute) on first use, under a file lock so
+    that parallel runs share it. Raises ``SitlError`` with pip's output if it cannot be installed.
+    """
+    where = Path(os.environ.get("SHAPESHIFTER_MAVPROXY_VENV", ROOT / ".venv-mavproxy"))
+    exe = where / "bin" / "mavproxy.py"
+    where.parent.mkdir(parents=True, exist_ok=True)
+    with open(str(where) + ".lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if exe.exists():
+            return exe
+        venv.EnvBuilder(with_pip=True, clear=True).create(where)
+        pip = [
+            str(where / "bin" / "python"),
+            "-m",
+            "pip",
+            "install",
+            "--quiet",
+            f"mavproxy=={MAVPROXY_VERSION}",
+        ]
+        try:
+            done = subprocess.run(pip, capture_output=True, text=True, timeout=timeout_s, check=False)
+        except subprocess.TimeoutExpired as exc:
+            raise SitlError(f"pip install mavproxy timed out after {timeout_s:.0f} s") from exc
+        if done.returncode != 0 or not exe.exists():
+            raise SitlError(f"pip install mavproxy failed ({done.returncode}): {done.stderr[-1500:]}")
+    return exe

@@ -1,0 +1,183 @@
+"""Lockstep with the real ``shapeshifter sitl`` subprocess: simulated time advances one 4 ms tick per
+TIMESYNC reply, free-runs when the client goes quiet, locks again when it answers, and is
+deterministic for a seed; plus the time modes (``--speed``) and the CLI's ready/stopped lines."""
+
+from __future__ import annotations
+
+import itertools
+import select
+import socket
+import time
+from collections.abc import Callable
+from typing import Any
+
+import pytest
+
+from mavlink_dialect.generated import shapeshifter as mavlink
+from sitl_models.sitl_process import SitlProcess
+
+pytestmark = pytest.mark.sitl
+TICK_NS = 4_000_000
+
+
+class LockstepClient:
+    """Answers TIMESYNC(tc1=0) on every API link, as the companion does; records telemetry."""
+
+    def __init__(self, n: int) -> None:
+        self.socks = []
+        for _ in range(n):
+            s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+            s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 21)
+            s.bind(("127.0.0.1", 0))
+            s.setblocking(False)
+            self.socks.append(s)
+        self.mav = [mavlink.MAVLink(None, srcSystem=190, srcComponent=191) for _ in range(n)]
+        self.peer: list[tuple[str, int] | None] = [None] * n
+        self.requests: list[list[int]] = [[] for _ in range(n)]
+        self.telemetry: list[list[tuple[str, tuple[float, ...]]]] = [[] for _ in range(n)]
+        self.answer = True
+
+    @property
+    def ports(self) -> list[int]:
+        return [s.getsockname()[1] for s in self.socks]
+
+    def send(self, i: int, msg: Any) -> None:
+        peer = self.peer[i]
+        assert peer is not None
+        self.socks[i].sendto(msg.pack(self.mav[i]), peer)
+        self.mav[i].seq = (self.mav[i].seq + 1) % 256
+
+    def pump(
+        self, seconds: float, on_request: Callable[[int, int], None] | None = None, until: int | None = None
+    ) -> None:
+        """Serve for ``seconds`` of wall time (or until every link saw a request for ``until`` ns)."""
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            if until is not None and all(r and r[-1] >= until for r in self.requests):
+                return
+            ready, _, _ = select.select(self.socks, [], [], 0.05)
+            for s in ready:
+                i = self.socks.index(s)
+                while True:
+                    try:
+                        data, addr = s.recvfrom(65535)
+                    except BlockingIOError:
+                        break
+                    self.peer[i] = addr
+                    for m in self.mav[i].parse_buffer(data) or []:
+                        self._on(i, m, on_request)
+
+    def _on(self, i: int, m: Any, on_request: Callable[[int, int], None] | None) -> None:
+        t = m.get_type()
+        if t == "TIMESYNC" and m.tc1 == 0:
+            self.requests[i].append(m.ts1)
+            if on_request is not None:
+                on_request(i, m.ts1)
+            if self.answer:
+                self.send(i, mavlink.MAVLink_timesync_message(time.monotonic_ns(), m.ts1))
+        elif t == "HIGHRES_IMU":
+            self.telemetry[i].append((t, (m.time_usec, m.xacc, m.yacc, m.zacc, m.xgyro, m.ygyro, m.zgyro)))
+        elif t == "LOCAL_POSITION_NED":
+            self.telemetry[i].append((t, (m.time_boot_ms, m.x, m.y, m.z, m.vx, m.vy, m.vz)))
+
+    def close(self) -> None:
+        for s in self.socks:
+            s.close()
+
+
+def _sitl(client: LockstepClient, *extra: str) -> SitlProcess:
+    return SitlProcess(
+        cobots=len(client.socks),
+        speed=1.0,
+        lockstep=True,
+        api_remote_ports=client.ports,
+        gcs_link=False,
+        extra_args=["--lockstep-timeout", "0.5", *extra],
+    )
+
+
+def test_time_advances_one_tick_per_reply_then_free_runs_then_locks_again() -> None:
+    client = LockstepClient(2)
+    sitl = _sitl(client, "--seed", "1")
+    try:
+        sitl.start()
+        client.pump(20.0, until=400 * TICK_NS)
+        for reqs in client.requests:
+            distinct = sorted(set(reqs))
+            assert distinct[0] == TICK_NS  # the first tick is 4 ms
+            assert all(b - a == TICK_NS for a, b in itertools.pairwise(distinct))
+            assert distinct[-1] >= 400 * TICK_NS
+        # IMU samples: one per tick, never ahead of the tick being confirmed
+        imu_t = [v[0] for k, v in client.telemetry[0] if k == "HIGHRES_IMU"]
+        assert imu_t == sorted(imu_t)
+        assert max(imu_t) * 1000 <= max(client.requests[0])
+        # a short silence (below the timeout): time does not move
+        client.answer = False
+        before = max(client.requests[0])
+        client.pump(0.3)
+        assert max(client.requests[0]) <= before + TICK_NS  # the tick our last reply released
+        before = max(client.requests[0])
+        # a long silence: after the timeout the SITL free-runs at --speed 1
+        client.pump(1.5)
+        gap_s = (max(client.requests[0]) - before) * 1e-9
+        assert 0.5 < gap_s < 1.6
+        # answering again locks it again: requests are again one tick apart
+        client.answer = True
+        mark = len(client.requests[0])
+        client.pump(1.0)
+        late = sorted(set(client.requests[0][mark + 5 :]))
+        assert len(late) > 50
+        assert all(b - a == TICK_NS for a, b in itertools.pairwise(late))
+    finally:
+        stopped = sitl.stop()
+        client.close()
+    assert stopped["loop"]["lockstep_timeouts"] >= 2  # both links timed out once
+    assert stopped["loop"]["lockstep_waits"] > 400
+
+
+def _deterministic_run(seed: int) -> list[tuple[str, tuple[float, ...]]]:
+    client = LockstepClient(2)
+    sitl = _sitl(client, "--seed", str(seed))
+    sent = {"arm": False, "takeoff": False}
+
+    def script(i: int, ts1: int) -> None:
+        # commands at fixed vehicle times, sent before the reply that lets time go on
+        if i == 0 and ts1 >= 200_000_000 and not sent["arm"]:
+            client.send(0, mavlink.MAVLink_command_long_message(1, 1, 400, 0, 1, 0, 0, 0, 0, 0, 0))
+            sent["arm"] = True
+        if i == 0 and ts1 >= 400_000_000 and not sent["takeoff"]:
+            nan = float("nan")
+            client.send(0, mavlink.MAVLink_command_long_message(1, 1, 22, 0, 0, 0, 0, nan, nan, nan, nan))
+            sent["takeoff"] = True
+
+    try:
+        sitl.start()
+        client.pump(60.0, on_request=script, until=int(2.5e9))
+    finally:
+        sitl.stop()
+        client.close()
+    out = [x for x in client.telemetry[0] if x[1][0] <= (2_400_000 if x[0] == "HIGHRES_IMU" else 2400)]
+    assert any(k == "LOCAL_POSITION_NED" and v[3] < -1.0 for k, v in out)  # it took off
+    return out
+
+
+@pytest.mark.slow
+def test_lockstep_is_deterministic_for_a_seed() -> None:
+    a = _deterministic_run(11)
+    b = _deterministic_run(11)
+    assert len(a) > 600
+    assert a == b
+    c = _deterministic_run(12)
+    assert [x for x in c if x[0] == "HIGHRES_IMU"] != [x for x in a if x[0] == "HIGHRES_IMU"]
+
+
+def test_speed_runs_faster_than_real_time_and_reports_counters() -> None:
+    with SitlProcess(cobots=2, speed=4.0, gcs_link=False, extra_args=["--duration", "4"]) as sitl:
+        assert [c["sysid"] for c in sitl.ready["cobots"]] == [1, 2]
+        assert sitl.ready["cobots"][1]["base"] is True
+        assert sitl.proc is not None
+        sitl.proc.wait(timeout=10)  # --duration ends it after 4 s of vehicle time
+    loop = sitl.stopped["loop"]
+    assert loop["sim_s"] == pytest.approx(4.0, abs=0.01)
+    assert 3.0 < loop["realtime_factor"] < 4.5
+    assert sitl.stopped["vehicles"][0]["links"]["cobot0-api"]["tx_messages"] > 1000
