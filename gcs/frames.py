@@ -16,6 +16,8 @@ from typing import Any
 from mavlink_dialect.generated import shapeshifter as mavlink
 from mavlink_dialect.loader import new_codec
 
+_MAGIC_V2 = mavlink.PROTOCOL_MARKER_V2
+
 
 @dataclass(slots=True)
 class DecodeCounters:
@@ -45,6 +47,21 @@ class FrameDecoder:
         c = self.counters
         c.datagrams += 1
         codec = self._codec
+        n = len(datagram)
+        # Fast path: a datagram that is exactly one MAVLink 2 frame (what PX4 and the SITL send)
+        # goes straight to the codec's frame decoder, skipping the byte-wise stream parser.
+        if n >= 12 and datagram[0] == _MAGIC_V2 and n == 12 + datagram[1] + (13 if datagram[2] & 1 else 0):
+            try:
+                m = codec.decode(bytearray(datagram))
+            except Exception:  # MAVError (bad CRC, length), or a payload pymavlink cannot unpack
+                c.malformed += 1
+                return []
+            if isinstance(m, mavlink.MAVLink_unknown):
+                c.unknown_id += 1
+                c.unknown_ids[_frame_msgid(datagram)] += 1
+                return []
+            c.messages += 1
+            return [m]
         try:
             msgs = codec.parse_buffer(datagram)
         except Exception:  # pymavlink raises on some malformed input even in robust mode

@@ -8,10 +8,12 @@ s since the Unix epoch, the reception time written in the tlog).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 import rerun as rr
+from numpy.typing import NDArray
 
 VEHICLE_TIME = "vehicle_time"
 WALL_TIME = "wall_time"
@@ -77,17 +79,24 @@ class PoseSeries(_Buffer):
 
 
 class ArrowSeries(_Buffer):
-    """``rr.Arrows3D`` vectors, ``count`` arrows a row (origins are logged once, static)."""
+    """``rr.Arrows3D`` vectors, ``count`` arrows a row (origins are logged once, static).
 
-    __slots__ = ("count",)
+    Rows hold whatever ``to_vectors`` turns, for the whole batch at flush time, into an array of
+    shape (rows, count, 3) -- e.g. rotor speeds into thrust arrows, vectorised once per batch.
+    """
 
-    def __init__(self, path: str, count: int) -> None:
+    __slots__ = ("count", "to_vectors")
+
+    def __init__(
+        self, path: str, count: int, to_vectors: Callable[[NDArray[np.float64]], NDArray[np.float64]]
+    ) -> None:
         super().__init__(path)
         self.count = count
+        self.to_vectors = to_vectors
 
     def send(self, rec: rr.RecordingStream) -> None:
         indexes, rows = self.take()
-        vectors = np.asarray(rows, dtype=np.float64).reshape(-1, 3)
+        vectors = self.to_vectors(np.asarray(rows, dtype=np.float64)).reshape(-1, 3)
         columns = rr.Arrows3D.columns(vectors=vectors).partition([self.count] * len(rows))
         rec.send_columns(self.path, indexes=indexes, columns=columns)
 
@@ -117,8 +126,10 @@ class ColumnBatcher:
         self._buffers.append(buf)
         return buf
 
-    def arrows(self, path: str, count: int) -> ArrowSeries:
-        buf = ArrowSeries(path, count)
+    def arrows(
+        self, path: str, count: int, to_vectors: Callable[[NDArray[np.float64]], NDArray[np.float64]]
+    ) -> ArrowSeries:
+        buf = ArrowSeries(path, count, to_vectors)
         self._buffers.append(buf)
         return buf
 

@@ -14,7 +14,6 @@ from collections import deque
 from collections.abc import Callable
 from typing import Any
 
-import numpy as np
 import rerun as rr
 
 from gcs.events import Event, Level
@@ -73,10 +72,10 @@ class _CobotViz:
         "trail_next_s",
     )
 
-    def __init__(self, b: ColumnBatcher, sysid: int, colour: tuple[int, int, int]) -> None:
+    def __init__(self, b: ColumnBatcher, sysid: int, colour: tuple[int, int, int], cfg: SimConfig) -> None:
         self.colour = colour
         self.pose = b.pose(ent.cobot_frame(sysid))
-        self.thrust = b.arrows(ent.thrust(sysid), 4)
+        self.thrust = b.arrows(ent.thrust(sysid), 4, lambda n: geometry.thrust_vectors_B(cfg, n))
         self.rates = b.scalars(ent.series(sysid, "rates"), 3)
         self.rates_sp = b.scalars(ent.series(sysid, "rates_setpoint"), 3)
         self.gyro = b.scalars(ent.series(sysid, "gyro"), 3)
@@ -178,7 +177,7 @@ class TelemetryRecorder:
         if viz is not None:
             return viz
         colour = _COBOT_COLOURS[len(self._viz) % len(_COBOT_COLOURS)]
-        viz = self._viz[sysid] = _CobotViz(self.batcher, sysid, colour)
+        viz = self._viz[sysid] = _CobotViz(self.batcher, sysid, colour, self.cfg)
         rec = self.rec
         verts, tris = geometry.shell_mesh_B(self.cfg)
         rec.log(
@@ -299,7 +298,7 @@ class TelemetryRecorder:
         viz = self._viz.get(t.sysid) or self._cobot_viz(t.sysid)
         speeds = t.rotor_speed_rad_s
         viz.motors_meas.add(t.t_vehicle_s, wall, speeds)
-        viz.thrust.add(t.t_vehicle_s, wall, geometry.thrust_vectors_B(self.cfg, np.asarray(speeds)))
+        viz.thrust.add(t.t_vehicle_s, wall, speeds)  # turned into thrust arrows per batch
 
     def _energy(self, msg: Any, t: CobotTrack, wall: float) -> None:
         viz = self._viz.get(t.sysid) or self._cobot_viz(t.sysid)
