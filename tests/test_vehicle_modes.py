@@ -376,3 +376,13 @@ def test_stream_intervals() -> None:
     assert tab.interval_us(99999) == 0
     assert not tab.set_interval(imu, NAN)
     assert DENIED != ACCEPTED
+
+
+def test_every_parameter_and_streamed_message_is_documented() -> None:
+    from pathlib import Path
+
+    doc = (Path(__file__).resolve().parent.parent / "docs" / "px4_emulation.md").read_text()
+    for name in make_store(CFG, 1).names:
+        assert f"`{name}`" in doc, name
+    for mid in BUILDERS:
+        assert mavlink.mavlink_map[mid].msgname in doc, mid
