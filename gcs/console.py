@@ -55,12 +55,14 @@ def status_lines(session: GcsSession) -> list[str]:
                 f"top {c.top_sysid} imu {c.imu_sysid} links 0b{c.link_ok:02b} "
                 f"rolled {c.rolled_distance_m:.2f} m" + (" SAFETY STOP" if c.safety_stop else "")
             )
+        if not out:
+            out.append("nothing heard yet")
         counters = session.decoder.counters
         out.append(
             f"link: {counters.messages} messages, {counters.malformed} malformed, {counters.truncated} "
             f"truncated, {counters.unknown_id} unknown ids; vehicle time {f.t_vehicle_s:.2f} s"
         )
-    return out or ["nothing heard yet"]
+    return out
 
 
 class Console(cmd.Cmd):
@@ -131,7 +133,7 @@ class Console(cmd.Cmd):
             self.stdout.write(f"wait: {exc}\n")
             return False
         ctx = Context(self.session.fleet, self.session.fleet.t_vehicle_s)
-        ok = self.session.wait_until(lambda _f: cond.holds(ctx), timeout)
+        ok = self.session.wait_until(lambda _f: cond.holds(ctx), timeout, wall_timeout_s=3.0 * timeout + 2.0)
         self.stdout.write(f"wait: {'met' if ok else 'TIMED OUT'}: {cond.text}\n")
         return False
 
