@@ -89,6 +89,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--no-gcs-link", action="store_true", help="no GCS link (the companion routes the GCS)"
     )
+    parser.add_argument(
+        "--stats-interval", type=float, default=0.0, help="print the counters as JSON every S wall seconds"
+    )
     parser.add_argument("--log-level", default="WARNING", help="logging level (default WARNING)")
 
 
@@ -181,9 +184,12 @@ def describe(vehicles: Sequence[Vehicle], args: argparse.Namespace) -> dict[str,
     }
 
 
-def counters(world: World, vehicles: Sequence[Vehicle], loop: SimLoop) -> dict[str, Any]:
+def counters(
+    world: World, vehicles: Sequence[Vehicle], loop: SimLoop, event: str = "stopped"
+) -> dict[str, Any]:
     return {
-        "event": "stopped",
+        "event": event,
+        "t_s": round(world.t_s, 3),
         "loop": loop.stats.as_dict(),
         "world": world.counters,
         "vehicles": [
@@ -223,8 +229,14 @@ def run(args: argparse.Namespace) -> int:
     signal.signal(signal.SIGINT, _stop)
     signal.signal(signal.SIGTERM, _stop)
     print(json.dumps(describe(vehicles, args)), flush=True)
+    periodic = None
+    if args.stats_interval > 0.0:
+        periodic = (
+            args.stats_interval,
+            lambda: print(json.dumps(counters(world, vehicles, loop, "stats")), flush=True),
+        )
     try:
-        loop.run(args.duration)
+        loop.run(args.duration, periodic)
     finally:
         print(json.dumps(counters(world, vehicles, loop)), flush=True)
         for v in vehicles:

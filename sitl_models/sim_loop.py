@@ -195,17 +195,28 @@ class SimLoop:
             v.publish()
         self.stats.ticks += 1
 
-    def run(self, duration_s: float | None = None) -> LoopStats:
-        """Tick until ``stop_requested`` or ``duration_s`` of simulation time has passed."""
+    def run(
+        self, duration_s: float | None = None, periodic: tuple[float, Callable[[], None]] | None = None
+    ) -> LoopStats:
+        """Tick until ``stop_requested`` or ``duration_s`` of simulation time has passed.
+
+        ``periodic`` = (wall seconds, callback): called that often (e.g. to print counters).
+        """
         opt = self.opt
         sim0 = self.world.t_s
         wall_start = self._clock()
         pace_wall0, pace_sim0 = wall_start, sim0
         for v in self.vehicles:
             v.publish()
+        next_periodic = wall_start + periodic[0] if periodic is not None else math.inf
         while not self.stop_requested:
             if duration_s is not None and self.world.t_s - sim0 >= duration_s - 1e-9:
                 break
+            if periodic is not None and self._clock() >= next_periodic:
+                next_periodic += periodic[0]
+                self.stats.wall_s = self._clock() - wall_start
+                self.stats.sim_s = self.world.t_s - sim0
+                periodic[1]()
             self.tick()
             if opt.lockstep and self._lockstep_wait():
                 self.poll(0.0)

@@ -295,3 +295,50 @@ def test_idle_and_stop_setpoints() -> None:
         gains, ControlState(), Stop(), (0, 0, 0), (0, 0, 0), quat.IDENTITY, (0, 0, 0), 0.004
     )
     assert out.rotor_speed_rad_s == (0.0, 0.0, 0.0, 0.0)
+
+
+def _stream(events: dict[float, Event], t0: float, t1: float, sp: object) -> None:
+    """A 20 Hz offboard stream of ``sp`` from t0 to t1 (as MAVSDK or the companion sends it)."""
+    for k in range(round(t0 / 0.05), round(t1 / 0.05)):
+        events[k * 0.05 + 1e-6] = lambda c, s, sp=sp: c.offboard_setpoint(sp, s.t_s)  # type: ignore[misc]
+
+
+def _offboard(c: Commander, s: Sensed) -> None:
+    assert c.set_mode(FlightMode.OFFBOARD, s).result == 0
+
+
+def test_offboard_attitude_setpoint_tilts_and_accelerates() -> None:
+    from sitl_models.vehicle.flight_controller import AttitudeSetpoint
+
+    roll = math.radians(10.0)
+    sp = AttitudeSetpoint(quat.from_euler(roll, 0.0, 0.0), HOVER_N / math.cos(roll))
+    events: dict[float, Event] = {0.0: lambda c, s: (c.arm(s), c.takeoff(s, None))}
+    _stream(events, 6.0, 9.0, sp)
+    events[6.1] = _offboard
+    _, cm, trace = fly(0, 9.0, events)
+    r = [math.degrees(quat.to_euler(q)[0]) for t, _, _, q in trace if 7.0 < t < 9.0]
+    assert min(r) > 8.5
+    assert max(r) < 11.5
+    p0, _ = _at(trace, 6.1)
+    p1, v1 = _at(trace, 8.9)
+    assert v1[1] > 0.3  # a positive roll (right wing down) pushes east
+    assert abs(p1[2] - p0[2]) < 0.3  # thrust / cos(roll) keeps the height
+    assert cm.mode is FlightMode.OFFBOARD
+
+
+def test_offboard_position_then_return_lands_at_home() -> None:
+    target = (3.0, 2.0, -3.0)
+    events: dict[float, Event] = {0.0: lambda c, s: (c.arm(s), c.takeoff(s, None))}
+    _stream(events, 6.0, 20.0, TrajectorySetpoint(p_ned_m=target, yaw_rad=0.0))
+    events[6.1] = _offboard
+    events[20.0] = lambda c, s: c.set_mode(FlightMode.RTL, s)
+    w, cm, trace = fly(0, 50.0, events)
+    p, _ = _at(trace, 19.9)
+    assert p == pytest.approx(target, abs=0.15)
+    home = trace[0][1]
+    end = w.cobot_state(0).p_ned_m
+    assert math.hypot(end[0] - home[0], end[1] - home[1]) < 0.3
+    assert cm.landed
+    assert not cm.armed
+    climb = min(pp[2] for t, pp, _, _ in trace if t > 20.0)
+    assert climb < home[2] - make_store(CFG, 1).get("RTL_RETURN_ALT") + 0.3  # climbed to RTL_RETURN_ALT first
