@@ -3,8 +3,8 @@
 Handled here for every subcommand: ``--print-config`` (print the effective configuration and exit 0)
 and a bad ``--world``/``--set`` (``ConfigError``: one line naming the key on stderr, exit 2). A
 subcommand whose module does not exist says "not built yet" (exit 2); one whose module exists but
-fails to import is listed as BROKEN with the reason and exits 1 when used, without breaking the
-others.
+fails to import says BROKEN with the reason and exits 1 when used, without breaking the others.
+Only the selected subcommand's module is imported, so ``shapeshifter --help`` costs no imports.
 """
 
 from __future__ import annotations
@@ -26,13 +26,29 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
 }
 
 
-def build_parser() -> argparse.ArgumentParser:
+def _selected(argv: Sequence[str]) -> str | None:
+    """The subcommand named on the command line (the first word that is one), if any."""
+    for word in argv:
+        if word in SUBCOMMANDS:
+            return word
+        if not word.startswith("-"):
+            return None
+    return None
+
+
+def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
+    """The parser; only the selected subcommand's module is imported (``--help`` stays fast:
+    the SITL pulls in numba, the GCS rerun, the dialect alone takes ~0.5 s)."""
     parser = argparse.ArgumentParser(
         prog="shapeshifter",
         description="Shapeshifter ground station, companion and SITL (two Cobots on Titan).",
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    selected = _selected(argv)
     for name, (module_name, help_text) in SUBCOMMANDS.items():
+        if name != selected:
+            sub.add_parser(name, help=help_text, description=help_text, add_help=False)
+            continue
         try:
             module = importlib.import_module(module_name)
         except ModuleNotFoundError as exc:
@@ -57,8 +73,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    words = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser(words)
+    args = parser.parse_args(words)
     if args.command is None:
         parser.print_help()
         return 2

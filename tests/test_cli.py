@@ -65,7 +65,7 @@ def _leaves(parser: argparse.ArgumentParser, path: tuple[str, ...] = ()) -> list
 
 
 def _leaves_of(name: str) -> list[tuple[tuple[str, ...], Any]]:
-    top = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    top = next(a for a in build_parser([name])._actions if isinstance(a, argparse._SubParsersAction))
     return _leaves(top.choices[name], (name,))
 
 
@@ -163,4 +163,8 @@ def test_a_broken_module_is_reported_without_taking_the_others_down(
     with pytest.raises(SystemExit) as help_exit:
         cli.main(["--help"])
     assert help_exit.value.code == 0
-    assert "[BROKEN]" in capsys.readouterr().out
+    assert "broken" in capsys.readouterr().out  # still listed; the import is tried only when used
+    with pytest.raises(SystemExit) as sub_help:
+        cli.main(["broken", "--help"])
+    assert sub_help.value.code == 0
+    assert "BROKEN" in capsys.readouterr().out
