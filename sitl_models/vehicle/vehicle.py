@@ -20,16 +20,12 @@ from mavlink_dialect.generated import shapeshifter as mavlink
 from sitl_models.config.params import SimConfig
 from sitl_models.world_api import WorldLike
 
-from . import commands, param_protocol
+from . import inbound
 from .commander import Commander, Sensed
 from .flight_controller import ControlOutput, ControlState, Stop, control_step
-from .geodesy import GeoOrigin, geo_to_ned
+from .geodesy import GeoOrigin
 from .link import UdpMavLink
-from .motor_direct import MotorDirect, MotorRefusal
-from .offboard import Refused, attitude_target, position_target
-from .position_control import TrajectorySetpoint
-from .px4_modes import FlightMode
-from .quat import yaw_of
+from .motor_direct import MotorDirect
 from .streams import StreamTable
 from .telemetry import API_RATES_HZ, BUILDERS, GCS_RATES_HZ, Snapshot
 from .vehicle_params import build_gains, make_store
@@ -165,14 +161,20 @@ class Vehicle:
         )
 
     # ---- incoming ------------------------------------------------------------------------
+    def _drop(self, kind: str, msg: Any) -> None:
+        self.counters[kind] += 1
+        n = self.counters[kind]
+        if n <= 3 or n % 1000 == 0:
+            log.warning("sysid %d: dropped %s (%s, #%d)", self.sysid, msg.get_type(), kind, n)
+
     def _for_me(self, msg: Any) -> bool:
         ts = getattr(msg, "target_system", 0)
         tc = getattr(msg, "target_component", 0)
         if ts not in (0, self.sysid):
-            self.counters["wrong_target_system"] += 1
+            self._drop("wrong_target_system", msg)
             return False
         if tc not in (0, self.compid) and msg.get_type() != "SET_MODE":
-            self.counters["wrong_target_component"] += 1
+            self._drop("wrong_target_component", msg)
             return False
         return True
 
@@ -182,90 +184,10 @@ class Vehicle:
         try:
             if t in _TARGETED and not self._for_me(msg):
                 return
-            self._dispatch(t, msg, link)
+            inbound.dispatch(self, t, msg, link)
         except Exception:
             self.counters["handler_error"] += 1
             log.exception("sysid %d: error handling %s", self.sysid, t)
-
-    def _dispatch(self, t: str, msg: Any, link: UdpMavLink) -> None:
-        c = self.commander
-        now = self.world.t_s
-        if t == "COMMAND_LONG":
-            p = (msg.param1, msg.param2, msg.param3, msg.param4, msg.param5, msg.param6, msg.param7)
-            commands.handle(self, link, msg, msg.command, p, None)
-        elif t == "COMMAND_INT":
-            p = (msg.param1, msg.param2, msg.param3, msg.param4, msg.x, msg.y, msg.z)
-            commands.handle(self, link, msg, msg.command, p, msg.frame)
-        elif t in ("PARAM_REQUEST_LIST", "PARAM_REQUEST_READ", "PARAM_SET"):
-            param_protocol.handle(self, link, msg)
-        elif t == "SET_POSITION_TARGET_LOCAL_NED":
-            s = self._sensed
-            self._offboard(position_target(msg, s.p_ned_m, yaw_of(s.q_ned_frd)), now)
-        elif t == "SET_POSITION_TARGET_GLOBAL_INT":
-            self._offboard(self._global_target(msg), now)
-        elif t == "SET_ATTITUDE_TARGET":
-            self._offboard(attitude_target(msg, self.max_thrust_N), now)
-        elif t == "SHAPESHIFTER_MOTOR_COMMAND":
-            self._motor(self.motors.command(tuple(msg.rotor_speed), now, c.armed, self._direct_ok(), msg.seq))
-        elif t == "SET_ACTUATOR_CONTROL_TARGET":
-            self._motor(self.motors.legacy(msg, now, c.armed, self._direct_ok()))
-        elif t == "SET_MODE":
-            commands.set_mode_message(self, link, msg)
-        elif t == "PING":
-            if msg.target_system == 0 and msg.target_component == 0:  # a request (PX4 answers these)
-                link.send(
-                    mavlink.MAVLink_ping_message(
-                        msg.time_usec, msg.seq, msg.get_srcSystem(), msg.get_srcComponent()
-                    )
-                )
-        elif t == "TIMESYNC":
-            if msg.tc1 == 0:
-                link.send(mavlink.MAVLink_timesync_message(int(now * 1e9), msg.ts1))
-            elif self.on_timesync_reply is not None:
-                self.on_timesync_reply(link, int(msg.ts1))
-        else:
-            self.counters[f"ignored_{t}"] += 1
-
-    def _direct_ok(self) -> bool:
-        s = self._sensed
-        return self.commander.mode is FlightMode.OFFBOARD or s.docked or s.dock_pose
-
-    def _motor(self, refusal: MotorRefusal | None) -> None:
-        if refusal is None or refusal.well_formed:
-            self.commander.offboard_keepalive(self.world.t_s)
-        if refusal is not None:
-            self.counters["motor_command_refused"] += 1
-            self.statustext(
-                mavlink.MAV_SEVERITY_WARNING, refusal.reason, key="motor_refused", min_interval_s=1.0
-            )
-            return
-        self.counters["motor_command_accepted"] += 1
-
-    def _offboard(self, sp: Any, now: float) -> None:
-        if isinstance(sp, Refused):
-            self.counters["setpoint_refused"] += 1
-            self.statustext(
-                mavlink.MAV_SEVERITY_WARNING,
-                f"Offboard setpoint refused: {sp.reason}",
-                key="sp_refused",
-                min_interval_s=1.0,
-            )
-            return
-        self.counters["setpoint_accepted"] += 1
-        self.commander.offboard_setpoint(sp, now)
-
-    def _global_target(self, msg: Any) -> TrajectorySetpoint | Refused:
-        frame = int(msg.coordinate_frame)
-        rel = frame in (mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT, mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT)
-        if not rel and frame not in (mavlink.MAV_FRAME_GLOBAL, mavlink.MAV_FRAME_GLOBAL_INT):
-            return Refused(f"coordinate frame {frame} not supported")
-        if not all(math.isfinite(x) for x in (msg.alt,)):
-            return Refused("altitude is not finite")
-        alt = msg.alt + (self.geo.alt_m - self.commander.home_ned_m[2] if rel else 0.0)
-        n, e, d = geo_to_ned(self.geo, msg.lat_int * 1e-7, msg.lon_int * 1e-7, alt)
-        proxy = _LocalProxy(msg, n, e, d)
-        s = self._sensed
-        return position_target(proxy, s.p_ned_m, yaw_of(s.q_ned_frd))
 
     # ---- the tick ------------------------------------------------------------------------
     def control(self, dt_s: float) -> None:
@@ -366,15 +288,3 @@ class Vehicle:
             return False
         link.send(BUILDERS[msg_id](self.snapshot()))
         return True
-
-
-class _LocalProxy:
-    """A SET_POSITION_TARGET_GLOBAL_INT seen as a LOCAL_NED one (same type_mask semantics)."""
-
-    def __init__(self, msg: Any, n: float, e: float, d: float) -> None:
-        self.type_mask = msg.type_mask
-        self.coordinate_frame = mavlink.MAV_FRAME_LOCAL_NED
-        self.x, self.y, self.z = n, e, d
-        self.vx, self.vy, self.vz = msg.vx, msg.vy, msg.vz
-        self.afx, self.afy, self.afz = msg.afx, msg.afy, msg.afz
-        self.yaw, self.yaw_rate = msg.yaw, msg.yaw_rate
