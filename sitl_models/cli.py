@@ -45,6 +45,16 @@ def _ports(text: str) -> list[int]:
     return ports
 
 
+def _param(text: str) -> tuple[str, float]:
+    name, sep, value = text.partition("=")
+    try:
+        if not sep or not name.strip():
+            raise ValueError
+        return name.strip(), float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected NAME=VALUE, e.g. COM_OF_LOSS_T=5, got {text!r}") from None
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_config_arguments(parser)
     parser.add_argument("--cobots", type=int, default=2, help="number of Cobots (default 2)")
@@ -91,6 +101,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--stats-interval", type=float, default=0.0, help="print the counters as JSON every S wall seconds"
+    )
+    parser.add_argument(
+        "--param",
+        type=_param,
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="set a vehicle parameter of every Cobot at boot (as PX4 SITL's startup script), repeatable",
     )
     parser.add_argument("--log-level", default="WARNING", help="logging level (default WARNING)")
 
@@ -150,7 +168,9 @@ def build(args: argparse.Namespace) -> tuple[World, list[Vehicle], SimLoop]:
                 signing=signing,
             )
         reversed_spin = n >= 2 and i == world.base_index
-        vehicles.append(Vehicle(world, i, cfg, api, gcs, reversed_spin=reversed_spin))
+        vehicles.append(
+            Vehicle(world, i, cfg, api, gcs, reversed_spin=reversed_spin, extra_params=dict(args.param))
+        )
     opts = LoopOptions(
         speed=args.speed,
         lockstep=args.lockstep,
