@@ -342,3 +342,21 @@ def test_offboard_position_then_return_lands_at_home() -> None:
     assert not cm.armed
     climb = min(pp[2] for t, pp, _, _ in trace if t > 20.0)
     assert climb < home[2] - make_store(CFG, 1).get("RTL_RETURN_ALT") + 0.3  # climbed to RTL_RETURN_ALT first
+
+
+@pytest.mark.parametrize(("yaw_deg", "slope_deg"), [(0.0, 5.0), (180.0, -5.0), (90.0, 0.0)])
+def test_energy_range_uses_the_slope_along_the_heading(yaw_deg: float, slope_deg: float) -> None:
+    from sitl_models.terrain import SlopeTerrain
+    from sitl_models.vehicle.energy_range import ranges_m, slope_along_heading_deg
+
+    w = World(CFG, terrain=SlopeTerrain(5.0), cobot_count=1, initial_yaw_rad=[math.radians(yaw_deg)])
+    st = w.cobot_state(0)
+    assert slope_along_heading_deg(w, st) == pytest.approx(slope_deg, abs=1e-6)
+    roll, fly = ranges_m(CFG, w, st, None)
+    flat = World(CFG, cobot_count=1)
+    roll0, fly0 = ranges_m(CFG, flat, flat.cobot_state(0), None)
+    if slope_deg > 0:
+        assert roll < roll0
+        assert fly < fly0
+    elif slope_deg == 0:
+        assert roll == pytest.approx(roll0)

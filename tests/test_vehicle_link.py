@@ -16,6 +16,7 @@ import pytest
 
 from mavlink_dialect.generated import shapeshifter as mavlink
 from sitl_models.config import load_config
+from sitl_models.energy.range_table import range_remaining_m
 from sitl_models.sim_loop import LoopOptions, SimLoop
 from sitl_models.vehicle.link import Signing, UdpMavLink, read_key_file
 from sitl_models.vehicle.params import INT32, REAL32, decode_bytewise, encode_bytewise
@@ -168,7 +169,10 @@ def test_heartbeat_and_default_streams_on_both_links(rig: Rig) -> None:
         gp = [m for m in api if m.get_type() == "GLOBAL_POSITION_INT"][-1]
         assert gp.lat == pytest.approx(CFG.world.origin_lat_deg * 1e7, abs=2000)
         energy = [m for m in api if m.get_type() == "SHAPESHIFTER_ENERGY_STATUS"][-1]
-        assert math.isnan(energy.range_roll)
+        assert energy.range_roll > energy.range_fly > 1000.0  # firm flat ground: rolling goes further
+        own = energy.energy_remaining * 100.0
+        assert energy.range_fly == pytest.approx(range_remaining_m(CFG, own, "fly"), rel=1e-5)
+        assert energy.range_roll == pytest.approx(range_remaining_m(CFG, 2 * own, "roll"), rel=1e-5)
         assert energy.energy_remaining > 0
 
 

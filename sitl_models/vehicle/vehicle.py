@@ -20,7 +20,7 @@ from mavlink_dialect.generated import shapeshifter as mavlink
 from sitl_models.config.params import SimConfig
 from sitl_models.world_api import WorldLike
 
-from . import inbound
+from . import energy_range, inbound
 from .commander import Commander, Sensed
 from .flight_controller import ControlOutput, ControlState, Stop, control_step
 from .geodesy import GeoOrigin
@@ -84,6 +84,7 @@ class Vehicle:
         self.commander = Commander(self.params, self.hover_N, home_ned_m=self._est.p_ned_m)
         self.ctrl = ControlState()
         self.ctrl_out = ControlOutput((0.0, 0.0, 0.0, 0.0), 0.0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), None)
+        energy_range.warm_up(cfg)
         self.motors = MotorDirect(cfg.cobot.max_rotor_speed_rad_s(cfg.world))
         self.streams = {id(api): StreamTable(API_RATES_HZ, BUILDERS, tick_s)}
         if gcs is not None:
@@ -228,9 +229,14 @@ class Vehicle:
             return int(mavlink.MAV_STATE_CRITICAL)
         return int(mavlink.MAV_STATE_ACTIVE if c.armed else mavlink.MAV_STATE_STANDBY)
 
-    def snapshot(self) -> Snapshot:
+    def snapshot(self, with_ranges: bool = False) -> Snapshot:
+        """Everything the telemetry reads (``with_ranges``: also the energy ranges, 7 us each)."""
         w, c = self.world, self.commander
         dock = self._dock
+        rr = rf = math.nan
+        if with_ranges:
+            mate = w.cobot_state(dock.partner_index) if dock.docked and dock.partner_index >= 0 else None
+            rr, rf = energy_range.ranges_m(self.cfg, w, self._st, mate)
         partner = self._sysid_of(dock.partner_index) if dock.partner_index >= 0 else 0
         rx = sum(lk.counters["rx_messages"] for lk in self.links)
         bad = sum(
@@ -260,6 +266,8 @@ class Vehicle:
             cells=self.cfg.cobot.battery.cells_in_series,
             drop_rate_comm=min(drop, 10000),
             errors_comm=bad,
+            range_roll_m=rr,
+            range_fly_m=rf,
         )
 
     def publish(self) -> None:
@@ -273,7 +281,8 @@ class Vehicle:
                     ids.append(mavlink.MAVLINK_MSG_ID_HOME_POSITION)
         if not any(due.values()):
             return
-        snap = self.snapshot()
+        energy = mavlink.MAVLINK_MSG_ID_SHAPESHIFTER_ENERGY_STATUS
+        snap = self.snapshot(with_ranges=any(energy in ids for ids in due.values()))
         built: dict[int, Any] = {}
         for lk in self.links:
             for mid in due[id(lk)]:
@@ -286,5 +295,5 @@ class Vehicle:
         """One message on request (MAV_CMD_REQUEST_MESSAGE); False if it cannot be built."""
         if msg_id not in BUILDERS:
             return False
-        link.send(BUILDERS[msg_id](self.snapshot()))
+        link.send(BUILDERS[msg_id](self.snapshot(with_ranges=True)))
         return True

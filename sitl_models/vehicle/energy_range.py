@@ -1,0 +1,44 @@
+"""Range left for SHAPESHIFTER_ENERGY_STATUS, from the energy analysis' own model
+(``sitl_models.energy.range_table``: range per joule at the optimal steady speed).
+
+* flying: this Cobot's remaining battery energy, on the terrain slope along its heading;
+* rolling: the energy that feeds the pair's rotors -- this Cobot's plus its docked partner's,
+  or twice its own when it is not docked (the partner is assumed alike) -- on the same slope.
+
+The slope comes from the terrain height 1 m ahead of and behind the Cobot along its heading
+(uphill positive). The table is built once per configuration (about 0.6 s, at start-up).
+"""
+
+from __future__ import annotations
+
+import math
+
+from sitl_models.config.params import SimConfig
+from sitl_models.energy.range_table import range_remaining_m
+from sitl_models.world_api import CobotState, WorldLike
+
+from .quat import yaw_of
+
+
+def warm_up(cfg: SimConfig) -> None:
+    """Build the range table now (not in the middle of a run)."""
+    range_remaining_m(cfg, 1.0, "fly")
+
+
+def slope_along_heading_deg(world: WorldLike, st: CobotState) -> float:
+    yaw = yaw_of(st.q_ned_frd)
+    n, e = st.p_ned_m[0], st.p_ned_m[1]
+    dn, de = math.cos(yaw), math.sin(yaw)
+    ahead = world.terrain_height_m(n + dn, e + de)
+    behind = world.terrain_height_m(n - dn, e - de)
+    return math.degrees(math.atan2(ahead - behind, 2.0))
+
+
+def ranges_m(
+    cfg: SimConfig, world: WorldLike, st: CobotState, partner: CobotState | None
+) -> tuple[float, float]:
+    """(range rolling, range flying) in metres; NaN where unknown."""
+    own = st.battery.energy_remaining_J
+    slope = slope_along_heading_deg(world, st)
+    pair = own + (partner.battery.energy_remaining_J if partner is not None else own)
+    return range_remaining_m(cfg, pair, "roll", slope), range_remaining_m(cfg, own, "fly", slope)
