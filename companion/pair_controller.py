@@ -22,6 +22,7 @@ from sitl_models.config.params import SimConfig
 
 from .allocation import ZERO_SPEEDS, PairAllocation
 from .commands import CommandSender
+from .gyro_bias import RestBias
 from .messages import Encoder
 from .offboard import OffboardStream
 from .pair_state import PairConfig, PairFacts, Refusal, request_transition
@@ -63,6 +64,8 @@ class PairController:
         self.alloc = PairAllocation.from_config(cfg)
         self.views = [CobotView(i, sysid) for i, sysid in enumerate(settings.cobot_sysids)]
         self.config = PairConfig.SINGLE_FLIGHT
+        self.entered_s = 0.0
+        self.bias = RestBias()
         self.base, self.top, self.imu = settings.base_index, settings.top_index, settings.imu_index
         self.streams = [
             OffboardStream(settings.offboard_rate_hz, settings.docking.prestream_s) for _ in self.views
@@ -149,6 +152,7 @@ class PairController:
         if new == old:
             return
         self.config = new
+        self.entered_s = now_s
         self.transitions.append((now_s, new.name))
         self.report(f"configuration {old.name} -> {new.name}: {why}")
         if new == PairConfig.DOCKING:
@@ -389,13 +393,29 @@ class PairController:
         )
 
     def _on_leading_imu(self, time_us: int, gyro_B: Vec3, now_s: float) -> None:
-        omega = self._pair_rate(gyro_B)
+        raw = self._pair_rate(gyro_B)
         dt = 0.0 if self.last_imu_us is None else max(0.0, (time_us - self.last_imu_us) * 1e-6)
         self.last_imu_us = time_us
+        at_rest = (
+            self.config == PairConfig.DOCKED
+            and not self.safety_stop
+            and now_s - self.entered_s >= 0.5
+            and max(abs(x) for x in raw) < 0.05
+        )
+        if at_rest:
+            self.bias.rest_sample(raw, dt)
+        else:
+            self.bias.interrupt()
+        omega = self.bias.correct(raw)
         self.omega_P = omega
         if self.config in (PairConfig.DOCKED, PairConfig.ROLLING, PairConfig.UNDOCKING) and dt < 0.5:
             self.roll.integrate(omega[1], dt)
         if not any(self.motor_hold):
+            return
+        if self.controlling() and not all(v.armed for v in self.views):
+            # Both Cobots' rotors are needed for a pure torque (f_cmd = 0): with one side still
+            # disarmed the other would lift the pair. Hold zero until both are armed.
+            self._send_motors({0: ZERO_SPEEDS, 1: ZERO_SPEEDS}, time_us, zero_torque=False)
             return
         if self.controlling():
             ff: Vec3 = (0.0, 0.0, 0.0)
@@ -568,6 +588,7 @@ class PairController:
             **self.counters,
             "configuration": self.config.name,
             "rolled_distance_m": self.roll.distance_m,
+            "gyro_bias_P_rad_s": list(self.bias.bias_P_rad_s),
             "command_timeouts": self.commands.timeouts,
             "links": [
                 {
