@@ -21,6 +21,7 @@ from gcs.fleet import Fleet
 from gcs.frames import DecodeCounters
 from gcs.tracks import CobotTrack
 from mavlink_dialect.generated import shapeshifter as mavlink
+from mavlink_dialect.loader import CMD_ROLL_DISTANCE
 from sitl_models.config import SimConfig
 from sitl_models.config.geometry import base_to_pair_rate, top_to_pair_rate
 
@@ -129,6 +130,7 @@ class TelemetryRecorder:
         self._pair_sp = self.batcher.scalars(ent.PAIR_OMEGA_SETPOINT, 3)
         self._pair_rolled = self.batcher.scalars(ent.PAIR_ROLLED)
         self._pair_config = self.batcher.scalars(ent.PAIR_CONFIG)
+        self._imu_seen: set[int] = set()
         self._cylinder_on: int = 0  # sysid the cylinder is drawn on, 0 when none
         self.on_event: list[Callable[[Event], None]] = []
         self.on_new_cobot: list[Callable[[int], None]] = []
@@ -219,6 +221,16 @@ class TelemetryRecorder:
                 self._pending += 1
         elif mid == mavlink.MAVLINK_MSG_ID_SHAPESHIFTER_ROLL_SETPOINT:
             self._pair_sp.add(fleet.t_vehicle_s, t_wall_s, fleet.roll_setpoint_P_rad_s)
+        elif (
+            mid == mavlink.MAVLINK_MSG_ID_COMMAND_LONG
+            and msg.command == CMD_ROLL_DISTANCE
+            and msg.confirmation == 0
+            and msg._header.srcSystem == fleet.gcs_sysid
+        ):  # a distance roll: the companion holds sign(d) rate about y_P until the goal
+            rate = (
+                math.copysign(abs(msg.param2), msg.param1) if math.isfinite(msg.param1 + msg.param2) else 0.0
+            )
+            self._pair_sp.add(fleet.t_vehicle_s, t_wall_s, (0.0, rate, 0.0))
         if fleet.events:
             self._log_events(fleet.drain_events())
         if self._pending >= self._max_rows:
@@ -250,18 +262,22 @@ class TelemetryRecorder:
         if not math.isnan(p[0]):  # a pose row carries both; without a position there is none yet
             viz.pose.add(vt, wall, (p[0], p[1], p[2], q[1], q[2], q[3], q[0]))
         viz.rates.add(vt, wall, t.omega_B_rad_s)
-        self._pair_rate(t, vt, wall)
+        if t.sysid not in self._imu_seen:
+            self._pair_rate(t, t.omega_B_rad_s, vt, wall)
 
     def _attitude_rates(self, msg: Any, t: CobotTrack, wall: float) -> None:
         viz = self._viz.get(t.sysid) or self._cobot_viz(t.sysid)
         viz.rates.add(t.t_vehicle_s, wall, t.omega_B_rad_s)
-        self._pair_rate(t, t.t_vehicle_s, wall)
+        if t.sysid not in self._imu_seen:
+            self._pair_rate(t, t.omega_B_rad_s, t.t_vehicle_s, wall)
 
-    def _pair_rate(self, t: CobotTrack, vt: float, wall: float) -> None:
+    def _pair_rate(self, t: CobotTrack, w: tuple[float, float, float], vt: float, wall: float) -> None:
+        """The docked pair's body rate in P from the Cobot whose IMU leads the rolling controller:
+        its HIGHRES_IMU gyro (what the companion's PI uses), or its ATTITUDE rates if it sends no
+        IMU. The top Cobot's FRD frame is P turned 180 deg about x (config.geometry)."""
         comp = self.fleet.companion
         if comp is None or comp.configuration not in _DOCKED or comp.imu_sysid != t.sysid:
             return
-        w = t.omega_B_rad_s
         omega_P = top_to_pair_rate(w) if t.sysid == comp.top_sysid else base_to_pair_rate(w)
         self._pair_omega.add(vt, wall, omega_P)
 
@@ -271,7 +287,10 @@ class TelemetryRecorder:
 
     def _imu(self, msg: Any, t: CobotTrack, wall: float) -> None:
         viz = self._viz.get(t.sysid) or self._cobot_viz(t.sysid)
-        viz.gyro.add(t.t_vehicle_s, wall, (msg.xgyro, msg.ygyro, msg.zgyro))
+        gyro = (msg.xgyro, msg.ygyro, msg.zgyro)
+        viz.gyro.add(t.t_vehicle_s, wall, gyro)
+        self._imu_seen.add(t.sysid)
+        self._pair_rate(t, gyro, t.t_vehicle_s, wall)
 
     def _position(self, msg: Any, t: CobotTrack, wall: float) -> None:
         viz = self._viz.get(t.sysid) or self._cobot_viz(t.sysid)
@@ -352,6 +371,8 @@ class TelemetryRecorder:
         self._pair_config.add(vt, wall, float(comp.configuration))
         base = comp.base_sysid if comp.configuration in _DOCKED else 0
         rolling = comp.configuration == _ROLLING
+        if self._cylinder_on % 2 and not rolling:  # the roll ended: the setpoint is zero again
+            self._pair_sp.add(vt, wall, (0.0, 0.0, 0.0))
         key = base * 2 + int(rolling)
         if key == self._cylinder_on:
             return
