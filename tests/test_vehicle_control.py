@@ -360,3 +360,19 @@ def test_energy_range_uses_the_slope_along_the_heading(yaw_deg: float, slope_deg
         assert fly < fly0
     elif slope_deg == 0:
         assert roll == pytest.approx(roll0)
+
+
+def test_reposition_flies_to_the_target_at_cruise_speed() -> None:
+    target = (4.0, 2.0, -3.0)
+    events: dict[float, Event] = {
+        0.0: lambda c, s: (c.arm(s), c.takeoff(s, None)),
+        6.0: lambda c, s: c.reposition(s, target),
+    }
+    _, cm, trace = fly(0, 20.0, events)
+    p, v = _at(trace, 19.9)
+    assert p == pytest.approx(target, abs=0.2)
+    assert max(abs(x) for x in v) < 0.1
+    cruise = make_store(CFG, 1).get("MPC_XY_CRUISE")
+    speed = max(math.hypot(vv[0], vv[1]) for t, _, vv, _ in trace if t > 6.0)
+    assert cruise * 0.8 < speed < cruise * 1.3
+    assert cm.mode is FlightMode.HOLD

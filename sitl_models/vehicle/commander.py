@@ -299,7 +299,7 @@ class Commander:
                 p_ned_m=(a.ref.p_ned_m[0], a.ref.p_ned_m[1], NAN),
                 v_ned_m_s=(a.ref.v_ned_m_s[0], a.ref.v_ned_m_s[1], land_v),
             )
-        cruise = mode is FlightMode.RTL
+        cruise = mode in (FlightMode.RTL, FlightMode.HOLD)  # Return and reposition at MPC_XY_CRUISE
         a.ref = advance(a.ref, a.target, self._limits(cruise), dt_s)
         if (
             mode is FlightMode.TAKEOFF
