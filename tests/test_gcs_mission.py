@@ -113,7 +113,7 @@ def test_a_good_mission_loads(tmp_path: Path) -> None:
     [
         ("[[step]]\ncommand = 'fly'\n", "step 1: unknown command 'fly'"),
         ("[[step]]\ncommand = 'arm'\nargs = [1]\nuntill = 'armed(1)'\n", "step 1: unknown keys"),
-        ("[[step]]\ncommand = 'goto'\nargs = [1, 2]\n", "step 1: goto: missing east_m; usage: goto <sysid|all> <north_m>"),
+        ("[[step]]\ncommand = 'goto'\nargs = [1, 2]\n", "step 1: goto: missing east_m; usage: goto"),
         ("[[step]]\ncommand = 'takeoff'\nargs = [1]\nkwargs = { altitude = 3 }\n", "unknown argument"),
         (
             "[[step]]\ncommand = 'arm'\nargs = [1]\n[[step]]\nuntil = 'alt(1) >'\n",

@@ -23,8 +23,8 @@ def _per_cobot(sysids: list[int], title: str, names: Iterable[str]) -> list[rrb.
     ]
 
 
-def build_blueprint(sysids: Iterable[int]) -> rrb.Blueprint:
-    """Layout for the Cobots ``sysids`` (re-sent when a new Cobot appears)."""
+def build_blueprint(sysids: Iterable[int], companions: Iterable[int] = (191,)) -> rrb.Blueprint:
+    """Layout for the Cobots ``sysids`` and the companions' sysids (re-sent when a new one appears)."""
     ids = sorted(set(sysids)) or [1, 2]
     rates = rrb.Vertical(
         rrb.TimeSeriesView(
@@ -46,16 +46,21 @@ def build_blueprint(sysids: Iterable[int]) -> rrb.Blueprint:
         rrb.TimeSeriesView(name="Rolled distance [m]", origin="/", contents=[f"+ /{ent.PAIR_ROLLED}"]),
         name="Energy",
     )
+    systems = [*ids, *sorted(set(companions))]
     link = rrb.Vertical(
         rrb.TimeSeriesView(
-            name="Messages/s", origin="/", contents=["+ /link/*/rate_hz", "+ /link/**/rate_hz"]
+            name="Messages/s", origin="/", contents=[f"+ /{ent.link(s, 'rate_hz')}" for s in ids]
         ),
         rrb.TimeSeriesView(
             name="Lost packets, rejected frames",
             origin="/",
-            contents=["+ /link/**/lost", f"+ /{ent.LINK_REJECTED}"],
+            contents=[f"+ /{ent.link(s, 'lost')}" for s in ids] + [f"+ /{ent.LINK_REJECTED}"],
         ),
-        rrb.TimeSeriesView(name="Heartbeat age [s]", origin="/", contents=["+ /link/**/heartbeat_age_s"]),
+        rrb.TimeSeriesView(
+            name="Heartbeat age [s]",
+            origin="/",
+            contents=[f"+ /{ent.link(s, 'heartbeat_age_s')}" for s in systems],
+        ),
         name="Link",
     )
     flight = rrb.Vertical(
