@@ -55,6 +55,7 @@ class GcsOptions:
     gcs_sysid: int = GCS_SYSID
     application_id: str = APPLICATION_ID
     recording_id: str | None = None
+    signing_key: bytes | None = None  # MAVLink 2 signing of the link (gcs.signing.load_key)
 
 
 def terrain_height_fn(name: str, slope_deg: float = 5.0) -> HeightFn:
@@ -119,9 +120,16 @@ def open_gcs(cfg: SimConfig, options: GcsOptions) -> GcsSession:
             viewer.stop()
         raise
     recorder = new_recorder(cfg, options, viewer)
-    decoder = FrameDecoder()
+    decoder = FrameDecoder(options.signing_key)
     recorder.counters = decoder.counters
     tlog = TlogWriter(options.tlog) if options.tlog is not None else None
-    session = GcsSession(link, recorder, tlog=tlog, decoder=decoder, gcs_sysid=options.gcs_sysid)
+    session = GcsSession(
+        link,
+        recorder,
+        tlog=tlog,
+        decoder=decoder,
+        gcs_sysid=options.gcs_sysid,
+        signing_key=options.signing_key,
+    )
     session.viewer = viewer
     return session.start()

@@ -23,6 +23,7 @@ from sitl_models.config.cli import add_config_arguments
 from .app import GcsOptions, open_gcs
 from .link import LinkError
 from .mission_file import MissionError, load_mission, run_mission
+from .signing import load_key
 from .viewer import ViewerError, ViewerProcess, serve_web, spawn_native
 
 TERRAINS = ("flat", "slope", "sotra", "sotra-flank")
@@ -86,6 +87,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="record every MAVLink message (auto: gcs-<UTC time>.tlog here; none: off)",
     )
     add_view_arguments(parser)
+    parser.add_argument(
+        "--key",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="MAVLink 2 signing key (32 bytes or 64 hex), as the SITL's and companion's --key",
+    )
     parser.add_argument("--mission", type=Path, default=None, help="run this mission file (TOML), then exit")
     parser.add_argument(
         "--duration", type=float, default=None, help="record for this many seconds, no console"
@@ -119,6 +127,13 @@ def run(args: argparse.Namespace) -> int:
         except MissionError as exc:
             print(f"gcs: {exc}", file=sys.stderr)
             return 2
+    key = None
+    if args.key is not None:
+        try:
+            key = load_key(args.key)
+        except (OSError, ValueError) as exc:
+            print(f"gcs: {exc}", file=sys.stderr)
+            return 2
     options = GcsOptions(
         connect=args.connect,
         save_rrd=args.save,
@@ -129,6 +144,7 @@ def run(args: argparse.Namespace) -> int:
         terrain=args.terrain,
         slope_deg=args.slope_deg,
         cobots=tuple(args.cobots),
+        signing_key=key,
     )
     try:
         session = open_gcs(cfg, options)
@@ -172,7 +188,7 @@ def run(args: argparse.Namespace) -> int:
         c = session.decoder.counters
         print(
             f"gcs: {c.messages} messages received, {c.rejected} rejected ({c.malformed} malformed, "
-            f"{c.truncated} truncated, {c.unknown_id} unknown ids)",
+            f"{c.truncated} truncated, {c.unknown_id} unknown ids, {c.signature_rejected} bad signatures)",
             flush=True,
         )
     return code

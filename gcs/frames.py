@@ -16,6 +16,8 @@ from typing import Any
 from mavlink_dialect.generated import shapeshifter as mavlink
 from mavlink_dialect.loader import new_codec
 
+from .signing import enable_signing
+
 _MAGIC_V2 = mavlink.PROTOCOL_MARKER_V2
 
 
@@ -28,18 +30,21 @@ class DecodeCounters:
     malformed: int = 0
     truncated: int = 0
     unknown_id: int = 0
+    signature_rejected: int = 0  # unsigned, bad or replayed signature while a key is set
     unknown_ids: Counter[int] = field(default_factory=Counter)
 
     @property
     def rejected(self) -> int:
-        return self.malformed + self.truncated + self.unknown_id
+        return self.malformed + self.truncated + self.unknown_id + self.signature_rejected
 
 
 class FrameDecoder:
     """Turns raw datagrams (or tlog frames) into pymavlink message objects."""
 
-    def __init__(self) -> None:
+    def __init__(self, signing_key: bytes | None = None) -> None:
         self._codec: Any = new_codec()
+        if signing_key is not None:
+            enable_signing(self._codec, signing_key, sign_outgoing=False)
         self.counters = DecodeCounters()
 
     def decode(self, datagram: bytes) -> list[Any]:
@@ -48,13 +53,18 @@ class FrameDecoder:
         c.datagrams += 1
         codec = self._codec
         n = len(datagram)
+        if codec.signing.secret_key is not None:
+            return self._decode_signed(datagram)
         # Fast path: a datagram that is exactly one MAVLink 2 frame (what PX4 and the SITL send)
         # goes straight to the codec's frame decoder, skipping the byte-wise stream parser.
         if n >= 12 and datagram[0] == _MAGIC_V2 and n == 12 + datagram[1] + (13 if datagram[2] & 1 else 0):
             try:
                 m = codec.decode(bytearray(datagram))
-            except Exception:  # MAVError (bad CRC, length), or a payload pymavlink cannot unpack
-                c.malformed += 1
+            except Exception as exc:  # MAVError (CRC, length, signature), or a payload it cannot unpack
+                if "signature" in str(exc):
+                    c.signature_rejected += 1
+                else:
+                    c.malformed += 1
                 return []
             if isinstance(m, mavlink.MAVLink_unknown):
                 c.unknown_id += 1
@@ -77,6 +87,36 @@ class FrameDecoder:
                     c.malformed += 1
                 else:
                     out.append(m)
+        if codec.buf_len() > 0:
+            c.truncated += 1
+            codec.buf = bytearray()
+            codec.buf_index = 0
+            codec.expected_length = mavlink.HEADER_LEN_V1 + 2
+        c.messages += len(out)
+        return out
+
+    def _decode_signed(self, datagram: bytes) -> list[Any]:
+        """With a key, every frame goes through the stream parser, which checks the signatures
+        (a frame that fails comes back as bad data with the reason "Invalid signature")."""
+        c = self.counters
+        codec = self._codec
+        try:
+            msgs = codec.parse_buffer(datagram) or []
+        except Exception:
+            msgs = []
+            c.malformed += 1
+        out: list[Any] = []
+        for m in msgs:
+            if isinstance(m, mavlink.MAVLink_unknown):
+                c.unknown_id += 1
+                c.unknown_ids[_frame_msgid(bytes(m.get_msgbuf()))] += 1
+            elif isinstance(m, mavlink.MAVLink_bad_data):
+                if "signature" in str(getattr(m, "reason", "")):
+                    c.signature_rejected += 1
+                else:
+                    c.malformed += 1
+            else:
+                out.append(m)
         if codec.buf_len() > 0:
             c.truncated += 1
             codec.buf = bytearray()

@@ -26,6 +26,7 @@ from .fleet import Fleet
 from .frames import FrameDecoder
 from .link import Address, UdpLink
 from .names import command_name, result_name
+from .signing import enable_signing
 from .tlog import TlogWriter, wall_time_us
 from .viewer import ViewerProcess
 from .viz.recorder import TelemetryRecorder
@@ -96,6 +97,7 @@ class GcsSession:
         heartbeat_period_s: float = 1.0,
         ack_timeout_s: float = 0.5,
         retries: int = 3,
+        signing_key: bytes | None = None,
     ) -> None:
         self.link = link
         self.recorder = recorder
@@ -110,6 +112,8 @@ class GcsSession:
         self.ack_timeout_s = ack_timeout_s
         self.retries = retries
         self._codec: Any = new_codec(gcs_sysid, gcs_compid)
+        if signing_key is not None:  # sign what we send; the decoder (given the key) checks what comes
+            enable_signing(self._codec, signing_key, sign_outgoing=True)
         self._self_decoder = FrameDecoder()
         self._lock = threading.RLock()
         self._cond = threading.Condition(self._lock)
