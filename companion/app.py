@@ -49,6 +49,19 @@ COBOT_MSGIDS = frozenset(
         d.MAVLINK_MSG_ID_SHAPESHIFTER_DOCK_STATUS,
     }
 )
+# Telemetry the views only need the latest of: decoded at most once per THROTTLE_S per Cobot.
+THROTTLED_MSGIDS = frozenset(
+    {
+        d.MAVLINK_MSG_ID_LOCAL_POSITION_NED,
+        d.MAVLINK_MSG_ID_GLOBAL_POSITION_INT,
+        d.MAVLINK_MSG_ID_ATTITUDE,
+        d.MAVLINK_MSG_ID_SYS_STATUS,
+        d.MAVLINK_MSG_ID_BATTERY_STATUS,
+        d.MAVLINK_MSG_ID_EXTENDED_SYS_STATE,
+    }
+)
+THROTTLE_S = 0.01
+TICK_PERIOD_S = 0.002  # periodic work (watchdog, streams, retries) at most this often
 GCS_MSGIDS = frozenset(
     {
         d.MAVLINK_MSG_ID_COMMAND_LONG,
@@ -100,6 +113,9 @@ class Companion:
         self.ctl = PairController(cfg, settings, self)
         self.decoder = new_codec(settings.own_sysid, settings.own_compid)
         self.decode_errors = 0
+        self.throttled = 0
+        self._decode_after: dict[tuple[int, int], float] = {}
+        self._next_tick_s = -1.0
         self._selector: selectors.BaseSelector | None = None
 
     # Outbox for the controller
@@ -125,10 +141,23 @@ class Companion:
         now = self.clock.now_s()
         if frame.sysid == ctl.views[index].sysid:
             ctl.note_rx(index, now, frame.sysid, frame.compid, frame.seq)
+            if frame.msgid == d.MAVLINK_MSG_ID_HIGHRES_IMU:
+                # The rolling loop's input: motor commands go out before the GCS copy does.
+                msg = self._decode(frame)
+                if msg is not None:
+                    ctl.on_cobot_message(index, msg, now)
+                self.router.from_cobot(index, frame)
+                return
         if not self.router.from_cobot(index, frame) or frame.msgid not in COBOT_MSGIDS:
             return
         if frame.sysid != ctl.views[index].sysid:
             return
+        if frame.msgid in THROTTLED_MSGIDS:
+            key = (index, frame.msgid)
+            if now < self._decode_after.get(key, -1.0):
+                self.throttled += 1
+                return
+            self._decode_after[key] = now + THROTTLE_S
         msg = self._decode(frame)
         if msg is not None and not ctl.on_cobot_message(index, msg, now):
             self.router.send_to_gcs(frame.raw)  # a vehicle's TIMESYNC reply to the GCS
@@ -163,7 +192,10 @@ class Companion:
                 for frame in link.read_frames():
                     self.handle_cobot_frame(index, frame)
                     n += 1
-        self.ctl.tick(self.clock.now_s())
+        now = self.clock.now_s()
+        if now >= self._next_tick_s or now < self._next_tick_s - 1.0:
+            self._next_tick_s = now + TICK_PERIOD_S
+            self.ctl.tick(now)
         return n
 
     def run(self, should_stop: Callable[[], bool], duration_s: float | None = None) -> None:
@@ -180,6 +212,7 @@ class Companion:
             "router": self.router.stats.as_dict(),
             "links": links,
             "decode_errors": self.decode_errors,
+            "decodes_throttled": self.throttled,
             "controller": self.ctl.counters_dict(),
         }
         if self.router.signer is not None:

@@ -7,7 +7,11 @@ is the caller's business.
 
 from __future__ import annotations
 
+import struct
 from collections.abc import Sequence
+from typing import Any
+
+import fastcrc
 
 from mavlink_dialect.generated import shapeshifter as d
 from mavlink_dialect.loader import new_codec
@@ -15,6 +19,10 @@ from mavlink_dialect.loader import new_codec
 from .offboard import OffboardSetpoint, position_target_args
 
 STATUSTEXT_MAX = 50
+_MOTOR_STRUCT = struct.Struct("<QI4fBBB")
+_MOTOR_ID: bytes = int(d.MAVLINK_MSG_ID_SHAPESHIFTER_MOTOR_COMMAND).to_bytes(3, "little")
+_MOTOR_CRC_EXTRA: bytes = bytes((d.MAVLink_shapeshifter_motor_command_message.crc_extra,))
+_crc16 = fastcrc.crc16.mcrf4xx
 
 
 class Encoder:
@@ -24,11 +32,17 @@ class Encoder:
         self.mav = new_codec(sysid, compid)
         self._text_id = 0
 
+    def _pack(self, msg: Any) -> bytes:
+        """Pack with the component's sequence number, then advance it (as ``MAVLink.send``)."""
+        raw = bytes(msg.pack(self.mav))
+        self.mav.seq = (self.mav.seq + 1) % 256
+        return raw
+
     def heartbeat(self, system_status: int = d.MAV_STATE_ACTIVE) -> bytes:
         msg = self.mav.heartbeat_encode(
             d.MAV_TYPE_ONBOARD_CONTROLLER, d.MAV_AUTOPILOT_INVALID, 0, 0, system_status
         )
-        return bytes(msg.pack(self.mav))
+        return self._pack(msg)
 
     def configuration(
         self,
@@ -51,25 +65,25 @@ class Encoder:
             1 if safety_stop else 0,
             rolled_distance_m,
         )
-        return bytes(msg.pack(self.mav))
+        return self._pack(msg)
 
     def statustext(self, text: str, severity: int) -> list[bytes]:
         """STATUSTEXT frames; a text longer than 50 bytes goes in chunks (MAVLink 2 id/chunk_seq)."""
         raw = text.encode("utf-8", errors="replace")
         if len(raw) <= STATUSTEXT_MAX:
-            return [bytes(self.mav.statustext_encode(severity, raw).pack(self.mav))]
+            return [self._pack(self.mav.statustext_encode(severity, raw))]
         self._text_id = self._text_id % 0xFFFF + 1
         chunks = [raw[i : i + STATUSTEXT_MAX] for i in range(0, len(raw), STATUSTEXT_MAX)]
         if len(chunks[-1]) == STATUSTEXT_MAX:
             chunks.append(b"")  # a short (NUL-terminated) last chunk ends the text
         return [
-            bytes(self.mav.statustext_encode(severity, c, self._text_id, k).pack(self.mav))
+            self._pack(self.mav.statustext_encode(severity, c, self._text_id, k))
             for k, c in enumerate(chunks)
         ]
 
     def command_ack(self, command: int, result: int, target_system: int, target_component: int) -> bytes:
         msg = self.mav.command_ack_encode(command, result, 0, 0, target_system, target_component)
-        return bytes(msg.pack(self.mav))
+        return self._pack(msg)
 
     def command_long(
         self,
@@ -80,14 +94,14 @@ class Encoder:
         params: Sequence[float],
     ) -> bytes:
         msg = self.mav.command_long_encode(target_system, target_component, command, confirmation, *params)
-        return bytes(msg.pack(self.mav))
+        return self._pack(msg)
 
     def position_target(
         self, sp: OffboardSetpoint, time_boot_ms: int, target_system: int, target_component: int
     ) -> bytes:
         args = position_target_args(sp, time_boot_ms, target_system, target_component)
         msg = self.mav.set_position_target_local_ned_encode(*args)
-        return bytes(msg.pack(self.mav))
+        return self._pack(msg)
 
     def motor_command(
         self,
@@ -98,11 +112,23 @@ class Encoder:
         rotor_speed_rad_s: Sequence[float],
         zero_torque: bool,
     ) -> bytes:
+        """SHAPESHIFTER_MOTOR_COMMAND packed by hand (the rolling loop's hot path), byte for byte
+        what pymavlink packs: wire order time_usec, seq, rotor_speed[4], targets, flags; trailing
+        zero bytes trimmed (MAVLink 2); CRC with CRC_EXTRA."""
         flags = d.SHAPESHIFTER_MOTOR_FLAG_ZERO_TORQUE if zero_torque else 0
-        msg = self.mav.shapeshifter_motor_command_encode(
-            target_system, target_component, time_usec, seq & 0xFFFFFFFF, list(rotor_speed_rad_s), flags
+        n = rotor_speed_rad_s
+        payload = _MOTOR_STRUCT.pack(
+            time_usec, seq & 0xFFFFFFFF, n[0], n[1], n[2], n[3], target_system, target_component, flags
         )
-        return bytes(msg.pack(self.mav))
+        plen = len(payload)
+        while plen > 1 and payload[plen - 1] == 0:
+            plen -= 1
+        mav = self.mav
+        head = bytes((0xFD, plen, 0, 0, mav.seq, mav.srcSystem, mav.srcComponent)) + _MOTOR_ID
+        body = head + payload[:plen]
+        crc = _crc16(body[1:] + _MOTOR_CRC_EXTRA)
+        mav.seq = (mav.seq + 1) % 256
+        return body + bytes((crc & 0xFF, crc >> 8))
 
     def actuator_control_target(
         self, target_system: int, target_component: int, time_usec: int, controls: Sequence[float]
@@ -110,8 +136,8 @@ class Encoder:
         """Legacy (PX4 <= 1.13) direct actuator message: 8 controls, group 0."""
         c = [*controls, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0][:8]
         msg = self.mav.set_actuator_control_target_encode(time_usec, 0, target_system, target_component, c)
-        return bytes(msg.pack(self.mav))
+        return self._pack(msg)
 
     def timesync(self, tc1: int, ts1: int) -> bytes:
         msg = self.mav.timesync_encode(tc1, ts1)
-        return bytes(msg.pack(self.mav))
+        return self._pack(msg)

@@ -1,0 +1,262 @@
+#!/usr/bin/env python3
+"""Forwarding throughput of the companion's router, with MAVProxy as the peer, in the same run.
+
+    .venv/bin/python bench/forwarding.py [--quick]
+
+A sender plays a Cobot streaming ATTITUDE (sysid 1) into the forwarder's vehicle port; a receiver
+process counts the ATTITUDE frames that come out on the GCS side. For each forwarder
+(``shapeshifter companion``; ``mavproxy.py --master udpin --out udpout``, no modules, in a venv of
+its own that this bench creates under /tmp if needed) the offered rate climbs a geometric ladder,
+then bisects, and the highest rate that every frame of a 2 s trial got through is reported
+("with no loss"). ``cpu_us_per_msg``: the companion's CPU time (utime + stime from /proc) per
+forwarded message at 10,000 messages a second. Prints one JSON object as its last line.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import multiprocessing as mp
+import os
+import platform
+import socket
+import subprocess
+import sys
+import time
+from collections.abc import Callable
+from multiprocessing.connection import Connection
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from mavlink_dialect.loader import new_codec  # noqa: E402
+
+PY = ROOT / ".venv" / "bin" / "python"
+MAVPROXY_VENV = Path("/tmp/shapeshifter-bench-mavproxy")
+TRIAL_S = 2.0
+
+
+def free_port() -> int:
+    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    s.bind(("127.0.0.1", 0))
+    port = int(s.getsockname()[1])
+    s.close()
+    return port
+
+
+def attitude_frames() -> list[bytes]:
+    mav = new_codec(1, 1)
+    return [bytes(mav.attitude_encode(k, 0.1, 0.2, 0.3, 0.01, 0.02, 0.03).pack(mav)) for k in range(256)]
+
+
+def receiver(port: int, ready: Connection, results: Connection) -> None:
+    """Count ATTITUDE (msgid 30) frames from sysid 1 until told to stop; report per trial."""
+    sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 8 << 20)
+    sock.bind(("127.0.0.1", port))
+    sock.settimeout(0.05)
+    ready.send("ok")
+    count = 0
+    while True:
+        if results.poll():
+            cmd = results.recv()
+            if cmd == "stop":
+                return
+            if cmd == "reset":
+                count = 0
+            elif cmd == "count":
+                results.send(count)
+        try:
+            data = sock.recv(65535)
+        except TimeoutError:
+            continue
+        # One frame per datagram from both forwarders; check the header only.
+        i = 0
+        while i + 10 <= len(data):
+            if data[i] != 0xFD:
+                break
+            plen = data[i + 1]
+            signed = data[i + 2] & 1
+            if data[i + 5] == 1 and data[i + 7] == 30 and data[i + 8] == 0 and data[i + 9] == 0:
+                count += 1
+            i += 12 + plen + (13 if signed else 0)
+
+
+def send_at(
+    sock: socket.socket, dest: tuple[str, int], frames: list[bytes], rate: float, seconds: float
+) -> int:
+    """Send ATTITUDE frames at ``rate`` per second for ``seconds`` in 1 ms batches; returns count."""
+    n_total = int(rate * seconds)
+    t0 = time.perf_counter()
+    sent = 0
+    k = 0
+    while sent < n_total:
+        due = int((time.perf_counter() - t0) * rate) + 1
+        due = min(due, n_total)
+        while sent < due:
+            try:
+                sock.sendto(frames[k], dest)
+            except BlockingIOError:
+                time.sleep(0.0002)
+                continue
+            k = (k + 1) & 0xFF
+            sent += 1
+        time.sleep(0.0005)
+    return sent
+
+
+class Harness:
+    def __init__(self) -> None:
+        self.out_port = free_port()
+        self.parent, child = mp.Pipe()
+        ready_parent, ready_child = mp.Pipe()
+        self.proc = mp.Process(target=receiver, args=(self.out_port, ready_child, child), daemon=True)
+        self.proc.start()
+        ready_parent.recv()
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, 8 << 20)
+        self.sock.bind(("127.0.0.1", 0))
+        self.frames = attitude_frames()
+
+    def trial(self, dest: tuple[str, int], rate: float, seconds: float = TRIAL_S) -> tuple[int, int]:
+        self.parent.send("reset")
+        time.sleep(0.05)
+        sent = send_at(self.sock, dest, self.frames, rate, seconds)
+        time.sleep(0.3)
+        self.parent.send("count")
+        got = int(self.parent.recv())
+        return sent, got
+
+    def close(self) -> None:
+        self.parent.send("stop")
+        self.proc.join(2)
+        self.sock.close()
+
+
+def max_rate_no_loss(
+    trial: Callable[[float], tuple[int, int]], start: float, limit: float
+) -> tuple[float, list[dict[str, float]]]:
+    """Climb x1.5 until a trial loses a frame, then bisect twice; the best lossless rate."""
+    log: list[dict[str, float]] = []
+    good, bad = 0.0, None
+    rate = start
+    while rate <= limit:
+        sent, got = trial(rate)
+        log.append({"rate": rate, "sent": sent, "received": got})
+        if got >= sent:
+            good = rate
+            rate *= 1.5
+        else:
+            bad = rate
+            break
+    if bad is not None and good > 0.0:
+        for _ in range(2):
+            mid = 0.5 * (good + bad)
+            sent, got = trial(mid)
+            log.append({"rate": mid, "sent": sent, "received": got})
+            if got >= sent:
+                good = mid
+            else:
+                bad = mid
+    return good, log
+
+
+def cpu_s(pid: int) -> float:
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def ensure_mavproxy() -> Path:
+    exe = MAVPROXY_VENV / "bin" / "mavproxy.py"
+    if not exe.exists():
+        subprocess.run([sys.executable, "-m", "venv", str(MAVPROXY_VENV)], check=True)
+        subprocess.run([str(MAVPROXY_VENV / "bin" / "pip"), "install", "-q", "MAVProxy==1.8.75"], check=True)
+    return exe
+
+
+def start_companion(in_port: int, out_port: int) -> subprocess.Popen[bytes]:
+    other = free_port()
+    proc = subprocess.Popen(
+        [str(PY), "-m", "companion.cli", "companion", "--cobot0", f"udpin:127.0.0.1:{in_port}",
+         "--cobot1", f"udpin:127.0.0.1:{other}", "--gcs", f"udpout:127.0.0.1:{out_port}"],
+        cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+    )  # fmt: skip
+    time.sleep(1.5)
+    return proc
+
+
+def start_mavproxy(exe: Path, in_port: int, out_port: int, state_dir: Path) -> subprocess.Popen[bytes]:
+    state_dir.mkdir(parents=True, exist_ok=True)
+    proc = subprocess.Popen(
+        [str(exe), f"--master=udpin:127.0.0.1:{in_port}", f"--out=udpout:127.0.0.1:{out_port}",
+         "--daemon", "--non-interactive", "--nowait", "--default-modules=", f"--state-basedir={state_dir}"],
+        cwd=state_dir, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL,
+    )  # fmt: skip
+    time.sleep(4.0)
+    return proc
+
+
+def stop(proc: subprocess.Popen[bytes]) -> None:
+    proc.terminate()
+    try:
+        proc.wait(5)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait(5)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--quick", action="store_true", help="shorter trials (1 s), for a smoke run")
+    args = ap.parse_args()
+    global TRIAL_S
+    if args.quick:
+        TRIAL_S = 1.0
+    h = Harness()
+    result: dict[str, object] = {}
+    try:
+        in_port = free_port()
+        comp = start_companion(in_port, h.out_port)
+        dest = ("127.0.0.1", in_port)
+        try:
+            h.trial(dest, 1000.0, 0.5)  # warm-up: the companion learns the vehicle's address
+            ours, ours_log = max_rate_no_loss(lambda r: h.trial(dest, r, TRIAL_S), 4000.0, 200000.0)
+            c0 = cpu_s(comp.pid)
+            sent, got = h.trial(dest, 10000.0, 3.0)
+            c1 = cpu_s(comp.pid)
+        finally:
+            stop(comp)
+        cpu_us = (c1 - c0) / max(got, 1) * 1e6
+        exe = ensure_mavproxy()
+        in_port = free_port()
+        mp_proc = start_mavproxy(exe, in_port, h.out_port, Path("/tmp/shapeshifter-bench-mavproxy-state"))
+        dest = ("127.0.0.1", in_port)
+        try:
+            h.trial(dest, 500.0, 0.5)
+            peer, peer_log = max_rate_no_loss(lambda r: h.trial(dest, r, TRIAL_S), 500.0, 50000.0)
+            m0 = cpu_s(mp_proc.pid)
+            _msent, mgot = h.trial(dest, min(peer, 1000.0) or 500.0, 2.0)
+            m1 = cpu_s(mp_proc.pid)
+        finally:
+            stop(mp_proc)
+        result = {
+            "ours_msg_s": round(ours),
+            "mavproxy_msg_s": round(peer),
+            "ratio_vs_mavproxy": round(ours / peer, 2) if peer > 0 else None,
+            "cpu_us_per_msg": round(cpu_us, 2),
+            "cpu_at_10k_sent_received": [sent, got],
+            "mavproxy_cpu_us_per_msg": round((m1 - m0) / max(mgot, 1) * 1e6, 1),
+            "trial_s": TRIAL_S,
+            "ours_trials": ours_log,
+            "mavproxy_trials": peer_log,
+            "machine": f"{platform.machine()} {os.cpu_count()} cpu, load {os.getloadavg()[0]:.2f}",
+        }
+    finally:
+        h.close()
+    print(json.dumps(result))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
