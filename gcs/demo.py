@@ -1,0 +1,358 @@
+"""``shapeshifter demo``: the full simulated Titan mission from one command (docs/demo.md).
+
+Starts ``shapeshifter sitl`` (two Cobots at the Home-base on the ``sotra-flank`` terrain, lockstep,
+no GCS link) and ``shapeshifter companion`` (lockstep, on the SITL's API links) as subprocesses on
+free UDP ports, each in its own process group, plus a headless GCS in this process
+(:class:`~gcs.session.GcsSession` recording ``mission.rrd`` and ``mission.tlog``); then flies the
+mission file ``gcs/missions/titan_demo.toml`` phase by phase (survey, dock, roll, undock, return),
+measures each phase (:mod:`gcs.demo_meter`) and writes ``mission_report.json`` and
+``mission_report.md`` (:mod:`gcs.mission_report`) into ``--out``, with the children's output in
+``--out/logs``. Every process it started is stopped at the end: on success, on a failed phase, on
+Ctrl-C (SIGINT), SIGTERM or SIGHUP. Exit code 0 when every phase passed, 1 when one failed, 2 for
+bad options or a start-up failure, 130 when interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import datetime as dt
+import json
+import math
+import signal
+import socket
+import sys
+import time
+from pathlib import Path
+from types import FrameType
+from typing import Any
+
+import numpy as np
+
+from sitl_models.config import SimConfig
+from sitl_models.config.cli import add_config_arguments
+from sitl_models.config.loader import ConfigError, load_config
+
+from .app import GcsOptions, open_gcs
+from .demo_meter import PhaseMeter
+from .demo_mission import estimate_vehicle_s, fit_mission, load_demo_mission, phase_info, phases
+from .demo_processes import ChildError, ChildProcesses
+from .demo_progress import Progress
+from .events import Kind, Level
+from .fleet import Fleet
+from .link import LinkError
+from .mission_file import MissionError, StepResult, run_mission
+from .mission_report import MissionMeta, PhaseRecord, build_report, summarise, write_report
+from .session import GcsSession
+
+TERRAIN = "sotra-flank"
+SYSIDS = (1, 2)  # Cobot 0 (the top) and Cobot 1 (the base), as the SITL numbers them
+ROOT = Path(__file__).resolve().parent.parent
+# The GCS streams offboard setpoints on wall time, the lockstep SITL runs 3-5x faster: PX4's 1 s
+# (vehicle time) offboard-loss timeout would be 0.2-0.3 s of wall time, less than a GCS stall on a
+# loaded machine (0.3 s seen). 5 s of vehicle time is 1-1.7 s of wall time.
+OFFBOARD_LOSS_S = 5.0
+
+
+class _TerminatedError(Exception):
+    """SIGTERM or SIGHUP: stop like on Ctrl-C."""
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    add_config_arguments(parser)
+    parser.add_argument("--out", type=Path, default=Path("mission_out"), help="output folder (./mission_out)")
+    parser.add_argument(
+        "--roll-distance-m", type=float, default=100.0, help="distance the pair rolls (default 100 m)"
+    )
+    parser.add_argument(
+        "--roll-rate-rad-s", type=float, default=2.5, help="roll rate the companion holds (2.5 rad/s)"
+    )
+    parser.add_argument("--seed", type=int, default=0, help="sensor noise seed of the SITL (default 0)")
+    parser.add_argument("--mission", type=Path, default=None, help="another mission file (default: shipped)")
+    parser.add_argument(
+        "--wall-limit-s", type=float, default=900.0, help="give up after this much wall time (900 s)"
+    )
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar (phase lines only)")
+
+
+def free_udp_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def _config_args(args: argparse.Namespace) -> list[str]:
+    out = ["--world", args.world]
+    for item in args.overrides:
+        out += ["--set", item]
+    return out
+
+
+def start_children(
+    children: ChildProcesses, args: argparse.Namespace, gcs_port: int, out: Path, sim_limit_s: float
+) -> None:
+    """The companion (on two free ports, retried if another process takes one first), then the SITL."""
+    py = sys.executable
+    for attempt in range(3):
+        p0, p1 = free_udp_port(), free_udp_port()
+        argv = [
+            py, "-m", "companion.cli", "companion", *_config_args(args),
+            "--cobot0", f"udpin:127.0.0.1:{p0}", "--cobot1", f"udpin:127.0.0.1:{p1}",
+            "--gcs", f"udpout:127.0.0.1:{gcs_port}", "--lockstep",
+            "--stats", str(out / "logs" / "companion_stats.json"),
+        ]  # fmt: skip
+        try:
+            children.start("companion", argv, lambda line: line.startswith("shapeshifter companion: sysid"))
+            break
+        except ChildError:
+            children.stop_all()
+            children.children.clear()
+            if attempt == 2:
+                raise
+    argv = [
+        py, "-m", "sitl_models.cli", *_config_args(args), "--cobots", "2", "--terrain", TERRAIN,
+        "--seed", str(args.seed), "--lockstep", "--speed", "1", "--no-gcs-link",
+        "--host", "127.0.0.1", "--remote-host", "127.0.0.1",
+        "--api-bind-ports", "0,0", "--api-remote-ports", f"{p0},{p1}",
+        "--duration", f"{sim_limit_s:.0f}", "--param", f"COM_OF_LOSS_T={OFFBOARD_LOSS_S:g}",
+    ]  # fmt: skip
+    # The first run after a change of the physics compiles it with numba (10-40 s).
+    children.start("sitl", argv, lambda line: '"event": "ready"' in line, timeout_s=180.0)
+
+
+def _failure(results: tuple[StepResult, ...], n_steps: int, session: GcsSession, wall0: float) -> str:
+    bad = [r for r in results if not r.ok and not r.step.optional]
+    if not bad and len(results) == n_steps:
+        return ""
+    if not bad:
+        return "not all steps ran"
+    why = bad[0].line()
+    with session.locked():
+        texts = [t for (w, _s, sev, t) in session.fleet.texts if w >= wall0 and sev <= 4]
+    if texts:
+        why += " | last warnings: " + "; ".join(texts[-3:])
+    return why
+
+
+def _energy_known(fleet: Fleet) -> bool:
+    return all(s in fleet.cobots and math.isfinite(fleet.cobots[s].energy_used_J) for s in SYSIDS)
+
+
+def ground_slope_deg(roll: PhaseRecord | None) -> float | None:
+    """Mean slope of the simulated ground between the roll's ends (the terrain the SITL uses)."""
+    if roll is None:
+        return None
+    from sitl_models.terrain import terrain_by_name
+
+    (n0, e0, _), (n1, e1, _) = roll.pair_start_ned_m, roll.pair_end_ned_m
+    horizontal = math.hypot(n1 - n0, e1 - e0)
+    if not (math.isfinite(horizontal) and horizontal > 0.0):
+        return None
+    t = terrain_by_name(TERRAIN)
+    return math.degrees(math.atan2(t.height_m(n1, e1) - t.height_m(n0, e0), horizontal))
+
+
+def model_figures(cfg: SimConfig, summary: dict[str, Any], roll: PhaseRecord | None) -> dict[str, Any]:
+    """The analytic energy model (sitl_models.energy) at the roll's measured mean speed on the
+    ground's slope, and the least energy per metre any steady flight can reach (at its best speed)."""
+    from sitl_models.energy.model import build_model, fly_power_W, roll_power_W, static_resistance_N
+
+    model = build_model(cfg)
+    out: dict[str, Any] = {}
+    v = summary.get("roll_mean_speed_m_s")
+    slope = ground_slope_deg(roll)
+    out["roll_ground_slope_deg"] = slope
+    if v and slope is not None and v > 0:
+        fs = static_resistance_N(model, math.radians(slope), cfg.pair.rolling_resistance)
+        p = float(roll_power_W(model, v, fs))
+        out["rolling_J_per_m_per_cobot_at_mean_speed"] = p / v / 2.0
+        out["rolling_power_W_pair_at_mean_speed"] = p
+    speeds = np.linspace(0.1, 1.6, 151)
+    jpm = np.asarray(fly_power_W(model, speeds, 0.0)) / speeds
+    k = int(np.nanargmin(jpm))
+    out["flying_J_per_m_per_cobot_best"] = float(jpm[k])
+    out["flying_best_speed_m_s"] = float(speeds[k])
+    out["rolling_resistance"] = cfg.pair.rolling_resistance
+    return out
+
+
+def _process_info(children: ChildProcesses, out: Path) -> dict[str, Any]:
+    info: dict[str, Any] = {}
+    for child in children.children:
+        entry: dict[str, Any] = {"pid": child.pid, "exit_code": child.exit_code, "killed": child.killed}
+        for line in child.lines:
+            if child.name == "sitl" and '"event": "stopped"' in line:
+                with contextlib.suppress(ValueError, KeyError):
+                    entry["loop"] = json.loads(line)["loop"]
+        info[child.name] = entry
+    stats = out / "logs" / "companion_stats.json"
+    if stats.exists() and "companion" in info:
+        try:
+            ctl = json.loads(stats.read_text())["controller"]
+            info["companion"]["controller"] = {k: v for k, v in ctl.items() if not isinstance(v, list | dict)}
+        except (ValueError, KeyError):
+            pass
+    return info
+
+
+def run(args: argparse.Namespace) -> int:
+    wall0 = time.monotonic()
+    started = dt.datetime.now(dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
+    out: Path = args.out
+    try:
+        cfg = load_config(args.world, args.overrides)
+        mission = fit_mission(load_demo_mission(args.mission), args.roll_distance_m, args.roll_rate_rad_s)
+        out.mkdir(parents=True, exist_ok=True)
+    except (ConfigError, MissionError, ValueError, OSError) as exc:
+        print(f"shapeshifter demo: {exc}", file=sys.stderr)
+        return 2
+    plan = phases(mission)
+    total_s = estimate_vehicle_s(args.roll_distance_m, args.roll_rate_rad_s, cfg.pair.cylinder_radius_m)
+    children = ChildProcesses(log_dir=out / "logs", cwd=ROOT)
+    session: GcsSession | None = None
+    meter: PhaseMeter | None = None
+    progress: Progress | None = None
+    records: list[PhaseRecord] = []
+    current: tuple[str, float] | None = None  # (phase key, wall time it began) while a phase runs
+    code = 0
+    interrupted = False
+    setup_error = ""
+
+    def _on_signal(signum: int, _frame: FrameType | None) -> None:
+        raise _TerminatedError(signal.Signals(signum).name)
+
+    old = {s: signal.signal(s, _on_signal) for s in (signal.SIGTERM, signal.SIGHUP)}
+    say = print
+    try:
+        session = open_gcs(
+            cfg,
+            GcsOptions(
+                connect="udpin:127.0.0.1:0",
+                save_rrd=out / "mission.rrd",
+                tlog=out / "mission.tlog",
+                viewer="none",
+                terrain=TERRAIN,
+                cobots=SYSIDS,
+            ),
+        )
+        say(f"demo: GCS on udp 127.0.0.1:{session.link.local_address[1]}, recording into {out}/", flush=True)
+        start_children(children, args, session.link.local_address[1], out, sim_limit_s=4.0 * total_s + 300.0)
+        for child in children.children:
+            say(f"demo: started {child.name} (pid {child.pid}, own process group)", flush=True)
+        if not session.wait_for_cobots(SYSIDS, timeout_s=60.0):
+            raise ChildError("no heartbeat from both Cobots within 60 s (see logs/sitl.log)")
+        if not session.wait_until(_energy_known, 5.0, wall_timeout_s=20.0):
+            say("demo: no SHAPESHIFTER_ENERGY_STATUS yet; energy from BATTERY_STATUS", file=sys.stderr)
+
+        def check() -> str | None:
+            dead = children.check_alive()
+            if dead is not None:
+                return f"{dead.name} exited with code {dead.proc.returncode}:\n{dead.tail(8)}"
+            return None
+
+        progress = Progress(session, total_s, not args.no_progress, check, args.wall_limit_s).start()
+        meter = PhaseMeter(session, SYSIDS).start()
+        for i, (key, steps) in enumerate(plan):
+            info = phase_info(key)
+            progress.phase = f"{i + 1}/{len(plan)} {key}"
+            current = (key, time.time())
+            session.operator_event(Kind.OPERATOR, Level.INFO, f"demo phase {i + 1}/{len(plan)} {key}: begin")
+            meter.begin(key)
+            result = run_mission(session, mission, steps=steps)
+            why = _failure(result.steps, len(steps), session, current[1])
+            rec = meter.finish(
+                info.title,
+                info.kind,
+                not why,
+                why,
+                [r.line() for r in result.steps],
+                args.roll_distance_m if info.kind == "roll" else math.nan,
+            )
+            current = None
+            records.append(rec)
+            session.operator_event(
+                Kind.OPERATOR,
+                Level.INFO if rec.ok else Level.ERROR,
+                f"demo phase {i + 1}/{len(plan)} {key}: {'ok' if rec.ok else 'FAILED: ' + rec.reason}",
+            )
+            progress.line(_phase_line(i + 1, len(plan), rec))
+            if why:
+                code = 1
+                break
+    except (KeyboardInterrupt, _TerminatedError) as exc:
+        interrupted = True
+        reason = (progress.abort_reason if progress is not None else "") or (
+            "interrupted by SIGINT (Ctrl-C)" if isinstance(exc, KeyboardInterrupt) else f"stopped by {exc}"
+        )
+        code = 1 if progress is not None and progress.abort_reason else 130
+        setup_error = reason
+    except (ChildError, LinkError, OSError) as exc:
+        code = 2
+        setup_error = str(exc)
+    finally:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C must not skip the clean-up
+        if progress is not None:
+            progress.stop()
+        if meter is not None and current is not None:
+            info = phase_info(current[0])
+            with contextlib.suppress(RuntimeError):  # interrupted inside finish: already closed
+                records.append(meter.finish(info.title, info.kind, False, setup_error or "interrupted"))
+        if meter is not None:
+            meter.stop()
+        children.stop_all()
+        vehicle_s = session.fleet.t_vehicle_s if session is not None else 0.0
+        if session is not None:
+            session.close()
+        for s, h in old.items():
+            signal.signal(s, h)
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+    if setup_error:
+        say(f"demo: {setup_error}", file=sys.stderr, flush=True)
+    done = {r.key for r in records}
+    for key, _steps in plan:
+        if key not in done:
+            info = phase_info(key)
+            records.append(PhaseRecord(key, info.title, info.kind, False, "not run", ran=False))
+    meta = MissionMeta(
+        mission=mission.name,
+        world=args.world,
+        terrain=TERRAIN,
+        seed=args.seed,
+        roll_distance_m=args.roll_distance_m,
+        roll_rate_rad_s=args.roll_rate_rad_s,
+        started_utc=started,
+        wall_s=time.monotonic() - wall0,
+        vehicle_s=vehicle_s,
+        outputs={
+            "recording": str(out / "mission.rrd"),
+            "tlog": str(out / "mission.tlog"),
+            "logs": str(out / "logs"),
+        },
+        processes=_process_info(children, out),
+        interrupted=interrupted,
+    )
+    roll = next((r for r in records if r.kind == "roll" and r.ran), None)
+    model = model_figures(cfg, summarise(records, args.roll_distance_m), roll)
+    report = build_report(meta, records, model)
+    paths = write_report(out, report)
+    s = report["summary"]
+    say(
+        f"demo: {'completed' if s['ok'] else 'FAILED'} in {meta.wall_s:.0f} s wall "
+        f"({meta.vehicle_s:.0f} s vehicle); rolled {_num(s['rolled_m'])} m of {args.roll_distance_m:g}; "
+        f"J/m per Cobot rolling {_num(s['rolling_J_per_m_per_cobot'])}, flying "
+        f"{_num(s['flying_J_per_m_per_cobot'])}; report {paths[1]}",
+        flush=True,
+    )
+    return code
+
+
+def _num(x: Any) -> str:
+    return f"{x:.2f}" if isinstance(x, float) else "–"
+
+
+def _phase_line(i: int, n: int, rec: PhaseRecord) -> str:
+    parts = [f"phase {i}/{n} {rec.key}: {'ok' if rec.ok else 'FAILED'} in {rec.duration_s:.1f} s vehicle"]
+    for c in rec.cobots:
+        parts.append(f"Cobot {c.sysid} {c.distance_m:.1f} m {c.energy_J:.0f} J {c.battery_end_pct:.0f}%")
+    line = ", ".join(parts)
+    return line + (f"\n    why: {rec.reason}" if rec.reason else "")
