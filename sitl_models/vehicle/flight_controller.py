@@ -10,7 +10,7 @@ velocity and attitude from the estimate (PX4's EKF output).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 from .attitude_control import AttitudeGains, attitude_rate_sp
 from .mixer import Mixer, MixerOutput, allocate
@@ -114,29 +114,29 @@ def control_step(
             gp[1] + a * (gyro_B_rad_s[1] - gp[1]),
             gp[2] + a * (gyro_B_rad_s[2] - gp[2]),
         )
-    state = replace(state, gyro_lp_rad_s=gyro)
     if isinstance(setpoint, Stop | Idle):
         n = gains.idle_speed_rad_s if isinstance(setpoint, Idle) else 0.0
-        state = replace(reset(state), yaw_hold_rad=math.nan)
         zero3 = (0.0, 0.0, 0.0)
-        return state, ControlOutput((n, n, n, n) if n > 0.0 else _ZERO4, 0.0, zero3, zero3, None)
+        out = ControlOutput((n, n, n, n) if n > 0.0 else _ZERO4, 0.0, zero3, zero3, None)
+        return ControlState(gyro_lp_rad_s=gyro), out
     q_sp: Quat | None = None
+    pos_state = state.position
+    yaw_hold = math.nan
     if isinstance(setpoint, TrajectorySetpoint):
-        yaw_hold = state.yaw_hold_rad if math.isfinite(state.yaw_hold_rad) else yaw_of(q_ned_frd)
+        held = state.yaw_hold_rad if math.isfinite(state.yaw_hold_rad) else yaw_of(q_ned_frd)
         yawspeed = setpoint.yawspeed_rad_s if math.isfinite(setpoint.yawspeed_rad_s) else 0.0
-        yaw_sp = setpoint.yaw_rad if math.isfinite(setpoint.yaw_rad) else yaw_hold + yawspeed * dt_s
+        yaw_hold = setpoint.yaw_rad if math.isfinite(setpoint.yaw_rad) else held + yawspeed * dt_s
         pos_state, ta = position_step(
             gains.position,
             state.position,
             setpoint,
             p_ned_m,
             v_ned_m_s,
-            yaw_sp,
+            yaw_hold,
             gains.mass_kg,
             gains.gravity_m_s2,
             dt_s,
         )
-        state = replace(state, position=pos_state, yaw_hold_rad=yaw_sp)
         q_sp = ta.q_sp_ned_frd
         thrust = ta.thrust_N
         rate_sp = attitude_rate_sp(gains.attitude, q_ned_frd, q_sp, yawspeed)
@@ -144,11 +144,9 @@ def control_step(
         q_sp = setpoint.q_sp_ned_frd
         thrust = setpoint.thrust_N
         rate_sp = attitude_rate_sp(gains.attitude, q_ned_frd, q_sp, setpoint.yawspeed_ff_rad_s)
-        state = replace(state, yaw_hold_rad=math.nan)
     else:
         rate_sp = setpoint.omega_sp_B_rad_s
         thrust = setpoint.thrust_N
-        state = replace(state, yaw_hold_rad=math.nan)
     rate_state, tau = rate_step(
         gains.rate,
         state.rate,
@@ -160,5 +158,5 @@ def control_step(
         saturated_yaw=state.saturated_yaw,
     )
     mix: MixerOutput = allocate(gains.mixer, thrust, tau)
-    state = replace(state, rate=rate_state, saturated_rp=mix.saturated_rp, saturated_yaw=mix.saturated_yaw)
+    state = ControlState(pos_state, rate_state, gyro, yaw_hold, mix.saturated_rp, mix.saturated_yaw)
     return state, ControlOutput(mix.rotor_speed_rad_s, mix.thrust_N, mix.torque_B_Nm, rate_sp, q_sp, thrust)

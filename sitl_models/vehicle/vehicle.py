@@ -13,7 +13,6 @@ import logging
 import math
 from collections import Counter
 from collections.abc import Callable
-from dataclasses import replace
 from typing import Any
 
 from mavlink_dialect.generated import shapeshifter as mavlink
@@ -203,7 +202,7 @@ class Vehicle:
         if (c.mode is not mode_before or not c.armed) and self.motors.active:
             self.motors.release()
         if armed_before != c.armed or (c.landed and not c.engaged):
-            self.ctrl = replace(ControlState(), gyro_lp_rad_s=self.ctrl.gyro_lp_rad_s)
+            self.ctrl = ControlState(gyro_lp_rad_s=self.ctrl.gyro_lp_rad_s)
         msg = self.motors.tick(s.t_s, self.params.get("SIM_MOTOR_TO"))
         if msg is not None:
             self.statustext(mavlink.MAV_SEVERITY_CRITICAL, msg)
