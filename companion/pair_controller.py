@@ -386,10 +386,15 @@ class PairController:
     def _pair_rate(self, gyro_B: Vec3) -> Vec3:
         return top_to_pair_rate(gyro_B) if self.imu == self.top else base_to_pair_rate(gyro_B)
 
+    def holding(self) -> bool:
+        """DOCKED with both Cobots armed: the rate loop holds omega = 0 (a brake, e.g. on a slope)."""
+        return self.config == PairConfig.DOCKED and all(v.armed for v in self.views)
+
     def controlling(self) -> bool:
         return not self.safety_stop and (
             self.config == PairConfig.ROLLING
             or (self.config == PairConfig.UNDOCKING and self.rate_procedure is not None)
+            or self.holding()
         )
 
     def _on_leading_imu(self, time_us: int, gyro_B: Vec3, now_s: float) -> None:
@@ -399,6 +404,7 @@ class PairController:
         at_rest = (
             self.config == PairConfig.DOCKED
             and not self.safety_stop
+            and not self.holding()
             and now_s - self.entered_s >= 0.5
             and max(abs(x) for x in raw) < 0.05
         )
@@ -422,9 +428,11 @@ class PairController:
             if self.config == PairConfig.ROLLING:
                 omega_des = self.roll.update(now_s, omega[1])
                 ff = (0.0, self.j_contact_kg_m2 * self.roll.alpha_cmd_y_rad_s2, 0.0)
-            else:
+            elif self.config == PairConfig.UNDOCKING:
                 assert self.rate_procedure is not None
                 omega_des = self.rate_procedure
+            else:
+                omega_des = (0.0, 0.0, 0.0)
             try:
                 self.pi, out = roll_step(self.s.gains, self.alloc, self.pi, omega_des, omega, dt, ff)
             except RollInputError:
@@ -484,7 +492,7 @@ class PairController:
         nx = self._next
         if self.config == PairConfig.SINGLE_FLIGHT:
             self._found_docked(now_s)
-        if self.config == PairConfig.ROLLING or (self.config == PairConfig.UNDOCKING and self.rate_procedure):
+        if self.controlling():
             self._watchdog(now_s)
         if any(self.motor_hold) and now_s >= nx["hold"]:
             # The leading IMU clocks the motor commands; without it, hold zero speeds ourselves.

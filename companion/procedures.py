@@ -313,7 +313,7 @@ class Undocking(Sequencer):
             if self._held_for(abs(err) < p.upright_tolerance_rad and abs(w) < 0.05, now_s, 0.5):
                 self._enter("release", now_s)
                 return [
-                    RateControl(None),
+                    RateControl((0.0, 0.0, 0.0)),  # hold still while the PEMs release
                     *self._cmd(self.top, loader.CMD_PEM, (0.0, 0.0), "pem_release_top"),
                     *self._cmd(self.base, loader.CMD_PEM, (0.0, 0.0), "pem_release_base"),
                 ]
@@ -327,6 +327,7 @@ class Undocking(Sequencer):
             if released and self._accepted("pem_release_top") and self._accepted("pem_release_base"):
                 self._enter("disarm_base", now_s)
                 return [
+                    RateControl(None),
                     MotorHold(self.base, False),
                     *self._cmd(self.base, d.MAV_CMD_COMPONENT_ARM_DISARM, (0.0,), "disarm_base"),
                 ]

@@ -271,6 +271,17 @@ def test_roll_distance_closed_loop_and_refusals(rig: Rig) -> None:
     assert cruise
     assert all(abs(w - 2.0) < 0.02 for w in cruise)
     assert any("ROLLING -> DOCKED: roll done: 1.00 m goal" in t and "rolled 1.0" in t for t in said)
+    # DOCKED with both armed holds omega = 0: a push (a slope) meets an opposing torque.
+    rig.omega_y = 0.3
+    for _ in range(3):
+        rig.t_us += 4000
+        rig.imu(0)
+        rig.pump(1)
+        for v in rig.v:
+            v.drain()
+    tau_hold = rig.motor_torque_y()
+    assert tau_hold is not None
+    assert tau_hold < -0.1
 
 
 def test_quiet_link_while_rolling_commands_zero_torque_to_both(rig: Rig) -> None:
