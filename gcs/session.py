@@ -367,14 +367,18 @@ class GcsSession:
         self, predicate: Callable[[Fleet], bool], timeout_s: float, *, wall_timeout_s: float | None = None
     ) -> bool:
         """Wait until ``predicate(fleet)`` holds; False after ``timeout_s`` of vehicle time (the
-        SITL may run faster than real time) or ``wall_timeout_s`` (default 30 s + 3 x timeout)."""
+        SITL may run faster than real time) or ``wall_timeout_s`` (default 30 s + 3 x timeout).
+        A predicate that raises KeyError (``fleet.cobot(3)`` before Cobot 3 was heard) is false."""
         wall_cap = wall_timeout_s if wall_timeout_s is not None else 30.0 + 3.0 * timeout_s
         w0 = time.monotonic()
         with self._cond:
             t0 = self.fleet.t_vehicle_s if self.fleet.t_vehicle_s > 0 else None
             while True:
-                if predicate(self.fleet):
-                    return True
+                try:
+                    if predicate(self.fleet):
+                        return True
+                except KeyError:
+                    pass
                 tv = self.fleet.t_vehicle_s
                 if tv > 0 and (t0 is None or tv < t0):
                     t0 = tv  # first telemetry, or the vehicle clock restarted
