@@ -47,6 +47,7 @@ from .settings import MOTOR_MSG_LEGACY, CompanionSettings
 from .vehicle_view import PX4_MAIN_AUTO, PX4_SUB_AUTO_LOITER, CobotView
 
 Vec3 = tuple[float, float, float]
+IMU_INTERVAL_US = 4000.0  # HIGHRES_IMU every 4 ms (250 Hz) on each Cobot link
 
 
 class Outbox(Protocol):
@@ -261,6 +262,17 @@ class PairController:
             if index == self.imu:
                 self._on_leading_imu(msg.time_usec, gyro, now_s)
             return True
+        if t == "HEARTBEAT" and msg.type not in (d.MAV_TYPE_GCS, d.MAV_TYPE_ONBOARD_CONTROLLER):
+            last = view.last_heartbeat_s
+            if last is None or now_s - last > 3.0:
+                # First heard (or back after a gap): ask for the IMU the rolling loop runs on.
+                self._command(
+                    None,
+                    index,
+                    d.MAV_CMD_SET_MESSAGE_INTERVAL,
+                    (float(d.MAVLINK_MSG_ID_HIGHRES_IMU), IMU_INTERVAL_US),
+                    "HIGHRES_IMU at 250 Hz",
+                )
         view.update(msg, now_s)
         return True
 

@@ -5,8 +5,8 @@ killing the companion while rolling lets the vehicles' own motor timeout stop th
 
 Tolerances (stated here, checked below): during the roll's cruise the measured body rate about
 y_P (leading IMU as the GCS receives it, 250 Hz, noise 0.003 rad/s and a constant bias of a few
-mrad/s that the companion learns at rest and removes) has a mean within 0.02 rad/s and an RMS
-error within 0.05 rad/s of the command; the distance the pair's axis moved (truth, from both
+mrad/s that the companion learns at rest and removes) has a mean within 0.02 rad/s of the
+command and 95% of its samples within 0.05 rad/s of it; the distance the pair's axis moved (truth, from both
 Cobots' LOCAL_POSITION_NED) is within 5% of omega l t (t: the roll's duration less the ramps'
 lost time, omega/a) and of the 10 m asked, and within 2% of the companion's own omega l dt.
 """
@@ -211,14 +211,15 @@ def test_fly_dock_roll_10m_undock_fly_land(mission: Mission) -> None:
     assert len(cruise) > 1000
     mean = sum(cruise) / len(cruise)
     rms = math.sqrt(sum((w - rate) ** 2 for w in cruise) / len(cruise))
-    assert abs(mean - rate) < 0.02, (mean, rms)
-    assert rms < 0.05, (mean, rms)
+    p95 = sorted(abs(w - rate) for w in cruise)[int(0.95 * len(cruise))]
+    assert abs(mean - rate) < 0.02, (mean, rms, p95)
+    assert p95 < 0.05, (mean, rms, p95)
     # Distance: truth vs omega l t, t from the first to the last IMU sample turning faster than
     # 0.05 rad/s less omega/a (the two ramps' lost time at full rate), and vs the 10 m asked.
     moving = [t for t, w in m.imu_top if abs(w) > 0.05]
     omega_l_t = rate * L_M * (moving[-1] - moving[0] - rate / accel)
     print(
-        f"roll: mean {mean:.4f} rad/s rms {rms:.4f} (cmd {rate}), truth {rolled:.3f} m, "
+        f"roll: mean {mean:.4f} rad/s rms {rms:.4f} p95 {p95:.4f} (cmd {rate}), truth {rolled:.3f} m, "
         f"omega l t {omega_l_t:.3f} m, companion {reported:.3f} m, {t_end - t_start:.1f} s"
     )
     assert rolled == pytest.approx(10.0, rel=0.05), (rolled, reported)
