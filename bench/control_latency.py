@@ -7,11 +7,14 @@ The bench plays both Cobots (docked, armed, batteries fine) and the GCS over loo
 a real ``shapeshifter companion`` process. Once the companion has adopted the docked pair and a
 ROLL_SETPOINT stream has it ROLLING, Cobot 1 (the leading IMU) streams HIGHRES_IMU at 500 Hz while
 both links stay busy (Cobot 2 also streams HIGHRES_IMU at 500 Hz, both send ATTITUDE at 100 Hz,
-GLOBAL_POSITION_INT at 50 Hz and LOCAL_POSITION_NED at 30 Hz). Each leading IMU sample's latency
-is from just before its ``sendto`` to the arrival of the later of the two SHAPESHIFTER_MOTOR_COMMANDs
-stamped with its time_usec (matched by that stamp). The peer, measured the same way in the same
-run: a bare Python relay that answers each IMU datagram with two datagrams and does nothing else.
-Prints one JSON object last: ``p50_ms``, ``p99_ms`` (and the relay's, the sample counts).
+GLOBAL_POSITION_INT at 50 Hz and LOCAL_POSITION_NED at 30 Hz). ``p50_ms``/``p99_ms``: the
+issue's definition, IMU message received -> both motor commands sent, timed inside the companion
+(from the read of the datagram batch that holds the leading HIGHRES_IMU to the return of the second
+motor command's ``sendto``; ``--stats``). ``loopback_*``: from just before the bench's ``sendto`` of
+the IMU to the arrival of the later of the two SHAPESHIFTER_MOTOR_COMMANDs stamped with its
+time_usec (both ways through the kernel and the scheduler). The peer, measured the loopback way in
+the same run: a bare Python relay that answers each IMU datagram with two datagrams.
+Prints one JSON object last.
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ import select
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -170,9 +174,10 @@ def main() -> int:
     p0, p1 = free_port(), free_port()
     gcs = udp()
     gport = int(gcs.getsockname()[1])
+    stats = Path(tempfile.mkdtemp()) / "companion_stats.json"
     comp = subprocess.Popen(
         [str(PY), "-m", "companion.cli", "companion", "--cobot0", f"udpin:127.0.0.1:{p0}",
-         "--cobot1", f"udpin:127.0.0.1:{p1}", "--gcs", f"udpout:127.0.0.1:{gport}"],
+         "--cobot1", f"udpin:127.0.0.1:{p1}", "--gcs", f"udpout:127.0.0.1:{gport}", "--stats", str(stats)],
         cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
     )  # fmt: skip
     result: dict[str, object] = {}
@@ -211,10 +216,17 @@ def main() -> int:
         finally:
             relay.terminate()
             relay.wait(5)
+        comp.terminate()
+        comp.wait(5)
+        inside = json.loads(stats.read_text())["imu_to_motor_commands_us"]
         result = {
-            "p50_ms": round(pct(lat, 0.50), 4),
-            "p99_ms": round(pct(lat, 0.99), 4),
-            "max_ms": round(max(lat), 4) if lat else None,
+            "p50_ms": round(inside["p50"] / 1000.0, 4),
+            "p99_ms": round(inside["p99"] / 1000.0, 4),
+            "max_ms": round(inside["max"] / 1000.0, 4),
+            "inside_samples": inside["n"],
+            "loopback_p50_ms": round(pct(lat, 0.50), 4),
+            "loopback_p99_ms": round(pct(lat, 0.99), 4),
+            "loopback_max_ms": round(max(lat), 4) if lat else None,
             "samples": len(lat),
             "unmatched": unmatched,
             "imu_rate_hz": 500,
@@ -225,8 +237,9 @@ def main() -> int:
             "machine": f"{platform.machine()} {os.cpu_count()} cpu, load {os.getloadavg()[0]:.2f}",
         }
     finally:
-        comp.terminate()
-        comp.wait(5)
+        if comp.poll() is None:
+            comp.terminate()
+            comp.wait(5)
     print(json.dumps(result))
     return 0
 

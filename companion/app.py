@@ -62,6 +62,7 @@ THROTTLED_MSGIDS = frozenset(
 )
 THROTTLE_S = 0.01
 TICK_PERIOD_S = 0.002  # periodic work (watchdog, streams, retries) at most this often
+READ_BATCH = 32  # datagrams read from one link before handling them
 GCS_MSGIDS = frozenset(
     {
         d.MAVLINK_MSG_ID_COMMAND_LONG,
@@ -69,6 +70,32 @@ GCS_MSGIDS = frozenset(
         d.MAVLINK_MSG_ID_SHAPESHIFTER_ROLL_SETPOINT,
     }
 )
+
+
+class LatencyLog:
+    """Leading IMU frame read -> handled (both motor commands sent): the last 20 000 samples [s]."""
+
+    def __init__(self, keep: int = 20_000) -> None:
+        self.keep = keep
+        self.samples: list[float] = []
+        self.count = 0
+
+    def add(self, seconds: float) -> None:
+        self.count += 1
+        if len(self.samples) >= self.keep:
+            self.samples[self.count % self.keep] = seconds
+        else:
+            self.samples.append(seconds)
+
+    def summary_us(self) -> dict[str, float]:
+        if not self.samples:
+            return {"n": 0}
+        ys = sorted(self.samples)
+
+        def q(p: float) -> float:
+            return round(ys[min(len(ys) - 1, int(p * len(ys)))] * 1e6, 1)
+
+        return {"n": self.count, "p50": q(0.5), "p99": q(0.99), "max": round(ys[-1] * 1e6, 1)}
 
 
 class Clock(Protocol):
@@ -116,6 +143,7 @@ class Companion:
         self.throttled = 0
         self._decode_after: dict[tuple[int, int], float] = {}
         self._next_tick_s = -1.0
+        self.latency = LatencyLog()
         self._selector: selectors.BaseSelector | None = None
 
     # Outbox for the controller
@@ -189,8 +217,13 @@ class Companion:
                     n += 1
             else:
                 link = self.cobots[index]
-                for frame in link.read_frames():
+                frames = link.read_frames(READ_BATCH)
+                t_rx = time.perf_counter()
+                lead = index == self.ctl.imu
+                for frame in frames:
                     self.handle_cobot_frame(index, frame)
+                    if lead and frame.msgid == d.MAVLINK_MSG_ID_HIGHRES_IMU:
+                        self.latency.add(time.perf_counter() - t_rx)
                     n += 1
         now = self.clock.now_s()
         if now >= self._next_tick_s or now < self._next_tick_s - 1.0:
@@ -213,6 +246,7 @@ class Companion:
             "links": links,
             "decode_errors": self.decode_errors,
             "decodes_throttled": self.throttled,
+            "imu_to_motor_commands_us": self.latency.summary_us(),
             "controller": self.ctl.counters_dict(),
         }
         if self.router.signer is not None:
