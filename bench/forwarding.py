@@ -123,9 +123,16 @@ class Harness:
         self.parent.send("reset")
         time.sleep(0.05)
         sent = send_at(self.sock, dest, self.frames, rate, seconds)
-        time.sleep(0.3)
-        self.parent.send("count")
-        got = int(self.parent.recv())
+        # Count once the output has stopped growing (a forwarder may lag behind under load).
+        got, stable_since, end = -1, time.monotonic(), time.monotonic() + 5.0
+        while time.monotonic() < end:
+            time.sleep(0.1)
+            self.parent.send("count")
+            now_got = int(self.parent.recv())
+            if now_got != got:
+                got, stable_since = now_got, time.monotonic()
+            elif now_got >= sent or time.monotonic() - stable_since >= 0.4:
+                break
         return sent, got
 
     def close(self) -> None:

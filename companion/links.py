@@ -28,6 +28,8 @@ SOCKET_BUFFER_BYTES = 4 * 1024 * 1024
 MAX_DATAGRAM = 65535
 SERIAL_PENDING_LIMIT = 64 * 1024
 DEFAULT_BAUD = 921600
+_SO_RCVBUFFORCE = int(getattr(socket, "SO_RCVBUFFORCE", 33))  # Linux values where Python lacks them
+_SO_SNDBUFFORCE = int(getattr(socket, "SO_SNDBUFFORCE", 32))
 
 
 class LinkError(ValueError):
@@ -202,10 +204,16 @@ def _host_port(spec: str, rest: str) -> tuple[str, int]:
 
 
 def _udp_socket() -> socket.socket:
+    """A non-blocking UDP socket with 4 MiB buffers, so that a burst (or a scheduling stall of the
+    companion) is absorbed instead of dropped. The *FORCE options pass net.core.rmem_max/wmem_max
+    where allowed (root, CAP_NET_ADMIN); otherwise the kernel caps the plain request."""
     sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-    for opt in (socket.SO_RCVBUF, socket.SO_SNDBUF):
-        with contextlib.suppress(OSError):
-            sock.setsockopt(socket.SOL_SOCKET, opt, SOCKET_BUFFER_BYTES)
+    for force, plain in ((_SO_RCVBUFFORCE, socket.SO_RCVBUF), (_SO_SNDBUFFORCE, socket.SO_SNDBUF)):
+        try:
+            sock.setsockopt(socket.SOL_SOCKET, force, SOCKET_BUFFER_BYTES)
+        except OSError:
+            with contextlib.suppress(OSError):
+                sock.setsockopt(socket.SOL_SOCKET, plain, SOCKET_BUFFER_BYTES)
     sock.setblocking(False)
     return sock
 
