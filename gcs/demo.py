@@ -23,6 +23,7 @@ import signal
 import socket
 import sys
 import time
+import traceback
 from pathlib import Path
 from types import FrameType
 from typing import Any
@@ -234,6 +235,7 @@ def run(args: argparse.Namespace) -> int:
         raise _TerminatedError(signal.Signals(signum).name)
 
     old = {s: signal.signal(s, _on_signal) for s in (signal.SIGTERM, signal.SIGHUP)}
+    old[signal.SIGINT] = signal.getsignal(signal.SIGINT)
     say = print
     try:
         session = open_gcs(
@@ -291,6 +293,7 @@ def run(args: argparse.Namespace) -> int:
             if why:
                 code = 1
                 break
+        progress.finished = True
     except (KeyboardInterrupt, _TerminatedError) as exc:
         interrupted = True
         reason = (progress.abort_reason if progress is not None else "") or (
@@ -301,6 +304,12 @@ def run(args: argparse.Namespace) -> int:
     except (ChildError, LinkError, OSError) as exc:
         code = 2
         setup_error = str(exc)
+    except Exception as exc:  # a bug: still stop everything and write what was measured
+        code = 1
+        setup_error = f"{type(exc).__name__}: {exc} (traceback in logs/demo_error.txt)"
+        with contextlib.suppress(OSError):
+            (out / "logs").mkdir(parents=True, exist_ok=True)
+            (out / "logs" / "demo_error.txt").write_text(traceback.format_exc())
     finally:
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C must not skip the clean-up
         if progress is not None:
@@ -317,7 +326,6 @@ def run(args: argparse.Namespace) -> int:
             session.close()
         for s, h in old.items():
             signal.signal(s, h)
-        signal.signal(signal.SIGINT, signal.default_int_handler)
     if setup_error:
         say(f"demo: {setup_error}", file=sys.stderr, flush=True)
     done = {r.key for r in records}
@@ -365,6 +373,7 @@ def _num(x: Any) -> str:
 def _phase_line(i: int, n: int, rec: PhaseRecord) -> str:
     parts = [f"phase {i}/{n} {rec.key}: {'ok' if rec.ok else 'FAILED'} in {rec.duration_s:.1f} s vehicle"]
     for c in rec.cobots:
-        parts.append(f"Cobot {c.sysid} {c.distance_m:.1f} m {c.energy_J:.0f} J {c.battery_end_pct:.0f}%")
-    line = ", ".join(parts)
+        battery = f"battery {c.battery_end_pct:.1f}%"
+        parts.append(f"Cobot {c.sysid} {c.distance_m:.1f} m {c.energy_J:.0f} J {battery}")
+    line = "; ".join(parts)
     return line + (f"\n    why: {rec.reason}" if rec.reason else "")

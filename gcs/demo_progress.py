@@ -38,6 +38,7 @@ class Progress:
         self.wall_limit_s = wall_limit_s
         self.period_s = period_s
         self.phase = "starting"
+        self.finished = False  # set by the caller when the mission ran to its end
         self.abort_reason = ""
         self._t0 = time.monotonic()
         self._stop = threading.Event()
@@ -52,7 +53,7 @@ class Progress:
                 file=sys.stderr,
                 dynamic_ncols=True,
                 mininterval=0.5,
-                bar_format="{desc}: {n:.0f}/{total_fmt} s |{bar}| {elapsed} wall, {postfix}",
+                bar_format="{desc}: {n:.0f}/{total_fmt} s |{bar}| {elapsed} wall{postfix}",
             )
 
     def start(self) -> Progress:
@@ -99,5 +100,8 @@ class Progress:
         self._thread = None
         if self._bar is not None:
             self._update(time.monotonic() - self._t0)
+            if self.finished:
+                self._bar.total = max(1, round(self._bar.n))  # the estimate was only an estimate
+                self._bar.refresh()
             self._bar.close()
             self._bar = None

@@ -366,3 +366,28 @@ def test_sigint_mid_mission_stops_every_child(tmp_path: Path) -> None:
     assert [p["ran"] for p in report["phases"]].count(False) >= 2  # the phases after it never ran
     for name in ("sitl", "companion"):
         assert report["meta"]["processes"][name]["exit_code"] is not None
+
+
+@pytest.mark.slow
+@pytest.mark.sitl
+@pytest.mark.timeout(300)
+def test_a_dying_sitl_ends_the_mission_with_the_reason_and_no_process_left(tmp_path: Path) -> None:
+    run = _start_demo(tmp_path / "mission_out")
+    try:
+        run.wait_line("phase 1/5 survey", 200)
+        kids = _descendants(run.proc.pid)
+        os.kill(run.children["sitl"], signal.SIGKILL)
+        rc = run.proc.wait(timeout=60)
+        time.sleep(0.3)
+        assert _gone(kids) == [], f"processes left behind: {_gone(kids)}"
+    finally:
+        if run.proc.poll() is None:
+            os.killpg(run.proc.pid, signal.SIGKILL)
+            run.proc.wait(10)
+    assert rc == 1, "".join(run.lines)[-3000:]
+    report = json.loads((tmp_path / "mission_out" / "mission_report.json").read_text())
+    failed = [p for p in report["phases"] if p["ran"] and not p["ok"]]
+    assert len(failed) == 1
+    assert "sitl exited with code -9" in failed[0]["reason"]
+    assert report["meta"]["processes"]["sitl"]["exit_code"] == -9
+    assert report["meta"]["processes"]["companion"]["exit_code"] == 0  # stopped by SIGTERM, cleanly
