@@ -8,6 +8,7 @@ companion runs in-process (its ``poll`` is called by the test), on vehicle time.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import socket
 import time
@@ -348,3 +349,30 @@ def test_set_configuration_refusals_reach_the_gcs(rig: Rig) -> None:
     assert any("no Cobot with sysid 7" in t for t in said)
     assert any("top Cobot 1 must be flying" in t for t in said)
     assert state(rig) == PairConfig.SINGLE_FLIGHT
+
+
+def test_legacy_actuator_message_for_px4_1_13() -> None:
+    """--motor-message legacy: SET_ACTUATOR_CONTROL_TARGET group 0, controls[0..3] = n / n_max."""
+    clock = VehicleClock()
+    rig = Rig(clock)
+    try:
+        rig.companion.ctl.s = dataclasses.replace(rig.companion.ctl.s, motor_message="legacy")
+        _docked_rig(rig)
+        rig.gcs.send("shapeshifter_roll_setpoint", 191, 191, 0, 0.0, 1.0, 0.0)
+        rig.pump()
+        for _ in range(30):
+            rig.t_us += 4000
+            rig.imu(0)
+            rig.pump(1)
+        got = [m for v in rig.v for m in v.drain() if m.get_type() == "SET_ACTUATOR_CONTROL_TARGET"]
+        assert got
+        n_max = CFG.cobot.max_rotor_speed_rad_s(CFG.world)
+        last = got[-1]
+        assert last.group_mlx == 0
+        assert all(0.0 <= c <= 1.0 for c in last.controls[:4])
+        assert max(last.controls[:4]) > 0.0
+        assert max(last.controls[:4]) * n_max < n_max
+        assert not [m for v in rig.v for m in v.inbox if m.get_type() == "SHAPESHIFTER_MOTOR_COMMAND"
+                    and m.time_usec > rig.t_us - 100_000]  # fmt: skip
+    finally:
+        rig.close()
