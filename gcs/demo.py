@@ -255,6 +255,13 @@ def run(args: argparse.Namespace) -> int:
             say(f"demo: started {child.name} (pid {child.pid}, own process group)", flush=True)
         if not session.wait_for_cobots(SYSIDS, timeout_s=60.0):
             raise ChildError("no heartbeat from both Cobots within 60 s (see logs/sitl.log)")
+        # Heartbeats come before the first tick; with a cold numba cache the first tick compiles
+        # the physics (10-40 s on this machine), and commands sent meanwhile would time out.
+        say("demo: waiting for the SITL's clock to run (the first run after a physics change "
+            "compiles it with numba: 10-40 s)", flush=True)  # fmt: skip
+        if not session.wait_until(lambda f: f.t_vehicle_s > 0.5, math.inf, wall_timeout_s=240.0):
+            raise ChildError("the SITL's clock did not start within 240 s (see logs/sitl.log)")
+        say(f"demo: SITL clock running {time.monotonic() - wall0:.1f} s after the start", flush=True)
         if not session.wait_until(_energy_known, 5.0, wall_timeout_s=20.0):
             say("demo: no SHAPESHIFTER_ENERGY_STATUS yet; energy from BATTERY_STATUS", file=sys.stderr)
 
