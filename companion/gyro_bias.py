@@ -17,8 +17,8 @@ Vec3 = tuple[float, float, float]
 
 @dataclass(slots=True)
 class RestBias:
-    tau_s: float = 1.0
-    min_rest_s: float = 1.0
+    tau_s: float = 0.5
+    min_rest_s: float = 0.5
     max_bias_rad_s: float = 0.03
     _mean: Vec3 = (0.0, 0.0, 0.0)
     _rest_s: float = 0.0

@@ -417,7 +417,7 @@ class PairController:
             self.config == PairConfig.DOCKED
             and not self.safety_stop
             and not self.holding()
-            and now_s - self.entered_s >= 0.5
+            and now_s - self.entered_s >= 0.3
             and max(abs(x) for x in raw) < 0.05
         )
         if at_rest:

@@ -36,7 +36,10 @@ class RollGains:
     """Diagonal PI gains on the body rates of the pair in P, and the integral's torque limit."""
 
     kp_Nm_s_rad: Vec3 = (0.15, 0.6, 0.15)
-    ki_Nm_rad: Vec3 = (0.3, 1.5, 0.3)
+    # No integral on x_P and z_P by default: rolling on the ground, the contact holds those rates
+    # at zero, so their integrators would only wind up on the residual gyro bias and spend
+    # torque (energy) pushing against the ground.
+    ki_Nm_rad: Vec3 = (0.0, 1.5, 0.0)
     integral_limit_Nm: Vec3 = (0.3, 1.0, 0.1)
 
     def __post_init__(self) -> None:
