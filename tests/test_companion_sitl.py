@@ -192,6 +192,7 @@ def test_fly_dock_roll_10m_undock_fly_land(mission: Mission) -> None:
     # Dock.
     x0, y0 = _dock(m)
     assert any("docking done" in t for s, t in m.texts if s == COMPANION)
+    yaw_base = m.last[(2, "ATTITUDE")].yaw
     # Roll 10 m along +x_P at 1.5 rad/s.
     rate = 1.5
     m.record_imu = True
@@ -203,7 +204,10 @@ def test_fly_dock_roll_10m_undock_fly_land(mission: Mission) -> None:
     m.record_imu = False
     m.pump(0.3)
     (x1, y1), (x2, y2) = m.xy(1), m.xy(2)
-    rolled = math.hypot(0.5 * (x1 + x2) - x0, 0.5 * (y1 + y2) - y0)
+    dx, dy = 0.5 * (x1 + x2) - x0, 0.5 * (y1 + y2) - y0
+    rolled = math.hypot(dx, dy)
+    # Along +x_P: the base's heading when docked (x_P = its x axis, it lies on its shell).
+    assert dx * math.cos(yaw_base) + dy * math.sin(yaw_base) > 0.99 * rolled
     reported = m.last[(COMPANION, "SHAPESHIFTER_CONFIGURATION")].rolled_distance
     # Commanded vs measured rate in the cruise (ramps and braking excluded).
     accel = RollLimits().accel_rad_s2
