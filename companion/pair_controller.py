@@ -37,13 +37,13 @@ from .procedures import (
     RateControl,
     Report,
     Sequencer,
-    Undocking,
     set_mode_params,
 )
 from .roll_control import RollInputError, RollPIState, roll_step
 from .roll_supervisor import RollSupervisor
 from .safety import rolling_fault
 from .settings import MOTOR_MSG_LEGACY, CompanionSettings
+from .undocking import Undocking
 from .vehicle_view import PX4_MAIN_AUTO, PX4_SUB_AUTO_LOITER, CobotView
 
 Vec3 = tuple[float, float, float]

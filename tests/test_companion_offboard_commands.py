@@ -16,8 +16,8 @@ from companion.procedures import (
     Offboard,
     PairSense,
     RateControl,
-    Undocking,
 )
+from companion.undocking import Undocking
 from companion.vehicle_view import CobotView
 from mavlink_dialect import loader
 from mavlink_dialect.generated import shapeshifter as d
