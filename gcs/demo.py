@@ -30,7 +30,6 @@ from typing import Any
 
 import numpy as np
 
-from companion.roll_control import RollGains
 from sitl_models.config import SimConfig
 from sitl_models.config.cli import add_config_arguments
 from sitl_models.config.loader import ConfigError, load_config
@@ -54,17 +53,6 @@ ROOT = Path(__file__).resolve().parent.parent
 # (vehicle time) offboard-loss timeout would be 0.2-0.3 s of wall time, less than a GCS stall on a
 # loaded machine (0.3 s seen). 5 s of vehicle time is 1-1.7 s of wall time.
 OFFBOARD_LOSS_S = 5.0
-
-
-def companion_ki() -> str:
-    """The rolling PI's integral gains for the demo: the companion's own about y_P, none about x_P
-    and z_P. While the pair rolls on the ground those two rates are held by the contact (the
-    cylinder cannot yaw or roll sideways), so their integrators only accumulate the residual gyro
-    bias, and the torque they build is wasted: a 100 m roll cost 6.6 J/m per Cobot with them and
-    1.3-1.5 J/m without (the analytic model: 1.2 J/m at 0.5 m/s)."""
-    ki = RollGains().ki_Nm_rad
-    return f"0,{ki[1]:g},0"
-
 
 
 class _TerminatedError(Exception):
@@ -112,7 +100,8 @@ def start_children(
             py, "-m", "companion.cli", "companion", *_config_args(args),
             "--cobot0", f"udpin:127.0.0.1:{p0}", "--cobot1", f"udpin:127.0.0.1:{p1}",
             "--gcs", f"udpout:127.0.0.1:{gcs_port}", "--lockstep",
-            "--stats", str(out / "logs" / "companion_stats.json"), "--ki", companion_ki(),
+            "--duration", f"{args.wall_limit_s + 120.0:.0f}",  # a backstop if the demo is SIGKILLed
+            "--stats", str(out / "logs" / "companion_stats.json"),
         ]  # fmt: skip
         try:
             children.start("companion", argv, lambda line: line.startswith("shapeshifter companion: sysid"))
