@@ -325,10 +325,13 @@ def run(args: argparse.Namespace) -> int:
     if setup_error:
         say(f"demo: {setup_error}", file=sys.stderr, flush=True)
     done = {r.key for r in records}
+    stopped_before = bool(setup_error) and (not records or records[-1].ok)  # between two phases
     for key, _steps in plan:
         if key not in done:
             info = phase_info(key)
-            records.append(PhaseRecord(key, info.title, info.kind, False, "not run", ran=False))
+            why = f"not run ({setup_error})" if stopped_before else "not run"
+            stopped_before = False
+            records.append(PhaseRecord(key, info.title, info.kind, False, why, ran=False))
     meta = MissionMeta(
         mission=mission.name,
         world=args.world,

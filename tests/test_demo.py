@@ -346,6 +346,7 @@ def test_sigint_mid_mission_stops_every_child(tmp_path: Path) -> None:
     run = _start_demo(tmp_path / "mission_out")
     try:
         run.wait_line("phase 1/5 survey", 200)  # SITL and companion up, the mission under way
+        time.sleep(1.0)  # well inside phase 2 (docking takes ~8 s of wall time)
         kids = _descendants(run.proc.pid)
         assert {pid for pid, _ in kids} >= set(run.children.values())
         os.kill(run.proc.pid, signal.SIGINT)
@@ -375,6 +376,7 @@ def test_a_dying_sitl_ends_the_mission_with_the_reason_and_no_process_left(tmp_p
     run = _start_demo(tmp_path / "mission_out")
     try:
         run.wait_line("phase 1/5 survey", 200)
+        time.sleep(1.0)  # inside phase 2
         kids = _descendants(run.proc.pid)
         os.kill(run.children["sitl"], signal.SIGKILL)
         rc = run.proc.wait(timeout=60)
