@@ -17,10 +17,8 @@ from __future__ import annotations
 import argparse
 import contextlib
 import datetime as dt
-import json
 import math
 import signal
-import socket
 import sys
 import time
 import traceback
@@ -28,13 +26,12 @@ from pathlib import Path
 from types import FrameType
 from typing import Any
 
-import numpy as np
-
-from sitl_models.config import SimConfig
 from sitl_models.config.cli import add_config_arguments
 from sitl_models.config.loader import ConfigError, load_config
 
 from .app import GcsOptions, open_gcs
+from .demo_energy import model_figures
+from .demo_launch import ROOT, SYSIDS, TERRAIN, process_info, start_children
 from .demo_meter import PhaseMeter
 from .demo_mission import estimate_vehicle_s, fit_mission, load_demo_mission, phase_info, phases
 from .demo_processes import ChildError, ChildProcesses
@@ -45,14 +42,6 @@ from .link import LinkError
 from .mission_file import MissionError, StepResult, run_mission
 from .mission_report import MissionMeta, PhaseRecord, build_report, summarise, write_report
 from .session import GcsSession
-
-TERRAIN = "sotra-flank"
-SYSIDS = (1, 2)  # Cobot 0 (the top) and Cobot 1 (the base), as the SITL numbers them
-ROOT = Path(__file__).resolve().parent.parent
-# The GCS streams offboard setpoints on wall time, the lockstep SITL runs 3-5x faster: PX4's 1 s
-# (vehicle time) offboard-loss timeout would be 0.2-0.3 s of wall time, less than a GCS stall on a
-# loaded machine (0.3 s seen). 5 s of vehicle time is 1-1.7 s of wall time.
-OFFBOARD_LOSS_S = 5.0
 
 
 class _TerminatedError(Exception):
@@ -76,52 +65,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-progress", action="store_true", help="no progress bar (phase lines only)")
 
 
-def free_udp_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
-def _config_args(args: argparse.Namespace) -> list[str]:
-    out = ["--world", args.world]
-    for item in args.overrides:
-        out += ["--set", item]
-    return out
-
-
-def start_children(
-    children: ChildProcesses, args: argparse.Namespace, gcs_port: int, out: Path, sim_limit_s: float
-) -> None:
-    """The companion (on two free ports, retried if another process takes one first), then the SITL."""
-    py = sys.executable
-    for attempt in range(3):
-        p0, p1 = free_udp_port(), free_udp_port()
-        argv = [
-            py, "-m", "companion.cli", "companion", *_config_args(args),
-            "--cobot0", f"udpin:127.0.0.1:{p0}", "--cobot1", f"udpin:127.0.0.1:{p1}",
-            "--gcs", f"udpout:127.0.0.1:{gcs_port}", "--lockstep",
-            "--duration", f"{args.wall_limit_s + 120.0:.0f}",  # a backstop if the demo is SIGKILLed
-            "--stats", str(out / "logs" / "companion_stats.json"),
-        ]  # fmt: skip
-        try:
-            children.start("companion", argv, lambda line: line.startswith("shapeshifter companion: sysid"))
-            break
-        except ChildError:
-            children.stop_all()
-            children.children.clear()
-            if attempt == 2:
-                raise
-    argv = [
-        py, "-m", "sitl_models.cli", *_config_args(args), "--cobots", "2", "--terrain", TERRAIN,
-        "--seed", str(args.seed), "--lockstep", "--speed", "1", "--no-gcs-link",
-        "--host", "127.0.0.1", "--remote-host", "127.0.0.1",
-        "--api-bind-ports", "0,0", "--api-remote-ports", f"{p0},{p1}",
-        "--duration", f"{sim_limit_s:.0f}", "--param", f"COM_OF_LOSS_T={OFFBOARD_LOSS_S:g}",
-    ]  # fmt: skip
-    # The first run after a change of the physics compiles it with numba (10-40 s).
-    children.start("sitl", argv, lambda line: '"event": "ready"' in line, timeout_s=180.0)
-
-
 def _failure(results: tuple[StepResult, ...], n_steps: int, session: GcsSession, wall0: float) -> str:
     bad = [r for r in results if not r.ok and not r.step.optional]
     if not bad and len(results) == n_steps:
@@ -138,63 +81,6 @@ def _failure(results: tuple[StepResult, ...], n_steps: int, session: GcsSession,
 
 def _energy_known(fleet: Fleet) -> bool:
     return all(s in fleet.cobots and math.isfinite(fleet.cobots[s].energy_used_J) for s in SYSIDS)
-
-
-def ground_slope_deg(roll: PhaseRecord | None) -> float | None:
-    """Mean slope of the simulated ground between the roll's ends (the terrain the SITL uses)."""
-    if roll is None:
-        return None
-    from sitl_models.terrain import terrain_by_name
-
-    (n0, e0, _), (n1, e1, _) = roll.pair_start_ned_m, roll.pair_end_ned_m
-    horizontal = math.hypot(n1 - n0, e1 - e0)
-    if not (math.isfinite(horizontal) and horizontal > 0.0):
-        return None
-    t = terrain_by_name(TERRAIN)
-    return math.degrees(math.atan2(t.height_m(n1, e1) - t.height_m(n0, e0), horizontal))
-
-
-def model_figures(cfg: SimConfig, summary: dict[str, Any], roll: PhaseRecord | None) -> dict[str, Any]:
-    """The analytic energy model (sitl_models.energy) at the roll's measured mean speed on the
-    ground's slope, and the least energy per metre any steady flight can reach (at its best speed)."""
-    from sitl_models.energy.model import build_model, fly_power_W, roll_power_W, static_resistance_N
-
-    model = build_model(cfg)
-    out: dict[str, Any] = {}
-    v = summary.get("roll_mean_speed_m_s")
-    slope = ground_slope_deg(roll)
-    out["roll_ground_slope_deg"] = slope
-    if v and slope is not None and v > 0:
-        fs = static_resistance_N(model, math.radians(slope), cfg.pair.rolling_resistance)
-        p = float(roll_power_W(model, v, fs))
-        out["rolling_J_per_m_per_cobot_at_mean_speed"] = p / v / 2.0
-        out["rolling_power_W_pair_at_mean_speed"] = p
-    speeds = np.linspace(0.1, 1.6, 151)
-    jpm = np.asarray(fly_power_W(model, speeds, 0.0)) / speeds
-    k = int(np.nanargmin(jpm))
-    out["flying_J_per_m_per_cobot_best"] = float(jpm[k])
-    out["flying_best_speed_m_s"] = float(speeds[k])
-    out["rolling_resistance"] = cfg.pair.rolling_resistance
-    return out
-
-
-def _process_info(children: ChildProcesses, out: Path) -> dict[str, Any]:
-    info: dict[str, Any] = {}
-    for child in children.children:
-        entry: dict[str, Any] = {"pid": child.pid, "exit_code": child.exit_code, "killed": child.killed}
-        for line in child.lines:
-            if child.name == "sitl" and '"event": "stopped"' in line:
-                with contextlib.suppress(ValueError, KeyError):
-                    entry["loop"] = json.loads(line)["loop"]
-        info[child.name] = entry
-    stats = out / "logs" / "companion_stats.json"
-    if stats.exists() and "companion" in info:
-        try:
-            ctl = json.loads(stats.read_text())["controller"]
-            info["companion"]["controller"] = {k: v for k, v in ctl.items() if not isinstance(v, list | dict)}
-        except (ValueError, KeyError):
-            pass
-    return info
 
 
 def run(args: argparse.Namespace) -> int:
@@ -347,11 +233,11 @@ def run(args: argparse.Namespace) -> int:
             "tlog": str(out / "mission.tlog"),
             "logs": str(out / "logs"),
         },
-        processes=_process_info(children, out),
+        processes=process_info(children, out),
         interrupted=interrupted,
     )
     roll = next((r for r in records if r.kind == "roll" and r.ran), None)
-    model = model_figures(cfg, summarise(records, args.roll_distance_m), roll)
+    model = model_figures(cfg, summarise(records, args.roll_distance_m), roll, TERRAIN)
     report = build_report(meta, records, model)
     paths = write_report(out, report)
     s = report["summary"]
