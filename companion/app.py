@@ -33,22 +33,6 @@ from .signing import Signer
 
 log = logging.getLogger("companion")
 
-COBOT_MSGIDS = frozenset(
-    {
-        d.MAVLINK_MSG_ID_HEARTBEAT,
-        d.MAVLINK_MSG_ID_HIGHRES_IMU,
-        d.MAVLINK_MSG_ID_LOCAL_POSITION_NED,
-        d.MAVLINK_MSG_ID_GLOBAL_POSITION_INT,
-        d.MAVLINK_MSG_ID_ATTITUDE,
-        d.MAVLINK_MSG_ID_SYS_STATUS,
-        d.MAVLINK_MSG_ID_BATTERY_STATUS,
-        d.MAVLINK_MSG_ID_EXTENDED_SYS_STATE,
-        d.MAVLINK_MSG_ID_COMMAND_ACK,
-        d.MAVLINK_MSG_ID_TIMESYNC,
-        d.MAVLINK_MSG_ID_STATUSTEXT,
-        d.MAVLINK_MSG_ID_SHAPESHIFTER_DOCK_STATUS,
-    }
-)
 # Telemetry the views only need the latest of: decoded at most once per THROTTLE_S per Cobot.
 THROTTLED_MSGIDS = frozenset(
     {
@@ -58,6 +42,17 @@ THROTTLED_MSGIDS = frozenset(
         d.MAVLINK_MSG_ID_SYS_STATUS,
         d.MAVLINK_MSG_ID_BATTERY_STATUS,
         d.MAVLINK_MSG_ID_EXTENDED_SYS_STATE,
+    }
+)
+# What the companion decodes from a Cobot (everything else is only forwarded).
+COBOT_MSGIDS = THROTTLED_MSGIDS | frozenset(
+    {
+        d.MAVLINK_MSG_ID_HEARTBEAT,
+        d.MAVLINK_MSG_ID_HIGHRES_IMU,
+        d.MAVLINK_MSG_ID_COMMAND_ACK,
+        d.MAVLINK_MSG_ID_TIMESYNC,
+        d.MAVLINK_MSG_ID_STATUSTEXT,
+        d.MAVLINK_MSG_ID_SHAPESHIFTER_DOCK_STATUS,
     }
 )
 THROTTLE_S = 0.01
