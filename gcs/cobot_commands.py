@@ -87,12 +87,13 @@ def _offboard(
         )
 
     key = f"offboard:{sysid}"
+    streaming = key in session.streams()
     session.start_stream(key, OFFBOARD_RATE_HZ, build)
-    if t.mode == "OFFBOARD":
-        return CommandResult(
-            name, str(sysid), True, mavlink.MAV_RESULT_ACCEPTED, "already in OFFBOARD: new setpoint"
-        )
-    time.sleep(PRESTREAM_S)  # PX4 needs the setpoint stream before it accepts OFFBOARD
+    if not streaming:
+        time.sleep(PRESTREAM_S)  # PX4 needs the setpoint stream before it accepts OFFBOARD
+    # Always ask for OFFBOARD, also when the last HEARTBEAT said so: that view is up to 1 s old (the
+    # companion may have switched the Cobot to Hold since), and PX4 acks a switch to the current
+    # mode as ACCEPTED.
     res = session.command_long(
         sysid,
         AUTOPILOT,

@@ -314,6 +314,28 @@ def test_goto_streams_before_offboard_and_land_stops_it(gcs: tuple[GcsSession, P
     assert len(peer.of("SET_POSITION_TARGET_LOCAL_NED")) == n_land  # stopped
 
 
+def test_a_command_that_needs_a_mode_always_asks_for_it(gcs: tuple[GcsSession, Peer]) -> None:
+    """The GCS's view of the mode comes from a 1 Hz HEARTBEAT: right after the companion hands a
+    Cobot back (Hold) it may still say OFFBOARD. A command that needs OFFBOARD asks for it anyway."""
+    session, peer = gcs
+    offboard = px4_modes.custom_mode(px4_modes.MAIN_OFFBOARD, 0)
+    peer.mode = offboard
+    assert session.wait_until(lambda f: f.cobot(1).mode == "OFFBOARD", 3.0)
+    assert session.command("velocity", 1, 0.5, 0.0, 0.0).accepted
+    modes = [m for _, m in peer.of("COMMAND_LONG") if m.command == mavlink.MAV_CMD_DO_SET_MODE]
+    assert [int(m.param2) for m in modes] == [px4_modes.MAIN_OFFBOARD]
+    # A second setpoint while the stream runs: asked again, without waiting for a pre-stream.
+    res = session.command("velocity", 1, 0.0, 0.5, 0.0)
+    assert res.accepted, res
+    assert res.elapsed_s < 0.25
+    modes = [m for _, m in peer.of("COMMAND_LONG") if m.command == mavlink.MAV_CMD_DO_SET_MODE]
+    assert [int(m.param2) for m in modes] == [px4_modes.MAIN_OFFBOARD] * 2
+    deadline = time.monotonic() + 1.0
+    while peer.of("SET_POSITION_TARGET_LOCAL_NED")[-1][1].vy != pytest.approx(0.5):
+        assert time.monotonic() < deadline, "the stream did not take the new setpoint"
+        time.sleep(0.02)
+
+
 def test_offboard_without_stream_is_refused_by_px4_rules(gcs: tuple[GcsSession, Peer]) -> None:
     session, _ = gcs
     res = session.command("mode", 1, "OFFBOARD")
