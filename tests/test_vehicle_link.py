@@ -387,6 +387,83 @@ def test_motor_command_needs_armed_offboard_and_times_out(rig: Rig) -> None:
     assert rig.world.cobot_state(0).rotor_speed_rad_s[0] == pytest.approx(0.2 * n_max, rel=0.02)
 
 
+def _take_rotors_directly(rig: Rig, speeds: list[float]) -> None:
+    """Arm Cobot 1, stream motor commands, switch to Offboard: the commands own the rotors."""
+    c, v = rig.api[0], rig.vehicles[0]
+    assert rig.command(c, mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 1).result == 0
+    c.send(mavlink.MAVLink_shapeshifter_motor_command_message(1, 1, 0, 0, speeds, 0))
+    rig.settle()
+    ack = rig.command(c, mavlink.MAV_CMD_DO_SET_MODE, mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 6)
+    assert ack.result == mavlink.MAV_RESULT_ACCEPTED
+    for seq in range(1, 11):
+        c.send(mavlink.MAVLink_shapeshifter_motor_command_message(1, 1, 0, seq, speeds, 0))
+        rig.settle()
+        rig.run(0.02)
+    assert v.motors.active
+    assert rig.world.cobot_state(0).rotor_speed_rad_s == pytest.approx(tuple(speeds), rel=0.02)
+
+
+CUSTOM = mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
+NAN = math.nan
+_MODE_REQUESTS = {
+    "do_set_mode_hold": (mavlink.MAV_CMD_DO_SET_MODE, (CUSTOM, 4, 3)),
+    "do_set_mode_offboard_again": (mavlink.MAV_CMD_DO_SET_MODE, (CUSTOM, 6, 0)),
+    "set_mode_message_hold": (None, ()),
+    "nav_land": (mavlink.MAV_CMD_NAV_LAND, (NAN,) * 7),
+    "nav_return_to_launch": (mavlink.MAV_CMD_NAV_RETURN_TO_LAUNCH, ()),
+    "nav_takeoff": (mavlink.MAV_CMD_NAV_TAKEOFF, (NAN,) * 7),
+}
+
+
+@pytest.mark.parametrize("how", list(_MODE_REQUESTS))
+def test_a_commanded_mode_change_hands_the_rotors_back(rig: Rig, how: str) -> None:
+    """PX4: a mode change commanded over MAVLink (DO_SET_MODE, SET_MODE, takeoff, land, return)
+    hands the rotors back to the flight controller; direct motor control ends at once."""
+    c, v = rig.api[0], rig.vehicles[0]
+    speeds = [300.0, 310.0, 320.0, 330.0]
+    _take_rotors_directly(rig, speeds)
+    cmd, params = _MODE_REQUESTS[how]
+    if cmd is None:
+        c.send(mavlink.MAVLink_set_mode_message(1, CUSTOM, (4 << 16) | (3 << 24)))
+        ack = rig.ack(c, mavlink.MAV_CMD_DO_SET_MODE)
+    else:
+        ack = rig.command(c, cmd, *params)
+    assert ack.result == mavlink.MAV_RESULT_ACCEPTED
+    assert not v.motors.active  # released by the command itself, before the next tick
+    assert v.counters["motors_released"] == 1
+    rig.run(0.3)  # no more motor commands: the flight controller flies (no motor timeout either)
+    assert v.motors.timeouts == 0
+    assert v.commander.armed
+    n = rig.world.cobot_state(0).rotor_speed_rad_s
+    if how == "nav_takeoff":
+        rig.run(4.0)
+        assert not rig.world.cobot_state(0).on_ground  # the flight controller took off
+        assert rig.world.cobot_state(0).p_ned_m[2] < -0.3
+    else:  # on the ground in Hold / Land / Return / Offboard without a climb: idle
+        assert n == pytest.approx((v.gains.idle_speed_rad_s,) * 4, rel=0.02)
+
+
+def test_direct_control_survives_setpoints_and_resumes_after_a_release(rig: Rig) -> None:
+    """Offboard position setpoints do not take the rotors back; a motor command after the
+    release takes them again (Offboard allows it)."""
+    c, v = rig.api[0], rig.vehicles[0]
+    speeds = [300.0, 310.0, 320.0, 330.0]
+    _take_rotors_directly(rig, speeds)
+    c.send(
+        mavlink.MAVLink_set_position_target_local_ned_message(
+            0, 1, 1, mavlink.MAV_FRAME_LOCAL_NED, 0b110111111000, 0, 0, -2, 0, 0, 0, 0, 0, 0, 0, 0
+        )
+    )
+    rig.settle()
+    assert v.motors.active
+    ack = rig.command(c, mavlink.MAV_CMD_DO_SET_MODE, CUSTOM, 6)
+    assert ack.result == mavlink.MAV_RESULT_ACCEPTED
+    assert not v.motors.active
+    c.send(mavlink.MAVLink_shapeshifter_motor_command_message(1, 1, 0, 9, speeds, 0))
+    rig.settle()
+    assert v.motors.active
+
+
 def test_pem_and_dock_prepare_commands(rig: Rig) -> None:
     c = rig.api[1]  # the base Cobot
     r = mavlink

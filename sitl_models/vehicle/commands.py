@@ -44,6 +44,16 @@ _FINITE_PARAMS = {
     mavlink.MAV_CMD_SHAPESHIFTER_PEM: (0,),
     mavlink.MAV_CMD_SHAPESHIFTER_DOCK_PREPARE: (0,),
 }
+# Commands that change the flight mode: accepted, they hand the rotors back to the flight
+# controller (end direct motor control), as a commanded mode change does in PX4.
+_MODE_COMMANDS = frozenset(
+    (
+        mavlink.MAV_CMD_DO_SET_MODE,
+        mavlink.MAV_CMD_NAV_TAKEOFF,
+        mavlink.MAV_CMD_NAV_LAND,
+        mavlink.MAV_CMD_NAV_RETURN_TO_LAUNCH,
+    )
+)
 
 
 def autopilot_version(v: Vehicle) -> Any:
@@ -62,6 +72,8 @@ def handle(v: Vehicle, link: UdpMavLink, msg: Any, cmd: int, p: tuple[float, ...
             return
     out = _execute(v, link, cmd, p, frame)
     v.counters[f"command_{cmd}"] += 1
+    if out.result == A and cmd in _MODE_COMMANDS:
+        v.reclaim_rotors(f"command {cmd}")
     v.ack(link, msg, cmd, out.result, out.reason)
 
 
@@ -141,6 +153,8 @@ def set_mode_message(v: Vehicle, link: UdpMavLink, msg: Any) -> None:
         return
     main, sub = px4_modes.decode_custom_mode(int(msg.custom_mode))
     out = _set_mode(v, int(msg.base_mode), main, sub)
+    if out.result == A:
+        v.reclaim_rotors("SET_MODE")
     v.ack(link, msg, mavlink.MAV_CMD_DO_SET_MODE, out.result, out.reason)
 
 

@@ -189,6 +189,16 @@ class Vehicle:
             self.counters["handler_error"] += 1
             log.exception("sysid %d: error handling %s", self.sysid, t)
 
+    def reclaim_rotors(self, why: str) -> None:
+        """End direct motor control: the flight controller flies again (an accepted mode change,
+        commanded or the commander's own, or disarming). Its integrators start afresh."""
+        if not self.motors.active:
+            return
+        self.motors.release()
+        self.ctrl = ControlState(gyro_lp_rad_s=self.ctrl.gyro_lp_rad_s)
+        self.counters["motors_released"] += 1
+        log.info("sysid %d: direct motor control released (%s)", self.sysid, why)
+
     # ---- the tick ------------------------------------------------------------------------
     def control(self, dt_s: float) -> None:
         """Commander and controller for this tick; sets the rotor speed command in the world."""
@@ -199,8 +209,8 @@ class Vehicle:
         c = self.commander
         mode_before, armed_before = c.mode, c.armed
         sp = c.update(s, dt_s)
-        if (c.mode is not mode_before or not c.armed) and self.motors.active:
-            self.motors.release()
+        if c.mode is not mode_before or not c.armed:
+            self.reclaim_rotors("mode change" if c.armed else "disarmed")
         if armed_before != c.armed or (c.landed and not c.engaged):
             self.ctrl = ControlState(gyro_lp_rad_s=self.ctrl.gyro_lp_rad_s)
         msg = self.motors.tick(s.t_s, self.params.get("SIM_MOTOR_TO"))
