@@ -99,8 +99,8 @@ class Rig:
         return self.ack(client, cmd)
 
 
-def make_rig(signing_key: bytes | None = None) -> Rig:
-    world = World(CFG, cobot_count=2, seed=7)
+def make_rig(signing_key: bytes | None = None, **world_kw: Any) -> Rig:
+    world = World(CFG, cobot_count=2, seed=7, **world_kw)
     api_c = [_udp(), _udp()]
     gcs_c = [_udp(), _udp()]
     vehicles = []
@@ -462,6 +462,71 @@ def test_direct_control_survives_setpoints_and_resumes_after_a_release(rig: Rig)
     c.send(mavlink.MAVLink_shapeshifter_motor_command_message(1, 1, 0, 9, speeds, 0))
     rig.settle()
     assert v.motors.active
+
+
+def _angle_between(a: tuple[float, ...], b: tuple[float, ...]) -> float:
+    dot = abs(sum(x * y for x, y in zip(a, b, strict=True)))
+    return 2.0 * math.acos(min(1.0, dot))
+
+
+def _wrap(a: float) -> float:
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@pytest.mark.parametrize("direct", [True, False], ids=["motor-commands", "autopilot"])
+def test_docked_rolling_attitude_reports_each_cobots_own_attitude_and_rates(direct: bool) -> None:
+    """While the docked pair rolls, ATTITUDE and ATTITUDE_QUATERNION of each Cobot carry its own
+    attitude and body rates (its FRD on the rigid pair: the top is turned 180 deg about x_P), also
+    while direct motor commands own its rotors (the flight controller does not run then)."""
+    from sitl_models.vehicle.quat import to_euler
+
+    rig = make_rig(start_docked=True, initial_pair_roll_rate_rad_s=0.6)
+    try:
+        for i, c in enumerate(rig.api):
+            assert rig.command(c, mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 1, target=i + 1).result == 0
+        truth: dict[tuple[int, int], tuple[tuple[float, ...], tuple[float, ...]]] = {}
+        seq = 0
+        for k in range(round(1.5 / rig.loop.opt.tick_s)):
+            if direct and k % 10 == 0:  # keep the motor commands fresh (SIM_MOTOR_TO 0.1 s)
+                for i, c in enumerate(rig.api):
+                    c.send(mavlink.MAVLink_shapeshifter_motor_command_message(i + 1, 1, 0, seq, [0.0] * 4, 0))
+                seq += 1
+            rig.loop.poll(0.0)
+            rig.loop.tick()
+            for i in range(2):
+                st = rig.world.cobot_state(i)
+                truth[(i, int(rig.world.t_s * 1000.0))] = (st.q_ned_frd, st.omega_B_rad_s)
+            if k % 10 == 9:
+                for c in rig.api:
+                    c.drain()
+        for i, c in enumerate(rig.api):
+            v = rig.vehicles[i]
+            assert v.motors.active is direct
+            assert v.motors.timeouts == 0
+            atts = [m for m in c.of("ATTITUDE") if m.time_boot_ms > 500]  # the gyro filter has settled
+            quats = [m for m in c.of("ATTITUDE_QUATERNION") if m.time_boot_ms > 500]
+            assert len(atts) > 50
+            assert len(quats) > 30
+            top_sign = -1.0 if i == rig.world.top_index else 1.0
+            for m in atts:
+                q, w = truth[(i, m.time_boot_ms)]
+                rates = (m.rollspeed, m.pitchspeed, m.yawspeed)
+                assert rates == pytest.approx(w, abs=0.02), (i, m.time_boot_ms)
+                assert top_sign * m.pitchspeed > 0.4  # rolling about y_P: the top's y_B is -y_P
+                r, pch, y = to_euler(q)
+                assert abs(_wrap(m.roll - r)) < 0.02
+                assert abs(_wrap(m.pitch - pch)) < 0.02
+                assert abs(_wrap(m.yaw - y)) < 0.02 or abs(abs(pch) - math.pi / 2) < 0.1
+            for m in quats:
+                q, w = truth[(i, m.time_boot_ms)]
+                assert _angle_between((m.q1, m.q2, m.q3, m.q4), q) < 0.01
+                assert (m.rollspeed, m.pitchspeed, m.yawspeed) == pytest.approx(w, abs=0.02)
+    finally:
+        for v in rig.vehicles:
+            for lk in v.links:
+                lk.close()
+        for c in (*rig.api, *rig.gcs):
+            c.sock.close()
 
 
 def test_pem_and_dock_prepare_commands(rig: Rig) -> None:

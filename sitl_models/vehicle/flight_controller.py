@@ -87,6 +87,22 @@ class ControlOutput:
 _ZERO4: Vec4 = (0.0, 0.0, 0.0, 0.0)
 
 
+def gyro_lowpass(prev_B_rad_s: Vec3 | None, gyro_B_rad_s: Vec3, dt_s: float, cutoff_hz: float) -> Vec3:
+    """First-order low-pass of the gyro (PX4 IMU_GYRO_CUTOFF); the first sample passes through.
+
+    It runs every tick whoever flies the rotors: the rate loop and the ATTITUDE telemetry read it
+    (also while direct motor commands bypass the cascade, e.g. on the docked, rolling pair)."""
+    if prev_B_rad_s is None or dt_s <= 0.0 or cutoff_hz <= 0.0:
+        return gyro_B_rad_s
+    a = dt_s / (dt_s + 1.0 / (2.0 * math.pi * cutoff_hz))
+    gp = prev_B_rad_s
+    return (
+        gp[0] + a * (gyro_B_rad_s[0] - gp[0]),
+        gp[1] + a * (gyro_B_rad_s[1] - gp[1]),
+        gp[2] + a * (gyro_B_rad_s[2] - gp[2]),
+    )
+
+
 def reset(state: ControlState) -> ControlState:
     """Clear the integrators and held yaw (on arming, landing, or a change of setpoint type)."""
     return ControlState(gyro_lp_rad_s=state.gyro_lp_rad_s)
@@ -103,17 +119,7 @@ def control_step(
     dt_s: float,
 ) -> tuple[ControlState, ControlOutput]:
     """Run the cascade from the level the setpoint names down to the four rotor speeds."""
-    # gyro low-pass (first order)
-    if state.gyro_lp_rad_s is None or dt_s <= 0.0 or gains.gyro_cutoff_hz <= 0.0:
-        gyro = gyro_B_rad_s
-    else:
-        a = dt_s / (dt_s + 1.0 / (2.0 * math.pi * gains.gyro_cutoff_hz))
-        gp = state.gyro_lp_rad_s
-        gyro = (
-            gp[0] + a * (gyro_B_rad_s[0] - gp[0]),
-            gp[1] + a * (gyro_B_rad_s[1] - gp[1]),
-            gp[2] + a * (gyro_B_rad_s[2] - gp[2]),
-        )
+    gyro = gyro_lowpass(state.gyro_lp_rad_s, gyro_B_rad_s, dt_s, gains.gyro_cutoff_hz)
     if isinstance(setpoint, Stop | Idle):
         n = gains.idle_speed_rad_s if isinstance(setpoint, Idle) else 0.0
         zero3 = (0.0, 0.0, 0.0)

@@ -21,7 +21,7 @@ from sitl_models.world_api import WorldLike
 
 from . import energy_range, inbound
 from .commander import Commander, Sensed
-from .flight_controller import ControlOutput, ControlState, Stop, control_step
+from .flight_controller import ControlOutput, ControlState, Stop, control_step, gyro_lowpass
 from .geodesy import GeoOrigin
 from .link import UdpMavLink
 from .motor_direct import MotorDirect
@@ -220,6 +220,9 @@ class Vehicle:
         if self.motors.active and c.armed:
             n = self.motors.speeds_rad_s
             self.ctrl_out = ControlOutput(n, 0.0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), None)
+            # the cascade does not run, but the gyro filter must (rate telemetry, next hand-back)
+            lp = gyro_lowpass(self.ctrl.gyro_lp_rad_s, imu.gyro_B_rad_s, dt_s, self.gains.gyro_cutoff_hz)
+            self.ctrl = ControlState(gyro_lp_rad_s=lp)
         else:
             if not c.armed:
                 sp = Stop()
