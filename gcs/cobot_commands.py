@@ -17,9 +17,7 @@ OFFBOARD_RATE_HZ = 20.0
 PRESTREAM_S = 0.3
 FORCE_DISARM = 21196.0
 # SET_POSITION_TARGET_LOCAL_NED type_mask bits: 1-4 pos, 8-32 vel, 64-256 acc, 1024 yaw, 2048 yaw rate.
-MASK_POSITION = 8 | 16 | 32 | 64 | 128 | 256 | 2048
 MASK_VELOCITY = 1 | 2 | 4 | 64 | 128 | 256 | 1024
-MASK_YAW = 1024
 
 
 @register("arm", "arm the motors", True)
@@ -108,7 +106,7 @@ def _offboard(
 
 @register(
     "goto",
-    "fly to a point (world NED about the Home-base, m; down < 0 is up)",
+    "fly to a point (world NED about the Home-base, m; down < 0 is up) and hold there",
     True,
     Param("north_m", float),
     Param("east_m", float),
@@ -118,12 +116,34 @@ def _offboard(
 def goto(
     session: GcsSession, sysid: int, north_m: float, east_m: float, down_m: float, yaw_deg: float
 ) -> CommandResult:
-    t = track_of(session, sysid)
-    o = t.offset_ned_m if t is not None else (0.0, 0.0, 0.0)
-    local = (north_m - o[0], east_m - o[1], down_m - o[2])
-    mask = MASK_POSITION | (MASK_YAW if math.isnan(yaw_deg) else 0)
-    yaw = 0.0 if math.isnan(yaw_deg) else math.radians(yaw_deg)
-    return _offboard(session, sysid, "goto", mask, local, (0.0, 0.0, 0.0), yaw, 0.0)
+    """MAV_CMD_DO_REPOSITION as QGroundControl's "go to": PX4 flies it in Hold (AUTO.LOITER) on
+    vehicle time, so nothing has to stream from the GCS. COMMAND_INT in MAV_FRAME_GLOBAL: x, y =
+    lat/lon (1e-7 deg) of the world NED point through the world origin (the Home-base datum), z =
+    AMSL altitude; param1 = -1 (cruise speed), param2 = MAV_DO_REPOSITION_FLAGS_CHANGE_MODE (switch
+    to Hold: sent every time, whatever the last HEARTBEAT said), param4 = yaw (rad, as PX4 reads
+    it; NaN keeps the heading)."""
+    for v in (north_m, east_m, down_m):
+        if not math.isfinite(v):
+            return refused("goto", str(sysid), f"position must be finite, got {v}")
+    if track_of(session, sysid) is None:
+        return refused("goto", str(sysid), "no such Cobot heard yet")
+    origin = session.fleet.origin
+    if origin is None:
+        return refused("goto", str(sysid), "no world origin (latitude/longitude of the Home-base) configured")
+    lat, lon, alt = origin.to_geo(north_m, east_m, down_m)
+    session.stop_stream(f"offboard:{sysid}")  # a `velocity` stream would otherwise keep OFFBOARD
+    yaw = NAN if math.isnan(yaw_deg) else math.radians(yaw_deg)
+    return session.command_int(
+        sysid,
+        AUTOPILOT,
+        mavlink.MAV_CMD_DO_REPOSITION,
+        mavlink.MAV_FRAME_GLOBAL,
+        (-1.0, float(mavlink.MAV_DO_REPOSITION_FLAGS_CHANGE_MODE), 0.0, yaw),
+        round(lat * 1e7),
+        round(lon * 1e7),
+        alt,
+        name="goto",
+    )
 
 
 @register(

@@ -5,9 +5,10 @@ Each command follows PX4/MAVSDK conventions (COMMAND_LONG with retries, waiting 
 ========  =============================================================================================
 arm       MAV_CMD_COMPONENT_ARM_DISARM 1                        (disarm: 0, ``force`` = 21196)
 takeoff   MAV_CMD_NAV_TAKEOFF, param7 = home AMSL + ``alt_m`` (NaN: PX4's MIS_TAKEOFF_ALT)
-goto      SET_POSITION_TARGET_LOCAL_NED position stream (20 Hz, world NED about the Home-base, turned
-          into the vehicle's local frame), pre-streamed, then MAV_CMD_DO_SET_MODE OFFBOARD
-velocity  the same with a velocity setpoint (NED, m/s) and a yaw rate
+goto      MAV_CMD_DO_REPOSITION (COMMAND_INT, MAV_FRAME_GLOBAL: the world NED point about the
+          Home-base as lat/lon/AMSL through the world origin; flag CHANGE_MODE: PX4 flies it in Hold)
+velocity  SET_POSITION_TARGET_LOCAL_NED velocity stream (20 Hz, NED m/s and a yaw rate),
+          pre-streamed, then MAV_CMD_DO_SET_MODE OFFBOARD (asked every time)
 hold      stop the stream, MAV_CMD_DO_SET_MODE AUTO.LOITER      (``stop N`` is the same)
 land      stop the stream, MAV_CMD_NAV_LAND
 return    stop the stream, MAV_CMD_NAV_RETURN_TO_LAUNCH

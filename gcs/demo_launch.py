@@ -2,8 +2,9 @@
 
 The companion first, on two free UDP ports (picked by binding port 0; retried if another process
 takes one first), sending to the GCS's port; then the SITL, whose API links bind ports the OS picks
-and send to the companion's. Both in lockstep; the SITL boots its vehicles with a longer
-offboard-loss timeout (see ``OFFBOARD_LOSS_S``) and both get a backstop duration.
+and send to the companion's. Both in lockstep, with PX4's default parameters (the GCS streams
+nothing during the mission: its `goto` is a MAV_CMD_DO_REPOSITION that the vehicle flies on its own
+clock), and both get a backstop duration.
 """
 
 from __future__ import annotations
@@ -21,10 +22,6 @@ from .demo_processes import ChildError, ChildProcesses
 TERRAIN = "sotra-flank"
 SYSIDS = (1, 2)  # Cobot 0 (the top) and Cobot 1 (the base), as the SITL numbers them
 ROOT = Path(__file__).resolve().parent.parent
-# The GCS streams offboard setpoints on wall time, the lockstep SITL runs 3-5x faster: PX4's 1 s
-# (vehicle time) offboard-loss timeout would be 0.2-0.3 s of wall time, less than a GCS stall on a
-# loaded machine (0.3 s seen). 5 s of vehicle time is 1-1.7 s of wall time.
-OFFBOARD_LOSS_S = 5.0
 
 
 def free_udp_port() -> int:
@@ -67,7 +64,7 @@ def start_children(
         "--seed", str(args.seed), "--lockstep", "--speed", "1", "--no-gcs-link",
         "--host", "127.0.0.1", "--remote-host", "127.0.0.1",
         "--api-bind-ports", "0,0", "--api-remote-ports", f"{p0},{p1}",
-        "--duration", f"{sim_limit_s:.0f}", "--param", f"COM_OF_LOSS_T={OFFBOARD_LOSS_S:g}",
+        "--duration", f"{sim_limit_s:.0f}",
     ]  # fmt: skip
     # The first run after a change of the physics compiles it with numba (10-40 s).
     children.start("sitl", argv, lambda line: '"event": "ready"' in line, timeout_s=180.0)

@@ -31,6 +31,7 @@ _MODE_COMMANDS = {
     mavlink.MAV_CMD_NAV_LAND,
     mavlink.MAV_CMD_NAV_RETURN_TO_LAUNCH,
     mavlink.MAV_CMD_COMPONENT_ARM_DISARM,
+    mavlink.MAV_CMD_DO_REPOSITION,  # with MAV_DO_REPOSITION_FLAGS_CHANGE_MODE: PX4 goes to AUTO.LOITER
 }
 _COMMANDED_WINDOW_S = 5.0
 _STATUSTEXT_LEN = 50
@@ -166,6 +167,18 @@ class Fleet:
                     f"sent {command_name(msg.command)}({shown}) to "
                     f"{msg.target_system}/{msg.target_component}",
                 )
+        elif mid == mavlink.MAVLINK_MSG_ID_COMMAND_INT:  # no confirmation counter: every send
+            if msg.command in _MODE_COMMANDS:
+                self._last_command_wall[msg.target_system] = t_wall_s
+            p = [msg.param1, msg.param2, msg.param3, msg.param4]
+            shown = ", ".join("nan" if math.isnan(x) else f"{x:g}" for x in p)
+            self._event(
+                msg.target_system,
+                Kind.COMMAND,
+                Level.INFO,
+                f"sent {command_name(msg.command)}({shown}, x={msg.x}, y={msg.y}, z={msg.z:g}, "
+                f"frame {msg.frame}) to {msg.target_system}/{msg.target_component}",
+            )
         elif mid == mavlink.MAVLINK_MSG_ID_SHAPESHIFTER_ROLL_SETPOINT:
             self.roll_setpoint_P_rad_s = (msg.body_rate_x, msg.body_rate_y, msg.body_rate_z)
 

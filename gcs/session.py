@@ -296,7 +296,41 @@ class GcsSession:
     ) -> CommandResult:
         """COMMAND_LONG with retries; returns when the final ack came, or after the last retry."""
         p = (*params, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)[:7]
-        label = name or command_name(command)
+
+        def build(attempt: int) -> Any:
+            return self._codec.command_long_encode(target_sysid, target_compid, command, attempt, *p)
+
+        return self._command(target_sysid, target_compid, command, build, name or command_name(command))
+
+    def command_int(
+        self,
+        target_sysid: int,
+        target_compid: int,
+        command: int,
+        frame: int,
+        params: tuple[float, float, float, float],
+        x: int,
+        y: int,
+        z: float,
+        *,
+        name: str | None = None,
+    ) -> CommandResult:
+        """COMMAND_INT (x, y: lat/lon in 1e-7 deg for a global frame, z: altitude in m) with the same
+        retries as ``command_long``; a retry is the same message again (COMMAND_INT has no
+        confirmation counter)."""
+
+        def build(_attempt: int) -> Any:
+            return self._codec.command_int_encode(
+                target_sysid, target_compid, frame, command, 0, 0, *params, x, y, z
+            )
+
+        return self._command(target_sysid, target_compid, command, build, name or command_name(command))
+
+    def _command(
+        self, target_sysid: int, target_compid: int, command: int, build: Callable[[int], Any], label: str
+    ) -> CommandResult:
+        """Send ``build(attempt)`` until its COMMAND_ACK comes: MAVSDK's 0.5 s, 3 retries; an
+        IN_PROGRESS ack extends the wait; a refusal's reason is the target's STATUSTEXT."""
         target = f"{target_sysid}/{target_compid}"
         if not self.link.peers:
             return refused(label, target, "no system heard yet: nothing to send to")
@@ -307,10 +341,7 @@ class GcsSession:
             attempts = 0
             ack = None
             while attempts <= self.retries and ack is None:
-                self.send(
-                    self._codec.command_long_encode(target_sysid, target_compid, command, attempts, *p),
-                    target_sysid,
-                )
+                self.send(build(attempts), target_sysid)
                 attempts += 1
                 deadline = time.monotonic() + self.ack_timeout_s
                 while True:

@@ -35,6 +35,15 @@ class GeoOrigin:
         east = math.radians(dlon) * r * math.cos(math.radians(self.lat_deg))
         return (north, east, -(alt_m - self.alt_m))
 
+    def to_geo(self, north_m: float, east_m: float, down_m: float) -> Vec3:
+        """(lat_deg, lon_deg, alt_m AMSL) of a world NED point: the inverse of ``to_ned``, the
+        SITL's projection (``sitl_models/vehicle/geodesy.py: ned_to_geo``)."""
+        r = self.body_radius_m
+        lat = self.lat_deg + math.degrees(north_m / r)
+        lon = self.lon_deg + math.degrees(east_m / (r * math.cos(math.radians(self.lat_deg))))
+        lon = (lon + 180.0) % 360.0 - 180.0
+        return (lat, lon, self.alt_m - down_m)
+
 
 class LinkStats:
     """Per (sysid, compid): packets, packets lost from sequence gaps, arrival times for the rate."""

@@ -29,6 +29,7 @@ from mavlink_dialect import loader
 from mavlink_dialect.generated import shapeshifter as mavlink
 from mavlink_dialect.loader import new_codec
 from sitl_models.config import load_config
+from sitl_models.vehicle.geodesy import GeoOrigin, geo_to_ned, ned_to_geo
 
 CFG = load_config("titan")
 COMP = 191
@@ -130,7 +131,7 @@ class Peer(threading.Thread):
         )
 
     def _handle(self, m: Any) -> None:
-        if m.get_type() != "COMMAND_LONG":
+        if m.get_type() not in ("COMMAND_LONG", "COMMAND_INT"):
             return
         if self.silent.get(m.command, 0) > 0:
             self.silent[m.command] -= 1
@@ -172,6 +173,12 @@ class Peer(threading.Thread):
                     )
                     return
             self.mode = px4_modes.custom_mode(main, sub)
+            self._ack(v, m, ok)
+        elif cmd == mavlink.MAV_CMD_DO_REPOSITION and m.get_type() == "COMMAND_INT":
+            if not self.armed or self.alt < 0.2:
+                self._ack(v, m, mavlink.MAV_RESULT_TEMPORARILY_REJECTED, "Reposition denied: not flying")
+                return
+            self.mode = px4_modes.custom_mode(px4_modes.MAIN_AUTO, px4_modes.SUB_AUTO_LOITER)
             self._ack(v, m, ok)
         elif cmd == mavlink.MAV_CMD_NAV_LAND:
             self.alt_target = 0.0
@@ -288,19 +295,59 @@ def test_takeoff_altitude_is_amsl_from_home(gcs: tuple[GcsSession, Peer]) -> Non
     assert session.wait_until(lambda f: f.cobot(1).relative_alt_m > 2.9, 10.0)
 
 
-def test_goto_streams_before_offboard_and_land_stops_it(gcs: tuple[GcsSession, Peer]) -> None:
+def test_goto_is_one_reposition_in_global_coordinates(gcs: tuple[GcsSession, Peer]) -> None:
+    """QGroundControl's "go to": MAV_CMD_DO_REPOSITION (COMMAND_INT, MAV_FRAME_GLOBAL) that PX4
+    flies in Hold on its own clock; nothing streams. The world NED point goes to lat/lon/alt by
+    the SITL's own projection about the world origin, and comes back by its inverse."""
+    session, peer = gcs
+    res = session.command("goto", 1, 10.0, -4.0, -3.0)
+    assert not res.accepted  # on the ground: the vehicle's refusal with its reason
+    assert res.result == mavlink.MAV_RESULT_TEMPORARILY_REJECTED
+    assert "not flying" in res.reason
+    assert session.command("arm", 1).accepted
+    assert session.command("takeoff", 1, alt_m=3.0).accepted
+    assert session.wait_until(lambda f: f.cobot(1).relative_alt_m > 2.9, 10.0)
+    peer.mode = px4_modes.custom_mode(px4_modes.MAIN_AUTO, px4_modes.SUB_AUTO_LOITER)
+    assert session.wait_until(lambda f: f.cobot(1).mode == "AUTO.LOITER", 3.0)
+    n_long = len(peer.of("COMMAND_LONG"))
+    res = session.command("goto", 1, 10.0, -4.0, -3.0, yaw_deg=90.0)
+    assert res.accepted, res
+    assert res.attempts == 1
+    m = peer.of("COMMAND_INT")[-1][1]
+    assert len(peer.of("COMMAND_INT")) == 2
+    assert (m.target_system, m.target_component, m.command) == (1, 1, mavlink.MAV_CMD_DO_REPOSITION)
+    assert m.frame == mavlink.MAV_FRAME_GLOBAL
+    assert m.param1 == -1.0  # default speed
+    assert m.param2 == mavlink.MAV_DO_REPOSITION_FLAGS_CHANGE_MODE  # always asks for Hold
+    assert m.param4 == pytest.approx(math.pi / 2)
+    origin = GeoOrigin.of(CFG.world)
+    lat, lon, alt = ned_to_geo(origin, 10.0, -4.0, -3.0)
+    assert (m.x, m.y) == (round(lat * 1e7), round(lon * 1e7))
+    assert m.z == pytest.approx(alt, abs=1e-3)
+    back = geo_to_ned(origin, m.x * 1e-7, m.y * 1e-7, m.z)
+    assert back == pytest.approx((10.0, -4.0, -3.0), abs=0.01)  # 1e-7 deg is 4.5 mm on Titan
+    assert len(peer.of("COMMAND_LONG")) == n_long  # no DO_SET_MODE: the reposition switches itself
+    assert peer.of("SET_POSITION_TARGET_LOCAL_NED") == []
+    assert session.streams() == []
+    res = session.command("goto", 1, 0.0, 0.0, -3.0)  # the view already says AUTO.LOITER: sent anyway
+    assert res.accepted, res
+    assert len(peer.of("COMMAND_INT")) == 3
+    assert peer.of("COMMAND_INT")[-1][1].param2 == mavlink.MAV_DO_REPOSITION_FLAGS_CHANGE_MODE
+
+
+def test_velocity_streams_before_offboard_and_land_stops_it(gcs: tuple[GcsSession, Peer]) -> None:
     session, peer = gcs
     session.command("arm", 1)
-    res = session.command("goto", 1, 10.0, -4.0, -3.0)
+    res = session.command("velocity", 1, 1.0, -0.5, 0.0, yaw_rate_deg_s=10.0)
     assert res.accepted, res
     sp = peer.of("SET_POSITION_TARGET_LOCAL_NED")
     mode_cmd = [t for t, m in peer.of("COMMAND_LONG") if m.command == mavlink.MAV_CMD_DO_SET_MODE]
     assert len([t for t, _ in sp if t < mode_cmd[0]]) >= 3  # pre-streamed
     m = sp[-1][1]
-    o = session.fleet.cobot(1).offset_ned_m
-    assert (m.x, m.y, m.z) == pytest.approx((10.0 - o[0], -4.0 - o[1], -3.0 - o[2]), abs=1e-4)
-    assert m.type_mask & 0b111 == 0
-    assert m.type_mask & 0b111000 == 0b111000  # position, not velocity
+    assert (m.vx, m.vy, m.vz) == pytest.approx((1.0, -0.5, 0.0))
+    assert m.yaw_rate == pytest.approx(math.radians(10.0))
+    assert m.type_mask & 0b111 == 0b111  # velocity, not position
+    assert m.type_mask & 0b111000 == 0
     assert session.wait_until(lambda f: f.cobot(1).mode == "OFFBOARD", 3.0)
     t_a, n_a = time.monotonic(), len(peer.of("SET_POSITION_TARGET_LOCAL_NED"))
     time.sleep(1.0)
@@ -373,11 +420,13 @@ def test_dock_refused_then_roll_and_stop(gcs: tuple[GcsSession, Peer]) -> None:
 
 def test_local_refusals_send_nothing(gcs: tuple[GcsSession, Peer]) -> None:
     session, peer = gcs
-    before = len(peer.of("COMMAND_LONG"))
+    before = len(peer.of("COMMAND_LONG")), len(peer.of("COMMAND_INT"))
     for res in (
         session.command("fly-away", 1),
         session.command("goto", 1, 1.0),
         session.command("goto", 1, "x", 0, 0),
+        session.command("goto", 1, 1.0, math.inf, -3.0),
+        session.command("goto", 7, 1.0, 0.0, -3.0),
         session.command("velocity", 1, math.nan, 0, 0),
         session.command("mode", 1, "SPORT"),
         session.command("roll", "sideways", 1.0),
@@ -386,7 +435,7 @@ def test_local_refusals_send_nothing(gcs: tuple[GcsSession, Peer]) -> None:
         assert not res.accepted, res
         assert res.result == LOCAL, res
         assert res.reason, res
-    assert len(peer.of("COMMAND_LONG")) == before
+    assert (len(peer.of("COMMAND_LONG")), len(peer.of("COMMAND_INT"))) == before
 
 
 def test_refusals_and_acks_are_in_the_recording(gcs: tuple[GcsSession, Peer], tmp_path: Path) -> None:

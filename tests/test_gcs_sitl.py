@@ -177,8 +177,9 @@ def test_recording_agrees_with_the_tlog(flight: tuple[Path, Path, Path, str]) ->
         rates = tl[("ATTITUDE", s)] + tl[("ATTITUDE_QUATERNION", s)]
         assert len(rec.series(f"/cobot/{s}/rates", "Scalars:scalars")) == rates
         assert len(rec.series(f"/cobot/{s}/battery/voltage_V", "Scalars:scalars")) == tl[("SYS_STATUS", s)]
-    assert tl[("COMMAND_LONG", 255)] >= 5
-    assert tl[("SET_POSITION_TARGET_LOCAL_NED", 255)] > 5
+    assert tl[("COMMAND_LONG", 255)] >= 4  # arm, takeoff, hold, land
+    assert tl[("COMMAND_INT", 255)] >= 1  # goto: MAV_CMD_DO_REPOSITION
+    assert tl[("SET_POSITION_TARGET_LOCAL_NED", 255)] == 0  # nothing streamed
 
 
 def _values(rec: Recording, entity: str) -> np.ndarray:
@@ -208,7 +209,7 @@ def test_flight_values_are_physical(flight: tuple[Path, Path, Path, str]) -> Non
     texts = " | ".join(t[0] for t in rec.series("/events", "TextLog:text").values)
     for expected in (
         "AUTO.TAKEOFF",
-        "OFFBOARD",
+        "sent DO_REPOSITION",
         "AUTO.LOITER",
         "AUTO.LAND",
         "ack: COMPONENT_ARM_DISARM: ACCEPTED",
