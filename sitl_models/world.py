@@ -331,7 +331,8 @@ class World:
     # --- diagnostics -----------------------------------------------------------------------------
     @property
     def counters(self) -> dict[str, int]:
-        """Event counts since start: steps, latches, splits, touchdowns, hard landings, rejected latches."""
+        """Event counts since start: steps, latches, splits, touchdowns (airborne -> on the ground,
+        docs/physics.md), hard landings, rejected latches, NaN rotor commands."""
         c = self._CNT
         return {
             "steps": int(c[L.CNT_STEPS]),

@@ -193,3 +193,66 @@ def test_estimate_is_truth_plus_small_seeded_noise() -> None:
     for e in samples[:50]:
         assert sum(a * b for a, b in zip(e.q_ned_frd, truth.q_ned_frd, strict=True)) > 0.9999
         assert sum(x * x for x in e.q_ned_frd) == pytest.approx(1.0)
+
+
+def _spool_up(
+    w: World, index: int, n_to: float, seconds: float, skew: float = 0.004
+) -> list[tuple[float, ...]]:
+    """Ramp the rotors slowly from rest through hover, as a flight controller spools up, with a
+    small speed difference (a torque, as a rate loop commands on gyro noise), then hold. Returns
+    the positions while the Cobot is on the ground."""
+    steps = round(seconds / 0.001)
+    grounded = []
+    for k in range(steps):
+        n = n_to * (k + 1) / steps
+        w.set_rotor_speed_cmd(index, (n * (1 + skew), n * (1 - skew), n * (1 + skew), n * (1 - skew)))
+        w.step(0.001)
+        st = w.cobot_state(index)
+        if st.on_ground:
+            grounded.append(st.p_ned_m)
+    w.step(1.0)
+    return grounded
+
+
+@pytest.mark.parametrize("slope_deg", [0.0, 3.0])
+def test_a_spool_up_on_the_ground_is_no_touchdown(slope_deg: float) -> None:
+    """While the thrust passes the weight the body leaves its support and is put back in the same
+    step many times: not a touchdown, and it does not walk (down the slope). One flight and one
+    landing count one."""
+    cfg = load_config("titan")
+    w = World(cfg, terrain=SlopeTerrain(slope_deg), cobot_count=1)
+    p0 = w.cobot_state(0).p_ned_m
+    grounded = _spool_up(w, 0, 1.15 * _hover(cfg), 2.0)
+    assert w.cobot_state(0).height_above_ground_m > 0.05  # it flew
+    assert w.counters["touchdowns"] == 0
+    drift = max(math.dist(p[:2], p0[:2]) for p in grounded)
+    assert drift < 1e-6, f"walked {drift * 1000:.1f} mm on the ground"
+    w.set_rotor_speed_cmd(0, (0.9 * _hover(cfg),) * 4)
+    for _ in range(300):
+        w.step(0.1)
+        if w.cobot_state(0).on_ground:
+            break
+    assert w.cobot_state(0).on_ground
+    assert w.counters["touchdowns"] == 1
+
+
+def test_a_spool_up_on_the_base_is_no_second_rejected_latch() -> None:
+    cfg = load_config("titan")
+    n_hover = _hover(cfg)
+    w = World(
+        cfg,
+        initial_positions_ned_m=[(0.05, 1.0, -0.8), (0.0, 1.0, 0.0)],  # 5 cm off: outside the funnels
+        initial_rotor_speed_rad_s=[(n_hover,) * 4],
+    )
+    assert w.set_dock_pose(1, True) is None
+    w.step(2.0)
+    for _ in range(1500):
+        w.set_rotor_speed_cmd(0, (0.97 * n_hover,) * 4)
+        w.step(0.01)
+        if w.cobot_state(0).on_ground:
+            break
+    assert w.counters["rejected_latches"] == 1
+    _spool_up(w, 0, 1.15 * n_hover, 2.0)
+    assert not w.cobot_state(0).on_ground
+    assert w.counters["rejected_latches"] == 1
+    assert w.counters["touchdowns"] == 0

@@ -75,11 +75,15 @@ def come_to_rest(
     ny: float,
     nz: float,
 ) -> None:
-    """Touchdown on a support through point g with upward normal n: rest on face or shell."""
-    vx, vy, vz = S[i, L.VX], S[i, L.VX + 1], S[i, L.VX + 2]
-    if math.sqrt(vx * vx + vy * vy + vz * vz) > G[L.G_HARD_LANDING]:
-        CNT[L.CNT_HARD_LANDINGS] += 1
-    CNT[L.CNT_TOUCHDOWNS] += 1
+    """Touchdown on a support through point g with upward normal n: rest on face or shell.
+
+    Counted (touchdowns, hard landings) only if the body was airborne: a body that left its support
+    and is put back within a few steps (while the thrust passes the weight) has not flown."""
+    if S[i, L.AIRBORNE] > 0.5:
+        vx, vy, vz = S[i, L.VX], S[i, L.VX + 1], S[i, L.VX + 2]
+        if math.sqrt(vx * vx + vy * vy + vz * vz) > G[L.G_HARD_LANDING]:
+            CNT[L.CNT_HARD_LANDINGS] += 1
+        CNT[L.CNT_TOUCHDOWNS] += 1
     q0, q1, q2, q3 = S[i, L.QW], S[i, L.QW + 1], S[i, L.QW + 2], S[i, L.QW + 3]
     zx, zy, zz = rotate(q0, q1, q2, q3, 0.0, 0.0, 1.0)
     on_shell = zx * nx + zy * ny + zz * nz > 0.0  # body z points away from the support
@@ -103,11 +107,17 @@ def rest_hold(
         S[i, L.ALX + k] = 0.0
     S[i, L.MODE] = L.MODE_LANDED
     S[i, L.DOCK_POSE] = 1.0 if on_shell else 0.0
+    S[i, L.AIRBORNE] = 0.0
 
 
 @jit
-def terrain_touchdown(S: Arr, i: int, CP: Arr, G: Arr, TP: Arr, CNT: IArr) -> None:
-    """After a free step: if Cobot ``i`` reaches the terrain, it comes to rest there."""
+def terrain_touchdown(S: Arr, i: int, CP: Arr, G: Arr, TP: Arr, CNT: IArr, other_clearance_m: float) -> None:
+    """After a free step: if Cobot ``i`` reaches the terrain, it comes to rest there.
+
+    It rests where it touched: moved along the normal only (onto the tangent plane below its CoM),
+    so that leaving and touching again in successive steps does not walk it down a slope.
+    ``other_clearance_m``: its clearance above another support it could touch (the base's face),
+    for the airborne flag (inf if none)."""
     px, py, pz = S[i, L.PX], S[i, L.PX + 1], S[i, L.PX + 2]
     gx, gy, gz, nx, ny, nz = terrain_plane(TP, px, py)
     s = (px - gx) * nx + (py - gy) * ny + (pz - gz) * nz
@@ -117,7 +127,9 @@ def terrain_touchdown(S: Arr, i: int, CP: Arr, G: Arr, TP: Arr, CNT: IArr) -> No
     )  # fmt: skip
     if s <= reach:
         S[i, L.SUPPORT] = -1.0
-        come_to_rest(S, i, CP, G, CNT, gx, gy, gz, nx, ny, nz)
+        come_to_rest(S, i, CP, G, CNT, px - s * nx, py - s * ny, pz - s * nz, nx, ny, nz)
+    elif min(s - reach, other_clearance_m) > G[L.G_AIRBORNE_M]:
+        S[i, L.AIRBORNE] = 1.0
 
 
 @jit

@@ -127,6 +127,8 @@ def latch(S: Arr, CP: Arr, G: Arr, CNT: IArr) -> None:
     S[base, L.MODE] = L.MODE_DOCKED
     S[top, L.SUPPORT] = -1.0
     S[top, L.DOCK_POSE] = 0.0
+    S[top, L.AIRBORNE] = 0.0
+    S[base, L.AIRBORNE] = 0.0
     CNT[L.CNT_LATCHES] += 1
     sync_docked(S, CP, G)
 
@@ -196,18 +198,27 @@ def maybe_split(S: Arr, CP: Arr, G: Arr, TP: Arr, CNT: IArr, top_thrust_zP_N: fl
 
 
 @jit
-def top_contact(S: Arr, CP: Arr, G: Arr, CNT: IArr) -> None:
-    """After a free step of the top: touching the base's face either latches or rests on it."""
+def top_contact(S: Arr, CP: Arr, G: Arr, CNT: IArr) -> float:
+    """After a free step of the top: touching the base's face either latches or rests on it.
+
+    Returns the top's clearance above the base's face (inf when it is not over it), for the
+    airborne flag; a rejected latch is counted only if the top was airborne (not for a top that
+    left the face and touched it again while its thrust passes its weight)."""
     if not base_ready(S, G):
-        return
+        return math.inf
     over, gap, aligned = top_gap_and_alignment(S, CP, G)
-    if not over or gap > 0.0:
-        return
+    if not over:
+        return math.inf
+    if gap > 0.0:
+        return gap
     if aligned and pems_engaged(S, G):
         latch(S, CP, G, CNT)
-        return
-    CNT[L.CNT_REJECTED_LATCH] += 1
+        return 0.0
+    top = int(G[L.G_TOP])
+    if S[top, L.AIRBORNE] > 0.5:
+        CNT[L.CNT_REJECTED_LATCH] += 1
     rest_on_base(S, CP, G)
+    return 0.0
 
 
 @jit

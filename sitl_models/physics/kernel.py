@@ -45,11 +45,12 @@ def _cobot_step(S: Arr, i: int, CP: Arr, ROT: Arr, G: Arr, TP: Arr, CNT: IArr, d
         px, py, pz = pem_pull_ned(S, CP, G)
         f = (f[0] + px, f[1] + py, f[2] + pz)
     integrate_free(S, i, CP[i, L.CP_MASS], CP[i, L.CP_JX], CP[i, L.CP_JY], CP[i, L.CP_JZ], f, tau, dt)
+    other = np.inf
     if is_top:
-        top_contact(S, CP, G, CNT)
+        other = top_contact(S, CP, G, CNT)
         if S[i, L.MODE] != L.MODE_FREE:
             return
-    terrain_touchdown(S, i, CP, G, TP, CNT)
+    terrain_touchdown(S, i, CP, G, TP, CNT, other)
 
 
 @jit

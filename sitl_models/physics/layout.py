@@ -28,7 +28,8 @@ FQ0 = 33  # attitude at the start of the manoeuvre (4 values)
 SUPPORT = 37  # -1: resting on the terrain; k >= 0: resting on Cobot k's docking face
 PEM_ENGAGED = 38  # 1.0: PEMs unpowered (holding); 0.0: powered (released)
 PEM_FORCE = 39  # PEM force acting on this Cobot now, N
-NCOL = 40
+AIRBORNE = 40  # 1.0: has been clear of every support by more than G_AIRBORNE_M since it last rested
+NCOL = 41
 
 # --- modes ---------------------------------------------------------------------------------------
 MODE_FREE = 0.0  # 6-DoF rigid body in the air
@@ -80,7 +81,8 @@ G_FUNNEL_M = 16
 G_FUNNEL_RAD = 17
 G_HARD_LANDING = 18  # touchdown speed above which a landing is counted as hard, m/s
 G_STICK_RAD_S = 19  # a rolling pair below this rate with too little drive sticks
-NG = 20
+G_AIRBORNE_M = 20  # clearance above its support that makes a free Cobot airborne (touchdowns count)
+NG = 21
 
 # --- rotor tables ROT[cobot, rotor, column] (4 rotors) and PROT[rotor, column] (8 rotors) --------
 R_POS = 0  # position in the body frame (FRD, or P for the pair), m

@@ -35,6 +35,7 @@ class StepOptions:
     dock_pose_duration_s: float = 1.5
     hard_landing_speed_m_s: float = 1.5
     stick_rate_rad_s: float = 1e-3
+    airborne_clearance_m: float = 0.005
 
 
 def _rotor_row(rotor: Rotor, k_tau: float) -> list[float]:
@@ -114,4 +115,5 @@ def global_params(cfg: SimConfig, top_index: int, base_index: int, opts: StepOpt
     g[L.G_FUNNEL_RAD] = math.radians(pem.funnel_yaw_tolerance_deg)
     g[L.G_HARD_LANDING] = opts.hard_landing_speed_m_s
     g[L.G_STICK_RAD_S] = opts.stick_rate_rad_s
+    g[L.G_AIRBORNE_M] = opts.airborne_clearance_m
     return g
