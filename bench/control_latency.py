@@ -1,20 +1,27 @@
 #!/usr/bin/env python3
 """Rolling-loop latency of the companion: leading HIGHRES_IMU sent -> both motor commands received.
 
-    .venv/bin/python bench/control_latency.py [--seconds 10]
+    .venv/bin/python bench/control_latency.py [--seconds 10] [--segments 4] [--motor-echo-hz 25]
 
 The bench plays both Cobots (docked, armed, batteries fine) and the GCS over loopback UDP against
-a real ``shapeshifter companion`` process. Once the companion has adopted the docked pair and a
-ROLL_SETPOINT stream has it ROLLING, Cobot 1 (the leading IMU) streams HIGHRES_IMU at 500 Hz while
-both links stay busy (Cobot 2 also streams HIGHRES_IMU at 500 Hz, both send ATTITUDE at 100 Hz,
-GLOBAL_POSITION_INT at 50 Hz and LOCAL_POSITION_NED at 30 Hz). ``p50_ms``/``p99_ms``: the
-issue's definition, IMU message received -> both motor commands sent, timed inside the companion
-(from the read of the datagram batch that holds the leading HIGHRES_IMU to the return of the second
-motor command's ``sendto``; ``--stats``). ``loopback_*``: from just before the bench's ``sendto`` of
-the IMU to the arrival of the later of the two SHAPESHIFTER_MOTOR_COMMANDs stamped with its
-time_usec (both ways through the kernel and the scheduler). The peer, measured the loopback way in
-the same run: a bare Python relay that answers each IMU datagram with two datagrams.
-Prints one JSON object last.
+real ``shapeshifter companion`` processes. Once a companion has adopted the docked pair and the
+GCS has it ROLLING (SET_CONFIGURATION ROLLING, a ROLL_SETPOINT stream), Cobot 1 (the leading IMU)
+streams HIGHRES_IMU at 500 Hz while both links stay busy (Cobot 2 also streams HIGHRES_IMU at
+500 Hz, both send ATTITUDE at 100 Hz, GLOBAL_POSITION_INT at 50 Hz and LOCAL_POSITION_NED at
+30 Hz). ``p50_ms``/``p99_ms``: the issue's definition, IMU message received -> both motor commands
+sent, timed inside the companion (``--stats``: from the read of the datagram batch that holds the
+leading HIGHRES_IMU to the end of that frame's handling, i.e. both motor commands sent, then the
+motor command copies for the GCS when due and the IMU's copy to the GCS). ``loopback_*``: from
+just before the bench's ``sendto`` of the IMU to the arrival of the later of the two
+SHAPESHIFTER_MOTOR_COMMANDs stamped with its time_usec (both ways through the kernel and the
+scheduler).
+
+Peers measured in the same run: the same companion with ``--motor-echo-hz 0`` (``no_echo_*``),
+in segments alternating with the measured one (``--segments`` each, so that both see the same
+load on a shared machine; a segment starts after the companion's safety stop, since its links
+were quiet meanwhile), and, the loopback way, a bare Python relay that answers each IMU datagram
+with two datagrams (``relay_*``). ``gcs_motor_echo_hz``: the copies of its motor commands the
+measured companion sent the GCS, per Cobot sysid. Prints one JSON object last.
 """
 
 from __future__ import annotations
@@ -37,7 +44,7 @@ sys.path.insert(0, str(ROOT))
 
 from companion.framing import FrameSplitter  # noqa: E402
 from mavlink_dialect.generated import shapeshifter as d  # noqa: E402
-from mavlink_dialect.loader import new_codec  # noqa: E402
+from mavlink_dialect.loader import CMD_SET_CONFIGURATION, new_codec  # noqa: E402
 
 PY = ROOT / ".venv" / "bin" / "python"
 RELAY = r"""
@@ -102,18 +109,28 @@ class Vehicle:
 
 
 def run(
-    seconds: float, v1: Vehicle, v2: Vehicle, gcs: socket.socket, gcs_dest: tuple[str, int] | None
-) -> tuple[list[float], int]:
-    """Stream for ``seconds``; returns the latencies [ms] of matched samples and the unmatched count."""
+    seconds: float,
+    v1: Vehicle,
+    v2: Vehicle,
+    gcs: socket.socket,
+    gcs_dest: tuple[str, int] | None,
+    warm_s: float = 1.0,
+    t_us: int = 10_000_000,
+) -> tuple[list[float], int, dict[int, int], int]:
+    """Stream for ``seconds`` (the first ``warm_s`` not counted in the loopback figures); returns
+    the latencies [ms] of matched samples, the unmatched count and the companion's motor command
+    copies the GCS got stamped with one of this stream's IMU times, per target sysid, and the last
+    IMU time (``t_us``: where the vehicle clock starts). 0.1 s in, the GCS asks for ROLLING (a
+    segment may start after a safety stop: the links were quiet while the other was measured)."""
     period = 0.002
     sent: dict[int, float] = {}
     got: dict[int, list[float]] = {}
-    splitters = {id(v1.sock): FrameSplitter(), id(v2.sock): FrameSplitter()}
+    echoes: dict[int, int] = {}
+    splitters = {id(v1.sock): FrameSplitter(), id(v2.sock): FrameSplitter(), id(gcs): FrameSplitter()}
     gmav = new_codec(255, 190)
     t0 = time.perf_counter()
     k = 0
-    t_us = 10_000_000
-    warm = int(1.0 / period)
+    warm = int(warm_s / period)
     while True:
         now = time.perf_counter()
         if now - t0 >= seconds:
@@ -136,6 +153,9 @@ def run(
             if k % 50 == 0:
                 v1.status(t_us)
                 v2.status(t_us)
+            if k == 50 and gcs_dest is not None:
+                cmd = gmav.command_long_encode(191, 191, CMD_SET_CONFIGURATION, 0, 3, 0, 0, 0, 0, 0, 0)
+                gcs.sendto(bytes(cmd.pack(gmav)), gcs_dest)
             if k % 100 == 0 and gcs_dest is not None:
                 sp = gmav.shapeshifter_roll_setpoint_encode(191, 191, 0, 0.0, 1.0, 0.0)
                 gcs.sendto(bytes(sp.pack(gmav)), gcs_dest)
@@ -149,6 +169,10 @@ def run(
                     break
                 t = time.perf_counter()
                 if s is gcs:
+                    for f in splitters[id(gcs)].split(data):
+                        echo = f.msgid == d.MAVLINK_MSG_ID_SHAPESHIFTER_MOTOR_COMMAND and len(f.payload) > 28
+                        if echo and int.from_bytes(f.payload[:8], "little") in sent:  # of this stream
+                            echoes[f.payload[28]] = echoes.get(f.payload[28], 0) + 1  # target_system
                     continue
                 for f in splitters[id(s)].split(data):
                     if f.msgid in (d.MAVLINK_MSG_ID_SHAPESHIFTER_MOTOR_COMMAND, d.MAVLINK_MSG_ID_HIGHRES_IMU):
@@ -164,39 +188,83 @@ def run(
             lat.append((max(arr[:2]) - ts) * 1000.0)
         else:
             unmatched += 1
-    return lat, unmatched
+    return lat, unmatched, echoes, t_us
 
 
-def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--seconds", type=float, default=10.0)
-    args = ap.parse_args()
-    p0, p1 = free_port(), free_port()
-    gcs = udp()
-    gport = int(gcs.getsockname()[1])
-    stats = Path(tempfile.mkdtemp()) / "companion_stats.json"
-    comp = subprocess.Popen(
-        [str(PY), "-m", "companion.cli", "companion", "--cobot0", f"udpin:127.0.0.1:{p0}",
-         "--cobot1", f"udpin:127.0.0.1:{p1}", "--gcs", f"udpout:127.0.0.1:{gport}", "--stats", str(stats)],
-        cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-    )  # fmt: skip
-    result: dict[str, object] = {}
-    try:
-        time.sleep(1.5)
-        v1, v2 = Vehicle(1, ("127.0.0.1", p0)), Vehicle(2, ("127.0.0.1", p1))
-        # Announce, let the companion adopt the docked pair, learn its GCS address.
-        gcs_dest = None
+class Side:
+    """One companion process under test, with its own two vehicles and GCS socket."""
+
+    def __init__(self, name: str, echo_hz: float, tmp: Path) -> None:
+        self.name = name
+        self.echo_hz = echo_hz
+        p0, p1 = free_port(), free_port()
+        self.gcs = udp()
+        gport = int(self.gcs.getsockname()[1])
+        self.stats = tmp / f"companion_{name}.json"
+        self.proc = subprocess.Popen(
+            [str(PY), "-m", "companion.cli", "companion", "--cobot0", f"udpin:127.0.0.1:{p0}",
+             "--cobot1", f"udpin:127.0.0.1:{p1}", "--gcs", f"udpout:127.0.0.1:{gport}",
+             "--stats", str(self.stats), "--motor-echo-hz", str(echo_hz)],
+            cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        )  # fmt: skip
+        self.v1, self.v2 = Vehicle(1, ("127.0.0.1", p0)), Vehicle(2, ("127.0.0.1", p1))
+        self.gcs_dest: tuple[str, int] | None = None
+        self.lat: list[float] = []
+        self.unmatched = 0
+        self.echoes: dict[int, int] = {}
+        self.seconds = 0.0
+        self.t_us = 10_000_000  # the vehicles' clock, continued across segments
+
+    def connect(self) -> None:
+        """Announce, let the companion adopt the docked pair, learn its GCS address."""
         end = time.monotonic() + 5.0
-        while time.monotonic() < end and gcs_dest is None:
-            for v in (v1, v2):
+        while time.monotonic() < end and self.gcs_dest is None:
+            for v in (self.v1, self.v2):
                 v.status(1)
                 v.imu(1000)
             time.sleep(0.05)
             with contextlib.suppress(BlockingIOError):
-                _, gcs_dest = gcs.recvfrom(65535)
-        if gcs_dest is None:
-            raise SystemExit("the companion did not talk to the GCS socket")
-        lat, unmatched = run(args.seconds + 1.0, v1, v2, gcs, gcs_dest)
+                _, self.gcs_dest = self.gcs.recvfrom(65535)
+        if self.gcs_dest is None:
+            raise SystemExit(f"the {self.name} companion did not talk to its GCS socket")
+
+    def segment(self, seconds: float, warm_s: float) -> None:
+        lat, unmatched, echoes, self.t_us = run(
+            seconds, self.v1, self.v2, self.gcs, self.gcs_dest, warm_s, self.t_us
+        )
+        self.lat += lat
+        self.unmatched += unmatched
+        for k, n in echoes.items():
+            self.echoes[k] = self.echoes.get(k, 0) + n
+        self.seconds += seconds
+
+    def stop(self) -> dict[str, float]:
+        if self.proc.poll() is None:
+            self.proc.terminate()
+            self.proc.wait(5)
+        inside: dict[str, float] = json.loads(self.stats.read_text())["imu_to_motor_commands_us"]
+        return inside
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--seconds", type=float, default=10.0, help="measured time of each companion")
+    ap.add_argument("--segments", type=int, default=4, help="alternating segments per companion")
+    ap.add_argument("--motor-echo-hz", type=float, default=25.0, help="the measured companion's echo rate")
+    args = ap.parse_args()
+    tmp = Path(tempfile.mkdtemp())
+    sides = [Side("echo", args.motor_echo_hz, tmp), Side("no_echo", 0.0, tmp)]
+    result: dict[str, object] = {}
+    try:
+        time.sleep(1.5)
+        for side in sides:
+            side.connect()
+        seg_s = (args.seconds + 1.0) / args.segments
+        for k in range(args.segments):
+            for side in sides:
+                side.segment(seg_s, 1.0 if k == 0 else 0.2)
+        ours, peer = sides
+        v1, v2, gcs = ours.v1, ours.v2, ours.gcs
         relay_port = free_port()
         relay = subprocess.Popen(
             [
@@ -212,24 +280,28 @@ def main() -> int:
             time.sleep(0.5)
             v1.dest = ("127.0.0.1", relay_port)
             v2.dest = ("127.0.0.1", free_port())  # Cobot 2's stream goes nowhere for the relay
-            base_lat, base_unmatched = run(args.seconds + 1.0, v1, v2, gcs, None)
+            base_lat, base_unmatched, _, _ = run(args.seconds + 1.0, v1, v2, gcs, None)
         finally:
             relay.terminate()
             relay.wait(5)
-        comp.terminate()
-        comp.wait(5)
-        inside = json.loads(stats.read_text())["imu_to_motor_commands_us"]
+        inside, inside_peer = ours.stop(), peer.stop()
         result = {
             "p50_ms": round(inside["p50"] / 1000.0, 4),
             "p99_ms": round(inside["p99"] / 1000.0, 4),
             "max_ms": round(inside["max"] / 1000.0, 4),
             "inside_samples": inside["n"],
-            "loopback_p50_ms": round(pct(lat, 0.50), 4),
-            "loopback_p99_ms": round(pct(lat, 0.99), 4),
-            "loopback_max_ms": round(max(lat), 4) if lat else None,
-            "samples": len(lat),
-            "unmatched": unmatched,
+            "loopback_p50_ms": round(pct(ours.lat, 0.50), 4),
+            "loopback_p99_ms": round(pct(ours.lat, 0.99), 4),
+            "loopback_max_ms": round(max(ours.lat), 4) if ours.lat else None,
+            "samples": len(ours.lat),
+            "unmatched": ours.unmatched,
             "imu_rate_hz": 500,
+            "motor_echo_hz": args.motor_echo_hz,
+            "gcs_motor_echo_hz": {str(k): round(n / ours.seconds, 1) for k, n in sorted(ours.echoes.items())},
+            "no_echo_p50_ms": round(inside_peer["p50"] / 1000.0, 4),
+            "no_echo_p99_ms": round(inside_peer["p99"] / 1000.0, 4),
+            "no_echo_loopback_p99_ms": round(pct(peer.lat, 0.99), 4),
+            "no_echo_gcs_motor_echoes": sum(peer.echoes.values()),
             "relay_p50_ms": round(pct(base_lat, 0.50), 4),
             "relay_p99_ms": round(pct(base_lat, 0.99), 4),
             "relay_samples": len(base_lat),
@@ -237,9 +309,10 @@ def main() -> int:
             "machine": f"{platform.machine()} {os.cpu_count()} cpu, load {os.getloadavg()[0]:.2f}",
         }
     finally:
-        if comp.poll() is None:
-            comp.terminate()
-            comp.wait(5)
+        for side in sides:
+            if side.proc.poll() is None:
+                side.proc.terminate()
+                side.proc.wait(5)
     print(json.dumps(result))
     return 0
 

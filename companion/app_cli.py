@@ -60,6 +60,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=MOTOR_MSG_DIALECT,
         help="SHAPESHIFTER_MOTOR_COMMAND, or SET_ACTUATOR_CONTROL_TARGET for PX4 <= 1.13",
     )
+    r.add_argument(
+        "--motor-echo-hz",
+        type=float,
+        default=25.0,
+        help="copies of each Cobot's SHAPESHIFTER_MOTOR_COMMAND to the GCS, Hz per Cobot (0: off)",
+    )
     r.add_argument("--kp", type=_vec3, help="PI proportional gains x,y,z [N m s/rad]")
     r.add_argument("--ki", type=_vec3, help="PI integral gains x,y,z [N m/rad]")
     r.add_argument("--offboard-rate", type=float, default=25.0, help="offboard setpoint rate, Hz (20-50)")
@@ -107,6 +113,7 @@ def settings_from_args(args: argparse.Namespace, imu_default: int) -> CompanionS
         base_index=base,
         imu_index=_sysid_index(sysids, args.imu, imu_default),
         motor_message=args.motor_message,
+        motor_echo_hz=args.motor_echo_hz,
         offboard_rate_hz=args.offboard_rate,
         gains=gains,
         guards=Guards(max_speed_m_s=args.max_speed, battery_reserve_pct=args.battery_reserve),

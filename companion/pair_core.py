@@ -80,6 +80,7 @@ class PairCore:
             "safety_stops": 0,
             "timesync_answered": 0,
             "motor_commands": 0,
+            "motor_echoes": 0,
         }
         self.transitions: list[tuple[float, str]] = []
         self.reports: list[str] = []

@@ -37,6 +37,10 @@ class RateLoop(PairCore):
         )
         self.last_imu_us: int | None = None  # the leading IMU's last sample (vehicle time)
         self.motor_seq = [0, 0]  # SHAPESHIFTER_MOTOR_COMMAND.seq per Cobot
+        self._motor_raw = [b"", b""]  # the last motor command frame sent to each Cobot
+        hz = settings.motor_echo_hz
+        self._echo_period_s = 1.0 / hz if hz > 0.0 else 0.0
+        self._echo_next_s = [-1e9, -1e9]  # companion clock: when each Cobot's next copy is due
 
     def _pair_rate(self, gyro_B: Vec3) -> Vec3:
         return top_to_pair_rate(gyro_B) if self.imu == self.top else base_to_pair_rate(gyro_B)
@@ -76,7 +80,7 @@ class RateLoop(PairCore):
         if self.controlling() and not all(v.armed for v in self.views):
             # Both Cobots' rotors are needed for a pure torque (f_cmd = 0): with one side still
             # disarmed the other would lift the pair. Hold zero until both are armed.
-            self._send_motors({0: ZERO_SPEEDS, 1: ZERO_SPEEDS}, time_us, zero_torque=False)
+            self._send_motors({0: ZERO_SPEEDS, 1: ZERO_SPEEDS}, time_us, zero_torque=False, now_s=now_s)
             return
         if self.controlling():
             ff: Vec3 = (0.0, 0.0, 0.0)
@@ -95,7 +99,7 @@ class RateLoop(PairCore):
                 return
             self.counters["imu_steps"] += 1
             speeds = {self.top: out.rotors.n_top_px4_rad_s, self.base: out.rotors.n_base_px4_rad_s}
-            self._send_motors(speeds, time_us, zero_torque=False)
+            self._send_motors(speeds, time_us, zero_torque=False, now_s=now_s)
             if self.config == PairConfig.ROLLING and self.roll.at_rest(now_s, omega[1]):
                 rolled = self.roll.distance_m - self.roll.start_distance_m
                 why = f"{self.roll.last_result or 'roll stopped'}; rolled {rolled:.2f} m"
@@ -105,9 +109,9 @@ class RateLoop(PairCore):
             held = {i: self.direct_speeds.get(i, ZERO_SPEEDS) for i in (0, 1)}
             if self.safety_stop:
                 held = {0: ZERO_SPEEDS, 1: ZERO_SPEEDS}
-            self._send_motors(held, time_us, zero_torque=self.safety_stop)
+            self._send_motors(held, time_us, zero_torque=self.safety_stop, now_s=now_s)
 
-    def _send_motors(self, speeds: dict[int, Speeds4], time_us: int, zero_torque: bool) -> None:
+    def _send_motors(self, speeds: dict[int, Speeds4], time_us: int, zero_torque: bool, now_s: float) -> None:
         for i in (self.top, self.base):
             v = self.views[i]
             if not self.motor_hold[i] or not (v.armed or zero_torque):
@@ -120,14 +124,39 @@ class RateLoop(PairCore):
             else:
                 raw = self.enc.motor_command(v.sysid, v.compid, time_us, self.motor_seq[i], n, zero_torque)
             self.out.to_cobot(i, raw)
+            self._motor_raw[i] = raw
             self.counters["motor_commands"] += 1
+        # Both motor commands are out: what follows is off the loop's critical path.
+        if self._echo_period_s > 0.0:
+            self._echo_motors(speeds, time_us, zero_torque, now_s)
+
+    def _echo_motors(self, speeds: dict[int, Speeds4], time_us: int, zero_torque: bool, now_s: float) -> None:
+        """A copy of each Cobot's motor command to the GCS, at most every ``_echo_period_s``.
+
+        The GCS sees the commanded speeds beside the measured ones (ACTUATOR_OUTPUT_STATUS). The
+        copy is the frame the Cobot got (same seq, speeds, time_usec, flags); with the legacy
+        motor message it is the SHAPESHIFTER_MOTOR_COMMAND that would have been sent (rad/s).
+        """
+        for i in (self.top, self.base):
+            v = self.views[i]
+            if not self.motor_hold[i] or not (v.armed or zero_torque) or now_s < self._echo_next_s[i]:
+                continue
+            nxt = self._echo_next_s[i] + self._echo_period_s
+            self._echo_next_s[i] = nxt if nxt > now_s else now_s + self._echo_period_s
+            raw = self._motor_raw[i]
+            if self.s.motor_message == MOTOR_MSG_LEGACY:
+                raw = self.enc.motor_command(
+                    v.sysid, v.compid, time_us, self.motor_seq[i], speeds[i], zero_torque
+                )
+            self.out.to_gcs(raw)
+            self.counters["motor_echoes"] += 1
 
     def _hold_without_imu(self, now_s: float) -> None:
         """The leading IMU clocks the motor commands; without it, hold zero speeds ourselves."""
         lead = self.views[self.imu]
         if lead.last_imu_s is None or now_s - lead.last_imu_s > self.s.watchdog.imu_timeout_s:
             t_us = (self.last_imu_us or 0) + int((now_s - (lead.last_imu_s or now_s)) * 1e6)
-            self._send_motors({0: ZERO_SPEEDS, 1: ZERO_SPEEDS}, t_us, zero_torque=True)
+            self._send_motors({0: ZERO_SPEEDS, 1: ZERO_SPEEDS}, t_us, zero_torque=True, now_s=now_s)
 
     def _watchdog(self, now_s: float) -> None:
         lead = self.views[self.imu]
@@ -146,7 +175,7 @@ class RateLoop(PairCore):
         self.counters["safety_stops"] += 1
         self.motor_hold = [True, True]
         t_us = self.last_imu_us or 0
-        self._send_motors({0: ZERO_SPEEDS, 1: ZERO_SPEEDS}, t_us, zero_torque=True)
+        self._send_motors({0: ZERO_SPEEDS, 1: ZERO_SPEEDS}, t_us, zero_torque=True, now_s=now_s)
         self.report(why + ": zero torque to both", d.MAV_SEVERITY_CRITICAL)
         self.roll.idle()
         self._enter(PairConfig.DOCKED, now_s, why)

@@ -23,6 +23,7 @@ class CompanionSettings:
     base_index: int = 1  # the Cobot that lands and is docked onto (sysid 2)
     imu_index: int = 0  # whose HIGHRES_IMU leads the rolling controller
     motor_message: str = MOTOR_MSG_DIALECT
+    motor_echo_hz: float = 25.0  # copies of each Cobot's motor command to the GCS (0: none)
     offboard_rate_hz: float = 25.0
     heartbeat_period_s: float = 1.0
     configuration_period_s: float = 0.5  # 2 Hz
@@ -39,6 +40,8 @@ class CompanionSettings:
     def __post_init__(self) -> None:
         if self.motor_message not in (MOTOR_MSG_DIALECT, MOTOR_MSG_LEGACY):
             raise ValueError(f"motor message must be {MOTOR_MSG_DIALECT!r} or {MOTOR_MSG_LEGACY!r}")
+        if not (0.0 <= self.motor_echo_hz <= 1000.0):  # also refuses NaN
+            raise ValueError(f"motor echo rate must be 0 (off) .. 1000 Hz, got {self.motor_echo_hz}")
         if {self.top_index, self.base_index} != {0, 1}:
             raise ValueError("top and base must be Cobot indices 0 and 1, one each")
         if self.imu_index not in (0, 1):

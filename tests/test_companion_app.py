@@ -88,13 +88,13 @@ def texts(msgs: list[Any]) -> list[str]:
 
 
 class Rig:
-    def __init__(self, clock: VehicleClock | WallClock) -> None:
+    def __init__(self, clock: VehicleClock | WallClock, settings: CompanionSettings | None = None) -> None:
         self.gcs = Peer(255, 190, None)
         links = [open_link("udpin:127.0.0.1:0", f"cobot{i}") for i in range(2)]
         gcs_link = open_link(f"udpout:127.0.0.1:{self.gcs.port}", "gcs")
         assert all(isinstance(x, UdpLink) for x in links)
         self.links: list[UdpLink] = links  # type: ignore[assignment]
-        self.companion = Companion(links, gcs_link, CFG, CompanionSettings(), clock)
+        self.companion = Companion(links, gcs_link, CFG, settings or CompanionSettings(), clock)
         self.v = [Peer(i + 1, 1, self.links[i].local_address) for i in range(2)]
         self.t_us = 1_000_000
         self.omega_y = 0.0  # pair rate about y_P (the wheel)
