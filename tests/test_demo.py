@@ -312,6 +312,13 @@ def test_demo_recording_reads_back_with_rrd_reader(finished: DemoRun) -> None:
     assert abs(float(rolled.max()) - ROLL_M) <= 0.05 * ROLL_M
     events = [str(t) for t in rec.series("/events", "TextLog:text").values]
     assert any("demo phase 3/5 roll: ok" in t for t in events)
+    for sysid in (1, 2):  # the analytic model's estimate beside the measurement, not a copy of it
+        model = rec.series(f"/cobot/{sysid}/energy/model_J", "Scalars:scalars").array()[:, 0]
+        measured = rec.series(f"/cobot/{sysid}/energy/measured_J", "Scalars:scalars").array()[:, 0]
+        assert (model[1:] >= model[:-1] - 1e-9).all()
+        used_model, used_measured = model[-1] - model[0], measured[-1] - measured[0]
+        assert 0.5 < used_model / used_measured < 1.1  # no take-off transients, climbs or turns in it
+        assert abs(used_model - used_measured) > 5.0
 
 
 @pytest.mark.slow

@@ -22,6 +22,7 @@ from gcs.synthetic import TrafficSource
 from gcs.viz.readback import Recording, read_recording
 from mavlink_dialect.loader import mavlink_connection, new_codec
 from sitl_models.config import load_config
+from sitl_models.energy.model import build_model, fly_power_W
 
 VENV_BIN = Path(sys.executable).parent
 TICKS = 500  # 2 s of 250 Hz state per Cobot
@@ -109,7 +110,9 @@ def test_rrd_has_the_scene_series_and_events(run: Run) -> None:
             f"/cobot/{s}/motors/measured",
             f"/cobot/{s}/power_W",
             f"/cobot/{s}/energy/model_J",
+            f"/cobot/{s}/energy/measured_J",
             f"/cobot/{s}/energy/battery_J",
+            f"/cobot/{s}/model_power_W",
             f"/cobot/{s}/battery/remaining_pct",
             f"/link/{s}/rate_hz",
             f"/link/{s}/heartbeat_age_s",
@@ -137,6 +140,8 @@ def test_rrd_counts_agree_with_the_tlog(run: Run) -> None:
             len(rec.series(f"/cobot/{s}/power_W", "Scalars:scalars")) == tl[("SHAPESHIFTER_ENERGY_STATUS", s)]
         )
         assert len(rec.series(f"/cobot/{s}/energy/battery_J", "Scalars:scalars")) == tl[("BATTERY_STATUS", s)]
+        measured = len(rec.series(f"/cobot/{s}/energy/measured_J", "Scalars:scalars"))
+        assert measured == tl[("SHAPESHIFTER_ENERGY_STATUS", s)]
     # The GCS's own heartbeats are in the tlog too (both directions are recorded).
     assert tl[("HEARTBEAT", 255)] >= 1
 
@@ -157,6 +162,12 @@ def test_rrd_values_match_what_was_sent(run: Run) -> None:
         assert pose.t_vehicle_s[-1] == pytest.approx(src.t_vehicle_s)
         power = rec.series(f"/cobot/{s}/power_W", "Scalars:scalars").array()
         assert np.allclose(power, cobot.power_W)
+        # The analytic model at the circle's speed on flat ground, not the vehicle's 60 W.
+        model_W = rec.series(f"/cobot/{s}/model_power_W", "Scalars:scalars").array()[:, 0]
+        speed = cobot.radius_m * cobot.omega_rad_s
+        assert len(model_W) >= 15  # every 0.1 s of vehicle time
+        assert np.allclose(model_W, float(fly_power_W(build_model(CFG), speed, 0.0)), rtol=1e-6)
+        assert np.all(model_W < 0.5 * cobot.power_W)
         motors = rec.series(f"/cobot/{s}/motors/measured", "Scalars:scalars").array()
         assert motors.shape[1] == 4
         assert np.all(np.abs(motors / cobot.hover_rad_s - 1.0) < 0.031)

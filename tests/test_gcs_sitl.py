@@ -202,8 +202,13 @@ def test_flight_values_are_physical(flight: tuple[Path, Path, Path, str]) -> Non
     power = _values(rec, "/cobot/1/power_W")[:, 0]
     assert power.max() > 1.0
     model = _values(rec, "/cobot/1/energy/model_J")[:, 0]
+    measured = _values(rec, "/cobot/1/energy/measured_J")[:, 0]
     assert np.all(np.diff(model) >= -1e-6)
-    assert model[-1] > 10.0
+    assert np.all(np.diff(measured) >= -1e-6)
+    assert model[-1] - model[0] > 10.0
+    # The steady-state model has no take-off transient and no climb: below the measurement, but
+    # the same order (46 J vs 65 J measured for this hop).
+    assert 0.4 < (model[-1] - model[0]) / (measured[-1] - measured[0]) < 1.1
     battery = _values(rec, "/cobot/1/battery/remaining_pct")[:, 0]
     assert battery[-1] <= battery[0]
     texts = " | ".join(t[0] for t in rec.series("/events", "TextLog:text").values)

@@ -37,12 +37,12 @@ def build_blueprint(sysids: Iterable[int], companions: Iterable[int] = (191,)) -
     )
     motors = rrb.Vertical(*_per_cobot(ids, "rotor speeds [rad/s]", ["motors/**"]), name="Motors")
     power = rrb.Vertical(
-        *_per_cobot(ids, "power [W]", ["power_W"]),
+        *_per_cobot(ids, "power [W]: measured vs analytic model", ["power_W", "model_power_W"]),
         *_per_cobot(ids, "battery", ["battery/**"]),
         name="Power & battery",
     )
     energy = rrb.Vertical(
-        *_per_cobot(ids, "energy used: battery vs power model [J]", ["energy/**"]),
+        *_per_cobot(ids, "energy used [J]: measured vs analytic model", ["energy/**"]),
         rrb.TimeSeriesView(name="Rolled distance [m]", origin="/", contents=[f"+ /{ent.PAIR_ROLLED}"]),
         name="Energy",
     )

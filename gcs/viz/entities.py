@@ -37,8 +37,8 @@ def trail(sysid: int) -> str:
 
 def series(sysid: int, name: str) -> str:
     """Time series of one Cobot: rates, rates_setpoint, motors/measured, motors/commanded,
-    power_W, battery/remaining_pct, battery/voltage_V, energy/model_J, energy/battery_J,
-    altitude_m, speed_m_s, dock/holding_force_N."""
+    power_W, model_power_W, battery/remaining_pct, battery/voltage_V, energy/battery_J,
+    energy/measured_J, energy/model_J, altitude_m, speed_m_s, dock/holding_force_N."""
     return f"cobot/{sysid}/{name}"
 
 

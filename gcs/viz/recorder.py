@@ -16,6 +16,7 @@ from typing import Any
 
 import rerun as rr
 
+from gcs.energy_estimate import EnergyEstimator
 from gcs.events import Event, Level
 from gcs.fleet import Fleet
 from gcs.frames import DecodeCounters
@@ -59,7 +60,9 @@ class _CobotViz:
         "battery_pct",
         "colour",
         "gyro",
+        "measured_J",
         "model_J",
+        "model_power",
         "motors_cmd",
         "motors_meas",
         "pem_key",
@@ -83,8 +86,10 @@ class _CobotViz:
         self.motors_meas = b.scalars(ent.series(sysid, "motors/measured"), 4)
         self.motors_cmd = b.scalars(ent.series(sysid, "motors/commanded"), 4)
         self.power = b.scalars(ent.series(sysid, "power_W"))
+        self.model_power = b.scalars(ent.series(sysid, "model_power_W"))
         self.battery_pct = b.scalars(ent.series(sysid, "battery/remaining_pct"))
         self.battery_V = b.scalars(ent.series(sysid, "battery/voltage_V"))
+        self.measured_J = b.scalars(ent.series(sysid, "energy/measured_J"))
         self.model_J = b.scalars(ent.series(sysid, "energy/model_J"))
         self.battery_J = b.scalars(ent.series(sysid, "energy/battery_J"))
         self.altitude = b.scalars(ent.series(sysid, "altitude_m"))
@@ -136,6 +141,7 @@ class TelemetryRecorder:
         self.on_new_cobot: list[Callable[[int], None]] = []
         self.events_logged = 0
         self._thrust_origins = geometry.rotor_origins_B(cfg)
+        self.energy_estimate = EnergyEstimator(cfg, terrain)
         self._handlers: dict[int, Callable[[Any, CobotTrack, float], None]] = {
             mavlink.MAVLINK_MSG_ID_ATTITUDE_QUATERNION: self._attitude,
             mavlink.MAVLINK_MSG_ID_ATTITUDE: self._attitude_rates,
@@ -299,6 +305,10 @@ class TelemetryRecorder:
         viz.pose.add(vt, wall, (p[0], p[1], p[2], q[1], q[2], q[3], q[0]))
         viz.altitude.add(vt, wall, -p[2])
         viz.speed.add(vt, wall, t.speed_m_s)
+        est = self.energy_estimate.sample(self.fleet, t)
+        if est is not None:
+            viz.model_power.add(vt, wall, est.power_W)
+            viz.model_J.add(vt, wall, est.energy_J)
         if vt >= viz.trail_next_s:
             viz.trail_next_s = vt + self._trail_period_s
             viz.trail.append(p)
@@ -322,7 +332,7 @@ class TelemetryRecorder:
     def _energy(self, msg: Any, t: CobotTrack, wall: float) -> None:
         viz = self._viz.get(t.sysid) or self._cobot_viz(t.sysid)
         viz.power.add(t.t_vehicle_s, wall, t.power_W)
-        viz.model_J.add(t.t_vehicle_s, wall, t.energy_used_J)
+        viz.measured_J.add(t.t_vehicle_s, wall, t.energy_used_J)
 
     def _battery(self, msg: Any, t: CobotTrack, wall: float) -> None:
         viz = self._viz.get(t.sysid) or self._cobot_viz(t.sysid)
