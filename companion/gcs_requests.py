@@ -5,7 +5,9 @@
   DENIED or TEMPORARILY_REJECTED with a STATUSTEXT reason when refused.
 * MAV_CMD_SHAPESHIFTER_ROLL_DISTANCE: roll a distance at a rate (from DOCKED it enters ROLLING).
 * SHAPESHIFTER_ROLL_SETPOINT: a body rate in P, a stream; refusals are counted, reported at most
-  once a second.
+  once a second. After a roll stopped without the operator asking (a safety stop, the stream gone
+  quiet for the hold time) a moving setpoint is refused until a command asks to roll again; a
+  zero setpoint never starts a roll nor overrides a stop (it is ignored, counted).
 * Any other command to the companion: ACK UNSUPPORTED.
 """
 
@@ -63,17 +65,20 @@ class GcsRequests(PairCore):
 
     def _on_set_configuration(self, msg: Any, now_s: float) -> None:
         p1, p2, p3, p4 = msg.param1, msg.param2, msg.param3, msg.param4
-        if not all(math.isfinite(x) for x in (p1, p2, p3, p4)) or int(p1) not in tuple(PairConfig):
-            self._refuse(msg, Refusal(f"set configuration refused: unknown configuration {p1}", False))
+        if not (math.isfinite(p1) and p1 == int(p1) and int(p1) in tuple(PairConfig)):
+            known = ", ".join(f"{c.value} {c.name}" for c in PairConfig)
+            self._refuse(
+                msg, Refusal(f"set configuration refused: unknown configuration {p1} ({known})", False)
+            )
             return
         wanted = PairConfig(int(p1))
         roles = [self.base, self.top, self.imu]
         for k, p in enumerate((p2, p3, p4)):
             if p == 0:
                 continue
-            idx = self._index_of(p)
+            idx = self._index_of(p) if math.isfinite(p) and p == int(p) else None
             if idx is None:
-                self._refuse(msg, Refusal(f"set configuration refused: no Cobot with sysid {int(p)}", False))
+                self._refuse(msg, Refusal(f"set configuration refused: no Cobot with sysid {p:g}", False))
                 return
             roles[k] = idx
         if roles[0] == roles[1]:
@@ -90,6 +95,8 @@ class GcsRequests(PairCore):
         if refusal:
             self._refuse(msg, refusal)
             return
+        if wanted == PairConfig.ROLLING:
+            self.roll_latched = None  # the operator asks to roll: a setpoint stream may drive it
         self._ack(msg, d.MAV_RESULT_ACCEPTED)
 
     def _start_rolling(self, now_s: float) -> Refusal | None:
@@ -112,13 +119,26 @@ class GcsRequests(PairCore):
             self._refuse(msg, refusal)
             return
         self.roll.roll_distance(msg.param1, msg.param2, now_s)
+        self.roll_latched = None
         self._ack(msg, d.MAV_RESULT_ACCEPTED)
         self.report(f"rolling {msg.param1:.2f} m at {msg.param2:.2f} rad/s")
 
     def _on_roll_setpoint(self, msg: Any, now_s: float) -> None:
         omega = (msg.body_rate_x, msg.body_rate_y, msg.body_rate_z)
         bad = self.roll.check_rate(omega)
-        refusal = Refusal(bad, False) if bad else self._start_rolling(now_s)
+        if not bad and not any(omega) and (self.config != PairConfig.ROLLING or self.roll.mode == "stopping"):
+            self.counters["zero_setpoints_ignored"] += 1  # "stay stopped": nothing to start or undo
+            return
+        if bad:
+            refusal: Refusal | None = Refusal(bad, False)
+        elif self.roll_latched is not None:
+            refusal = Refusal(
+                f"roll setpoint refused: the roll stopped ({self.roll_latched}); to roll again send "
+                "SET_CONFIGURATION ROLLING or ROLL_DISTANCE",
+                True,
+            )
+        else:
+            refusal = self._start_rolling(now_s)
         if refusal is None:
             self.roll.set_rate(omega, now_s)
             return

@@ -110,6 +110,8 @@ class PairController(GcsRequests, ProcedureDriver, RateLoop):
             self._found_docked(now_s)
         if self.controlling():
             self._watchdog(now_s)
+        elif self.safety_stop:
+            self._watch_recovery(now_s)
         if any(self.motor_hold) and now_s >= nx["hold"]:
             nx["hold"] = now_s + self.s.hold_period_s
             self._hold_without_imu(now_s)

@@ -69,6 +69,9 @@ class PairCore:
         self.roll = RollSupervisor(cfg.pair.cylinder_radius_m, settings.roll)
         self.safety_stop = False
         self.safety_reason = ""
+        # Why the last roll stopped without the operator asking (a safety stop, a setpoint stream
+        # gone quiet): until the operator asks to roll again by command, setpoints do not restart it.
+        self.roll_latched: str | None = None
         self.omega_P: Vec3 | None = None
         self._next = {"heartbeat": 0.0, "configuration": 0.0, "procedure": 0.0, "hold": 0.0, "timesync": 0.0}
         self._timesync_sent: dict[int, tuple[int, float]] = {}
@@ -81,6 +84,7 @@ class PairCore:
             "timesync_answered": 0,
             "motor_commands": 0,
             "motor_echoes": 0,
+            "zero_setpoints_ignored": 0,
         }
         self.transitions: list[tuple[float, str]] = []
         self.reports: list[str] = []
@@ -133,6 +137,8 @@ class PairCore:
             return
         self.config = new
         self.entered_s = now_s
+        if new != PairConfig.DOCKED:
+            self.roll_latched = None  # rolling (asked), docking, undocking, flying: a new start
         self.transitions.append((now_s, new.name))
         self.report(f"configuration {old.name} -> {new.name}: {why}")
         if new == PairConfig.DOCKING:

@@ -41,6 +41,7 @@ class RateLoop(PairCore):
         hz = settings.motor_echo_hz
         self._echo_period_s = 1.0 / hz if hz > 0.0 else 0.0
         self._echo_next_s = [-1e9, -1e9]  # companion clock: when each Cobot's next copy is due
+        self._recovery_reported = False  # "links back" said for the current safety stop
 
     def _pair_rate(self, gyro_B: Vec3) -> Vec3:
         return top_to_pair_rate(gyro_B) if self.imu == self.top else base_to_pair_rate(gyro_B)
@@ -87,6 +88,9 @@ class RateLoop(PairCore):
             if self.config == PairConfig.ROLLING:
                 omega_des = self.roll.update(now_s, omega[1])
                 ff = (0.0, self.j_contact_kg_m2 * self.roll.alpha_cmd_y_rad_s2, 0.0)
+                if self.roll.timed_out:  # an event: the setpoint stream went quiet mid-roll
+                    self.roll.timed_out = False
+                    self.roll_latched = self.roll.last_result
             elif self.config == PairConfig.UNDOCKING:
                 assert self.rate_procedure is not None
                 omega_des = self.rate_procedure
@@ -158,9 +162,9 @@ class RateLoop(PairCore):
             t_us = (self.last_imu_us or 0) + int((now_s - (lead.last_imu_s or now_s)) * 1e6)
             self._send_motors({0: ZERO_SPEEDS, 1: ZERO_SPEEDS}, t_us, zero_torque=True, now_s=now_s)
 
-    def _watchdog(self, now_s: float) -> None:
+    def _fault(self, now_s: float) -> str | None:
         lead = self.views[self.imu]
-        why = rolling_fault(
+        return rolling_fault(
             self.s.watchdog,
             now_s,
             [v.last_rx_s for v in self.views],
@@ -168,10 +172,26 @@ class RateLoop(PairCore):
             lead.last_imu_s,
             lead.sysid,
         )
+
+    def _watch_recovery(self, now_s: float) -> None:
+        """In a safety stop: say once when the links and the leading IMU are back (it stays stopped)."""
+        if self._recovery_reported or self._fault(now_s) is not None:
+            return
+        self._recovery_reported = True
+        self.report(
+            "safety stop: links and leading IMU back; the pair stays stopped (zero torque) until "
+            "the operator asks to roll (SET_CONFIGURATION ROLLING, ROLL_DISTANCE) or undock",
+            d.MAV_SEVERITY_NOTICE,
+        )
+
+    def _watchdog(self, now_s: float) -> None:
+        why = self._fault(now_s)
         if why is None:
             return
         self.safety_stop = True
         self.safety_reason = why
+        self.roll_latched = why
+        self._recovery_reported = False
         self.counters["safety_stops"] += 1
         self.motor_hold = [True, True]
         t_us = self.last_imu_us or 0

@@ -3,7 +3,8 @@
 Two ways to command a roll (both from the GCS):
 
 * SHAPESHIFTER_ROLL_SETPOINT, a body rate in P streamed at >= 2 Hz; the last one holds for
-  ``setpoint_timeout_s`` (1 s), then the roll stops.
+  ``setpoint_timeout_s`` (1 s), then the roll stops (``timed_out`` if it was moving: the
+  companion then waits for the operator to ask again).
 * MAV_CMD_SHAPESHIFTER_ROLL_DISTANCE (distance d, rate r): roll at omega_y = sign(d) r until the
   distance rolled since the command reaches |d|, then stop.
 
@@ -66,6 +67,7 @@ class RollSupervisor:
         self._last_update_s: float | None = None
         self._rest_since_s: float | None = None
         self.last_result = ""
+        self.timed_out = False  # the last setpoint roll stopped for want of setpoints (not asked)
 
     def reset(self) -> None:
         self.distance_m = 0.0
@@ -74,6 +76,7 @@ class RollSupervisor:
 
     def idle(self) -> None:
         self.mode = "idle"
+        self.timed_out = False
         self.omega_target = ZERO3
         self.omega_cmd = ZERO3
         self.alpha_cmd_y_rad_s2 = 0.0
@@ -111,6 +114,7 @@ class RollSupervisor:
             self.start_s = now_s
             self.start_distance_m = self.distance_m
         self.mode = "setpoint"
+        self.timed_out = False
         self.omega_target = omega_P
         self.last_setpoint_s = now_s
         self._rest_since_s = None
@@ -121,6 +125,7 @@ class RollSupervisor:
         if bad:
             return bad
         self.mode = "distance"
+        self.timed_out = False
         self.direction = 1.0 if distance_m > 0 else -1.0
         self.goal_m = self.distance_m + distance_m
         self.start_distance_m = self.distance_m
@@ -146,7 +151,10 @@ class RollSupervisor:
     def update(self, now_s: float, omega_meas_y_rad_s: float) -> Vec3:
         """The (ramped) rate to command now; switches to stopping on a goal or a setpoint timeout."""
         if self.mode == "setpoint" and now_s - self.last_setpoint_s > self.limits.setpoint_timeout_s:
+            # Stopping at a zero setpoint changes nothing: only a stop from a moving target counts.
+            moving = self.omega_target != ZERO3
             self.stop(now_s, f"roll stopped: no ROLL_SETPOINT for {self.limits.setpoint_timeout_s:.1f} s")
+            self.timed_out = moving
         elif self.mode == "distance":
             remaining = (self.goal_m - self.distance_m) * self.direction
             if remaining <= self.stopping_distance_m(self.omega_cmd[1]):

@@ -59,6 +59,7 @@ def test_setpoint_holds_then_times_out() -> None:
     assert r.mode == "stopping"
     assert r.omega_target == (0.0, 0.0, 0.0)
     assert "no ROLL_SETPOINT" in r.last_result
+    assert r.timed_out  # a stop nobody asked for: the companion latches it
     assert not r.at_rest(11.2, 0.01)  # still ramping down
     r.update(11.4, 0.0)
     assert r.at_rest(11.4, 0.01) is False
@@ -92,3 +93,17 @@ def test_bad_setpoints() -> None:
     assert bad is not None
     assert "above" in bad
     assert r.mode == "idle"
+
+
+def test_a_zero_setpoint_that_times_out_is_not_an_unasked_stop() -> None:
+    r = RollSupervisor(L, RollLimits(setpoint_timeout_s=1.0))
+    r.set_rate((0.0, 0.0, 0.0), 0.0)
+    r.update(0.5, 0.0)
+    r.update(1.1, 0.0)
+    assert r.mode == "stopping"
+    assert not r.timed_out
+    r.set_rate((0.0, 1.0, 0.0), 2.0)  # a new setpoint, or a distance, clears it
+    r.update(3.1, 1.0)
+    assert r.timed_out
+    assert r.roll_distance(1.0, 1.0, 3.2) is None
+    assert not r.timed_out
