@@ -16,11 +16,11 @@ Undocking: the pair is rolled back upright (the top Cobot above; roll angle = ro
 since docking, wrapped to +-pi) by the rolling controller, the PEMs are released on both, the base
 is disarmed, the top's offboard stream is aimed ``lift_height_m`` up, the top is lifted off with
 equal (torque-free) direct rotor speeds (the autopilot does not fly a docked vehicle: its
-controller idles while docked); once the interface has opened the top is force-disarmed (which
-hands its rotors back to the flight controller; it rests unlatched on the base) and re-armed in
-offboard, and climbs; the base turns back onto its feet (DOCK_PREPARE 0), and the top is handed
-back in AUTO.LOITER (``undocking.py``). Every wait has a timeout; a failure ends the procedure
-with its reason.
+controller idles while docked); once the interface has opened the companion lets go of its
+rotors and a DO_SET_MODE OFFBOARD hands them back to the flight controller (as PX4 does on every
+accepted mode change), which climbs; the base turns back onto its feet (DOCK_PREPARE 0), and the
+top is handed back in AUTO.LOITER (``undocking.py``). Every wait has a timeout; a failure ends
+the procedure with its reason.
 """
 
 from __future__ import annotations
@@ -36,7 +36,6 @@ from .offboard import OffboardSetpoint
 from .vehicle_view import PX4_MAIN_OFFBOARD, CobotView, delta_ned_m
 
 Vec3 = tuple[float, float, float]
-FORCE_DISARM = 21196.0  # MAV_CMD_COMPONENT_ARM_DISARM param2: disarm even if not landed
 
 
 @dataclass(frozen=True, slots=True)

@@ -3,9 +3,10 @@
 Phases: upright (roll the pair until the top Cobot is above, angle = rolled distance / l wrapped
 to +-pi, then hold still), release (both PEMs powered), disarm_base, lift (equal, torque-free
 direct rotor speeds on the top, ramped over 0.5 s, until the interface opens: the autopilot does
-not fly a docked vehicle), rearm (force-disarm the top, which hands its rotors back to its
-flight controller, then arm it again in offboard), climb (``lift_height_m`` above the base),
-base_right (DOCK_PREPARE 0), handback (top in AUTO.LOITER, offboard stream stopped).
+not fly a docked vehicle), climb (the companion lets go of the top's rotors and sends DO_SET_MODE
+OFFBOARD: as in PX4 an accepted mode change hands them back to the flight controller, which
+flies the offboard target ``lift_height_m`` above the base), base_right (DOCK_PREPARE 0),
+handback (top in AUTO.LOITER, offboard stream stopped).
 """
 
 from __future__ import annotations
@@ -18,7 +19,6 @@ from mavlink_dialect.generated import shapeshifter as d
 
 from .offboard import OffboardSetpoint
 from .procedures import (
-    FORCE_DISARM,
     Action,
     DirectSpeeds,
     DockingParams,
@@ -94,36 +94,26 @@ class Undocking(Sequencer):
             # The autopilot does not fly while docked: lift the top off with equal (torque-free)
             # rotor speeds, ramped up over 0.5 s, until the interface opens.
             if not top.docked:
-                # Free: stop lifting (it settles back on the base, unlatched) and force-disarm,
-                # which hands the rotors back to its flight controller (PX4 cannot tell a Cobot
-                # resting on its partner from one in the air, hence the force).
-                self._enter("rearm", now_s)
+                # Free: stop the direct speeds and hand the rotors back to the flight controller
+                # with a mode change (PX4 ends direct motor control on every accepted one, also
+                # to the mode already active); its offboard target is already the climb.
+                self._enter("climb", now_s)
                 return [
                     DirectSpeeds(self.top, None),
                     MotorHold(self.top, False),
-                    *self._cmd(self.top, d.MAV_CMD_COMPONENT_ARM_DISARM, (0.0, FORCE_DISARM), "disarm_top"),
+                    *self._cmd(
+                        self.top, d.MAV_CMD_DO_SET_MODE, set_mode_params(PX4_MAIN_OFFBOARD), "offboard"
+                    ),
                 ]
             if self._timed_out(now_s, 5.0):
                 return self._finish(False, f"undocking failed: Cobot {top.sysid} did not lift off")
             ramp = min(1.0, (now_s - self.phase_start_s) / 0.5)
             n = self.lift_speed_rad_s * math.sqrt(ramp)
             return [DirectSpeeds(self.top, (n, n, n, n))]
-        if self.phase == "rearm":
-            if self._accepted("disarm_top") and not top.armed and "arm_top" not in self.issued:
-                return self._cmd(self.top, d.MAV_CMD_COMPONENT_ARM_DISARM, (1.0,), "arm_top")
-            if self._accepted("arm_top") and top.armed:
-                self._enter("climb", now_s)
-                if not top.in_offboard:
-                    return self._cmd(
-                        self.top, d.MAV_CMD_DO_SET_MODE, set_mode_params(PX4_MAIN_OFFBOARD), "offboard"
-                    )
-                return []
-            if self._timed_out(now_s, 10.0):
-                return self._finish(False, f"undocking failed: Cobot {top.sysid} did not re-arm")
-            return []
         if self.phase == "climb":
             assert self.lift_target is not None
-            if top.local_ned_m is not None and top.local_ned_m[2] < self.lift_target[2] + 0.3:
+            up = top.local_ned_m is not None and top.local_ned_m[2] < self.lift_target[2] + 0.3
+            if up and self._accepted("offboard"):
                 self._enter("base_right", now_s)
                 return self._cmd(self.base, loader.CMD_DOCK_PREPARE, (0.0,), "dock_prepare_off")
             if self._timed_out(now_s, 30.0):

@@ -10,9 +10,11 @@ from companion.commands import RESULT_TIMEOUT, CommandSender
 from companion.offboard import TYPE_MASK_POSITION, TYPE_MASK_VELOCITY, OffboardSetpoint, OffboardStream
 from companion.procedures import (
     Command,
+    DirectSpeeds,
     Docking,
     DockingParams,
     Finished,
+    MotorHold,
     Offboard,
     PairSense,
     RateControl,
@@ -149,3 +151,38 @@ def test_undocking_refuses_to_release_until_upright() -> None:
         out += und.step(t, views, PairSense(2 * math.pi + 0.01, (0.0, 0.0, 0.0)))
         t += 0.04
     assert any(isinstance(a, Command) and a.command == loader.CMD_PEM and a.params[0] == 0.0 for a in out)
+
+
+def test_undocking_hands_the_lifted_top_back_by_a_mode_change_not_a_disarm() -> None:
+    views = _views()
+    top, base = views
+    top.docked = base.docked = True
+    top.custom_mode = 6 << 16
+    und = Undocking(1, 0, DockingParams(), 2574730.0, lift_speed_rad_s=500.0)
+    sense = PairSense(0.0, (0.0, 0.0, 0.0))
+    out: list[object] = []
+    t = 0.0
+    while und.phase != "lift" and t < 5.0:  # upright, release, disarm the base
+        out += und.step(t, views, sense)
+        for c in (a for a in out if isinstance(a, Command)):
+            und.on_result(c.tag, d.MAV_RESULT_ACCEPTED)
+        t += 0.04
+    assert und.phase == "lift"
+    lift = und.step(t + 0.6, views, sense)
+    speeds = next(a for a in lift if isinstance(a, DirectSpeeds))
+    assert speeds.speeds_rad_s == (500.0, 500.0, 500.0, 500.0)  # equal: no torque
+    top.docked = False  # the interface opened
+    free = und.step(t + 0.7, views, sense)
+    assert DirectSpeeds(0, None) in free
+    assert MotorHold(0, False) in free
+    cmds = [a for a in free if isinstance(a, Command)]
+    assert [(c.index, c.command, c.params[1]) for c in cmds] == [(0, d.MAV_CMD_DO_SET_MODE, 6.0)]
+    assert not any(isinstance(a, Command) and a.command == d.MAV_CMD_COMPONENT_ARM_DISARM and a.index == 0
+                   for a in out + lift + free)  # fmt: skip
+    # It climbs once the mode change is accepted and it is up.
+    assert und.phase == "climb"
+    und.on_result("offboard", d.MAV_RESULT_ACCEPTED)
+    top.local_ned_m = (0.0, 0.0, -3.4)
+    nxt = und.step(t + 2.0, views, sense)
+    assert und.phase == "base_right"
+    assert any(isinstance(a, Command) and a.command == loader.CMD_DOCK_PREPARE for a in nxt)

@@ -1,6 +1,8 @@
 """End to end: the real SITL (``shapeshifter sitl --lockstep``) and the companion as subprocesses on
 free ports, a pymavlink GCS in the test. Both Cobots take off, the base lands, they dock, the pair
-rolls 10 m along +x on flat Titan at a commanded rate and stops, undocks, both fly and land; and
+rolls 10 m along +x on flat Titan at a commanded rate and stops, undocks (the top lifted off by
+direct motor commands, then handed to its flight controller by DO_SET_MODE OFFBOARD: it stays
+armed), both fly and land; and
 killing the companion while rolling lets the vehicles' own motor timeout stop the rotors.
 
 Tolerances (stated here, checked below): during the roll's cruise the measured body rate about
@@ -83,6 +85,7 @@ class Mission:
         self.texts: list[tuple[int, str]] = []
         self.imu_top: list[tuple[float, float]] = []  # (vehicle time s, omega_y in P)
         self.record_imu = False
+        self.top_disarmed_undocking = 0  # heartbeats of Cobot 1 disarmed while UNDOCKING
 
     def _log(self, name: str) -> IO[bytes]:
         return self._files.enter_context(open(self.tmp / name, "wb"))
@@ -102,6 +105,8 @@ class Mission:
             self.texts.append((s, str(m.text)))
         elif t == "HIGHRES_IMU" and s == 1 and self.record_imu:
             self.imu_top.append((m.time_usec * 1e-6, -m.ygyro))  # top FRD: y_top = -y_P
+        elif t == "HEARTBEAT" and s == 1 and self.config() == PairConfig.UNDOCKING:
+            self.top_disarmed_undocking += not m.base_mode & d.MAV_MODE_FLAG_SAFETY_ARMED
 
     def vehicle_time_s(self) -> float:
         m = self.last.get((1, "HIGHRES_IMU")) or self.last.get((1, "ATTITUDE"))
@@ -236,6 +241,9 @@ def test_fly_dock_roll_10m_undock_fly_land(mission: Mission) -> None:
     m.wait(lambda: m.config() == PairConfig.SINGLE_FLIGHT, 60, "SINGLE_FLIGHT after undocking")
     assert any("undocking done" in t for s, t in m.texts if s == COMPANION), m.texts[-10:]
     assert m.alt_m(1) > 1.0
+    # The top was handed from direct motor commands to its flight controller by a mode change,
+    # not by disarming it (it stayed armed throughout).
+    assert m.top_disarmed_undocking == 0
     # Both fly, then land.
     m.takeoff(2)
     m.wait(lambda: m.alt_m(2) > 2.0, 30, "base airborne again")
