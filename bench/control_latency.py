@@ -242,7 +242,9 @@ class Side:
         if self.proc.poll() is None:
             self.proc.terminate()
             self.proc.wait(5)
-        inside: dict[str, float] = json.loads(self.stats.read_text())["imu_to_motor_commands_us"]
+        stats = json.loads(self.stats.read_text())
+        inside: dict[str, float] = stats["imu_to_motor_commands_us"]
+        inside["pi_steps"] = stats["controller"]["imu_steps"]  # IMU samples the PI ran on (ROLLING)
         return inside
 
 
@@ -290,6 +292,7 @@ def main() -> int:
             "p99_ms": round(inside["p99"] / 1000.0, 4),
             "max_ms": round(inside["max"] / 1000.0, 4),
             "inside_samples": inside["n"],
+            "pi_steps": inside["pi_steps"],
             "loopback_p50_ms": round(pct(ours.lat, 0.50), 4),
             "loopback_p99_ms": round(pct(ours.lat, 0.99), 4),
             "loopback_max_ms": round(max(ours.lat), 4) if ours.lat else None,
@@ -301,6 +304,7 @@ def main() -> int:
             "no_echo_p50_ms": round(inside_peer["p50"] / 1000.0, 4),
             "no_echo_p99_ms": round(inside_peer["p99"] / 1000.0, 4),
             "no_echo_loopback_p99_ms": round(pct(peer.lat, 0.99), 4),
+            "no_echo_pi_steps": inside_peer["pi_steps"],
             "no_echo_gcs_motor_echoes": sum(peer.echoes.values()),
             "relay_p50_ms": round(pct(base_lat, 0.50), 4),
             "relay_p99_ms": round(pct(base_lat, 0.99), 4),
