@@ -202,7 +202,7 @@ def _spool_up(
     small speed difference (a torque, as a rate loop commands on gyro noise), then hold. Returns
     the positions while the Cobot is on the ground."""
     steps = round(seconds / 0.001)
-    grounded = []
+    grounded: list[tuple[float, ...]] = []
     for k in range(steps):
         n = n_to * (k + 1) / steps
         w.set_rotor_speed_cmd(index, (n * (1 + skew), n * (1 - skew), n * (1 + skew), n * (1 - skew)))

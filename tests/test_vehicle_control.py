@@ -204,7 +204,7 @@ def fly(
     w = World(CFG, cobot_count=2, seed=seed)
     store = make_store(CFG, index + 1)
     gains = build_gains(store, CFG, reversed_spin=index == w.base_index)
-    cm = Commander(store, HOVER_N, home_ned_m=w.estimate(index).p_ned_m)
+    cm = Commander(store, HOVER_N, CFG.world.gravity_m_s2, home_ned_m=w.estimate(index).p_ned_m)
     cs = ControlState()
     dt = 0.004
     trace = []
@@ -218,7 +218,10 @@ def fly(
         while pending and w.t_s >= pending[0][0] - 1e-9:
             pending.pop(0)[1](cm, s)
         sp = cm.update(s, dt)
-        cs, out = control_step(gains, cs, sp, s.p_ned_m, s.v_ned_m_s, s.q_ned_frd, imu.gyro_B_rad_s, dt)
+        cs, out = control_step(
+            gains, cs, sp, s.p_ned_m, s.v_ned_m_s, s.q_ned_frd, imu.gyro_B_rad_s, dt,
+            cm.constraints, cm.landed,
+        )  # fmt: skip
         cm.last_thrust_cmd_N = out.thrust_sp_N
         w.set_rotor_speed_cmd(index, out.rotor_speed_rad_s)
         w.step(dt)

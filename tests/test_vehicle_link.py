@@ -20,6 +20,7 @@ from sitl_models.energy.range_table import range_remaining_m
 from sitl_models.sim_loop import LoopOptions, SimLoop
 from sitl_models.vehicle.link import Signing, UdpMavLink, read_key_file
 from sitl_models.vehicle.params import INT32, REAL32, decode_bytewise, encode_bytewise
+from sitl_models.vehicle.quat import Quat, Vec3
 from sitl_models.vehicle.vehicle import Vehicle
 from sitl_models.world import World
 
@@ -484,7 +485,7 @@ def test_docked_rolling_attitude_reports_each_cobots_own_attitude_and_rates(dire
     try:
         for i, c in enumerate(rig.api):
             assert rig.command(c, mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 1, target=i + 1).result == 0
-        truth: dict[tuple[int, int], tuple[tuple[float, ...], tuple[float, ...]]] = {}
+        truth: dict[tuple[int, int], tuple[Quat, Vec3]] = {}
         seq = 0
         for k in range(round(1.5 / rig.loop.opt.tick_s)):
             if direct and k % 10 == 0:  # keep the motor commands fresh (SIM_MOTOR_TO 0.1 s)

@@ -152,12 +152,13 @@ def _deterministic_run(seed: int) -> list[tuple[str, tuple[float, ...]]]:
 
     try:
         sitl.start()
-        client.pump(60.0, on_request=script, until=int(2.5e9))
+        client.pump(60.0, on_request=script, until=int(4.0e9))
     finally:
         sitl.stop()
         client.close()
-    out = [x for x in client.telemetry[0] if x[1][0] <= (2_400_000 if x[0] == "HIGHRES_IMU" else 2400)]
-    assert any(k == "LOCAL_POSITION_NED" and v[3] < -1.0 for k, v in out)  # it took off
+    out = [x for x in client.telemetry[0] if x[1][0] <= (3_900_000 if x[0] == "HIGHRES_IMU" else 3900)]
+    # it took off (after PX4's spool-up, COM_SPOOLUP_TIME 1 s from arming, and the thrust ramp)
+    assert any(k == "LOCAL_POSITION_NED" and v[3] < -1.0 for k, v in out)
     return out
 
 

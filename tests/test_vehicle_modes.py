@@ -38,7 +38,7 @@ def sensed(
 
 
 def commander() -> Commander:
-    return Commander(make_store(CFG, 1), HOVER_N)
+    return Commander(make_store(CFG, 1), HOVER_N, CFG.world.gravity_m_s2)
 
 
 def mode_of(c: Commander) -> FlightMode:
@@ -114,14 +114,14 @@ def test_no_disarm_in_the_air_unless_forced() -> None:
     c = commander()
     c.arm(sensed())
     c.takeoff(sensed(), None)
-    for k in range(200):  # lift off: the detector needs 0.1 s without contact
+    for k in range(400):  # spool-up (COM_SPOOLUP_TIME 1 s), then lift-off: 0.1 s without contact
         c.update(sensed(t=k * 0.004, z=-1.0, on_ground=False), 0.004)
     assert not c.landed
-    out = c.disarm(sensed(t=1.0, z=-1.0, on_ground=False), force=False)
+    out = c.disarm(sensed(t=1.6, z=-1.0, on_ground=False), force=False)
     assert out.result == TEMP_REJECTED
     assert "not landed" in out.reason
     assert c.armed
-    assert c.disarm(sensed(t=1.0, z=-1.0, on_ground=False), force=True).result == ACCEPTED
+    assert c.disarm(sensed(t=1.6, z=-1.0, on_ground=False), force=True).result == ACCEPTED
     assert not c.armed
 
 
@@ -132,7 +132,11 @@ def test_takeoff_needs_arming_and_no_dock() -> None:
     assert c.takeoff(sensed(dock_pose=True), None).result == TEMP_REJECTED
     assert c.takeoff(sensed(), None).result == ACCEPTED
     assert c.mode is FlightMode.TAKEOFF
-    assert isinstance(c.update(sensed(), 0.004), TrajectorySetpoint)
+    # PX4's spool-up: the rotors idle COM_SPOOLUP_TIME after arming, then the climb starts
+    spool = c.params.get("COM_SPOOLUP_TIME")
+    assert isinstance(c.update(sensed(), 0.004), Idle)
+    assert isinstance(c.update(sensed(t=spool - 0.01), 0.004), Idle)
+    assert isinstance(c.update(sensed(t=spool), 0.004), TrajectorySetpoint)
 
 
 def test_offboard_needs_a_fresh_stream() -> None:
@@ -219,14 +223,15 @@ def test_battery_warnings_and_low_battery_action() -> None:
     c.params.set("COM_LOW_BAT_ACT", 3)
     c.arm(sensed())
     c.takeoff(sensed(), None)
-    for k in range(100):
+    for k in range(400):  # spool-up 1 s, then in the air
         c.update(sensed(t=k * 0.004, z=-2.0, on_ground=False), 0.004)
-    c.update(sensed(t=1.0, z=-2.0, on_ground=False, battery=0.1), 0.004)
+    assert not c.landed
+    c.update(sensed(t=2.0, z=-2.0, on_ground=False, battery=0.1), 0.004)
     assert c.battery_level == 1
     assert any("low" in t for _, t in c.outbox)
-    c.update(sensed(t=1.1, z=-2.0, on_ground=False, battery=0.06), 0.004)
+    c.update(sensed(t=2.1, z=-2.0, on_ground=False, battery=0.06), 0.004)
     assert c.mode is FlightMode.RTL
-    c.update(sensed(t=1.2, z=-2.0, on_ground=False, battery=0.04), 0.004)
+    c.update(sensed(t=2.2, z=-2.0, on_ground=False, battery=0.04), 0.004)
     assert mode_of(c) is FlightMode.LAND
 
 

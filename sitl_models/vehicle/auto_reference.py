@@ -4,8 +4,9 @@ part that matters for Titan, where a 45 deg tilt gives only g tan 45 = 1.35 m/s^
 
 Horizontal and vertical parts are shaped separately: speed toward the target is
 ``min(v_max, sqrt(2 a d))`` (so it brakes to a stop at the target), and the reference velocity
-moves toward it by at most ``a dt`` per step. The output is a position with a velocity
-feedforward, i.e. a PX4 trajectory setpoint.
+moves toward it by at most ``a dt`` per step. The output is a position with velocity and
+acceleration feedforwards, i.e. a PX4 trajectory setpoint (the commander feeds the vertical
+acceleration forward: horizontally the trapezoid's steps would step the tilt).
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ class Limits:
 class Reference:
     p_ned_m: Vec3
     v_ned_m_s: Vec3
+    a_ned_m_s2: Vec3 = (0.0, 0.0, 0.0)  # of the last step (the velocity change / dt, within the limits)
 
 
 def stopping_point(p: Vec3, v: Vec3, lim: Limits) -> Vec3:
@@ -78,7 +80,15 @@ def advance(ref: Reference, target: Vec3, lim: Limits, dt_s: float) -> Reference
     if (np_[2] - target[2]) * (p[2] - target[2]) < 0.0:
         np_ = (np_[0], np_[1], target[2])
         vz = 0.0
-    return Reference((np_[0], np_[1], np_[2]), (vx, vy, vz))
+    acc: Vec3 = (0.0, 0.0, 0.0)
+    if dt_s > 0.0:
+        axy, az = lim.a_xy_m_s2, lim.a_z_m_s2
+        acc = (
+            min(max((vx - v[0]) / dt_s, -axy), axy),
+            min(max((vy - v[1]) / dt_s, -axy), axy),
+            min(max((vz - v[2]) / dt_s, -az), az),
+        )
+    return Reference((np_[0], np_[1], np_[2]), (vx, vy, vz), acc)
 
 
 def reached(ref: Reference, target: Vec3, tol_m: float = 0.05) -> bool:

@@ -5,8 +5,10 @@ No I/O and no clock of its own: every call carries the vehicle time. Requests re
 the mode into the setpoint for the flight controller. Messages for the operator collect in
 ``outbox`` as (MAV_SEVERITY, text).
 
-Emulated: arm/disarm with PX4's refusals (no disarm in the air unless forced with 21196), takeoff
-to MIS_TAKEOFF_ALT (or a given AMSL altitude), Hold (loiter at the stopping point, or a
+Emulated: arm/disarm with PX4's refusals (no disarm in the air unless forced with 21196), PX4's
+take-off handling (``takeoff.py``: idle for COM_SPOOLUP_TIME after arming, then a thrust ramp over
+MPC_TKO_RAMP_T; ``constraints`` carries the ramp's limits to the flight controller), takeoff
+to MIS_TAKEOFF_ALT (or a given AMSL altitude) at MPC_TKO_SPEED, Hold (loiter at the stopping point, or a
 reposition target), Land (descend at MPC_LAND_SPEED, auto-disarm COM_DISARM_LAND after landing),
 Return (climb to RTL_RETURN_ALT above home, fly home at MPC_XY_CRUISE, land), Offboard (needs a
 fresh setpoint stream to enter; falls back to COM_OBL_RC_ACT after COM_OF_LOSS_T without one),
@@ -24,9 +26,10 @@ from .auto_reference import Limits, Reference, advance, reached, stopping_point
 from .flight_controller import AttitudeSetpoint, Idle, RateSetpoint, Setpoint, Stop
 from .land_detector import LandState, land_detect
 from .params import ParamStore
-from .position_control import NAN, TrajectorySetpoint
+from .position_control import FREE, NAN, Constraints, TrajectorySetpoint
 from .px4_modes import FlightMode
-from .quat import Quat, Vec3
+from .quat import Quat, Vec3, yaw_of
+from .takeoff import TakeoffPhase, TakeoffState, on_the_ground, takeoff_step
 
 ACCEPTED = mavlink.MAV_RESULT_ACCEPTED
 TEMP_REJECTED = mavlink.MAV_RESULT_TEMPORARILY_REJECTED
@@ -74,6 +77,7 @@ class _Auto:
 class Commander:
     params: ParamStore
     hover_thrust_N: float
+    gravity_m_s2: float
     home_ned_m: Vec3 = (0.0, 0.0, 0.0)
     armed: bool = False
     mode: FlightMode = FlightMode.HOLD
@@ -89,6 +93,8 @@ class Commander:
     battery_level: int = 0  # 0 ok, 1 low, 2 critical, 3 emergency
     home_changed: bool = True
     last_thrust_cmd_N: float = 0.0
+    takeoff_state: TakeoffState = field(default_factory=TakeoffState)
+    constraints: Constraints = FREE  # this tick's limits for the flight controller (take-off ramp)
     outbox: list[tuple[int, str]] = field(default_factory=list)
     _auto: _Auto | None = None
     _last: Sensed | None = None
@@ -101,12 +107,13 @@ class Commander:
     def _say(self, severity: int, text: str) -> None:
         self.outbox.append((severity, text))
 
-    def _limits(self, cruise: bool = False) -> Limits:
+    def _limits(self, cruise: bool = False, v_up_m_s: float = math.inf) -> Limits:
         g = self.params.get
         v_xy = g("MPC_XY_CRUISE") if cruise else g("MPC_XY_VEL_MAX")
+        v_up = g("MPC_TKO_SPEED") if self.mode is FlightMode.TAKEOFF else g("MPC_Z_VEL_MAX_UP")
         return Limits(
             v_xy_m_s=min(v_xy, g("MPC_XY_VEL_MAX")),
-            v_up_m_s=g("MPC_TKO_SPEED") if self.mode is FlightMode.TAKEOFF else g("MPC_Z_VEL_MAX_UP"),
+            v_up_m_s=max(0.0, min(v_up, v_up_m_s)),
             v_dn_m_s=g("MPC_Z_VEL_MAX_DN"),
             a_xy_m_s2=g("MPC_ACC_HOR"),
             a_z_m_s2=min(g("MPC_ACC_UP_MAX"), g("MPC_ACC_DOWN_MAX")),
@@ -242,36 +249,54 @@ class Commander:
             self.last_thrust_cmd_N,
             self.hover_thrust_N,
         )
+        self.constraints = FREE
         if not self.armed:
             self.engaged = False
+            self.takeoff_state = TakeoffState()
             return Stop()
-        if s.docked or s.dock_pose:
-            self.engaged = False
-            return Stop()
+        docked = s.docked or s.dock_pose
         if not self.landed:
             self.flown_since_arming = True
-        sp = self._mode_setpoint(s, dt_s)
+        wants = self.landed and not docked and self._wants_lift(s)
+        self._takeoff_handling(s, dt_s, wants)
+        if docked:
+            self.engaged = False
+            return Stop()
         if self.landed:
-            wants = self._wants_lift(sp, s)
-            if self.engaged and not wants:
+            run = wants and self.takeoff_state.phase >= TakeoffPhase.RAMPUP
+            if self.engaged and not run:
                 self.engaged = False
                 self.landed_t_s = s.t_s
                 if self.flown_since_arming:
                     self._say(SEV_INFO, "Landing detected")
-            elif not self.engaged and wants:
-                self.engaged = True
+            else:
+                self.engaged = run
         else:
             self.engaged = True
         if self.landed and not self.engaged:
             self._auto_disarm(s)
             return Idle() if self.armed else Stop()
+        sp = self._mode_setpoint(s, dt_s)
+        if self.landed and isinstance(sp, TrajectorySetpoint):
+            return on_the_ground(sp, yaw_of(s.q_ned_frd))
         return sp
 
-    def _wants_lift(self, sp: Setpoint, s: Sensed) -> bool:
+    def _takeoff_handling(self, s: Sensed, dt_s: float, wants: bool) -> None:
+        """PX4's TakeoffHandling (``takeoff.py``): the phase, and this tick's limits."""
+        skip = self.mode is FlightMode.OFFBOARD and isinstance(
+            self.offboard_sp, AttitudeSetpoint | RateSetpoint
+        )
+        self.takeoff_state, self.constraints = takeoff_step(
+            self.takeoff_state, self.params, s.t_s, dt_s, self.landed, wants, skip,
+            self.mode is FlightMode.TAKEOFF, self.hover_thrust_N, self.gravity_m_s2,
+        )  # fmt: skip
+
+    def _wants_lift(self, s: Sensed) -> bool:
         if self.mode is FlightMode.TAKEOFF:
             return True
         if self.mode is not FlightMode.OFFBOARD:
             return False
+        sp = self.offboard_sp
         if isinstance(sp, TrajectorySetpoint):
             vz, z, az = sp.v_ned_m_s[2], sp.p_ned_m[2], sp.a_ned_m_s2[2]
             return (
@@ -300,7 +325,9 @@ class Commander:
                 v_ned_m_s=(a.ref.v_ned_m_s[0], a.ref.v_ned_m_s[1], land_v),
             )
         cruise = mode in (FlightMode.RTL, FlightMode.HOLD)  # Return and reposition at MPC_XY_CRUISE
-        a.ref = advance(a.ref, a.target, self._limits(cruise), dt_s)
+        # the take-off reference climbs no faster than the ramp lets the Cobot (it waits for it)
+        v_up = self.constraints.speed_up_m_s if mode is FlightMode.TAKEOFF else math.inf
+        a.ref = advance(a.ref, a.target, self._limits(cruise, v_up), dt_s)
         if (
             mode is FlightMode.TAKEOFF
             and reached(a.ref, a.target, 0.05)
@@ -316,7 +343,9 @@ class Commander:
             elif a.rtl_phase == "return":
                 a.rtl_phase = "land"
                 self._say(SEV_INFO, "Return: landing at home")
-        return TrajectorySetpoint(p_ned_m=a.ref.p_ned_m, v_ned_m_s=a.ref.v_ned_m_s)
+        return TrajectorySetpoint(
+            p_ned_m=a.ref.p_ned_m, v_ned_m_s=a.ref.v_ned_m_s, a_ned_m_s2=(NAN, NAN, a.ref.a_ned_m_s2[2])
+        )
 
     def _offboard_lost(self, s: Sensed) -> None:
         act = self.params.get_int("COM_OBL_RC_ACT")

@@ -14,7 +14,14 @@ from dataclasses import dataclass, field
 
 from .attitude_control import AttitudeGains, attitude_rate_sp
 from .mixer import Mixer, MixerOutput, allocate
-from .position_control import PositionGains, PositionState, TrajectorySetpoint, position_step
+from .position_control import (
+    FREE,
+    Constraints,
+    PositionGains,
+    PositionState,
+    TrajectorySetpoint,
+    position_step,
+)
 from .quat import Quat, Vec3, yaw_of
 from .rate_control import RateGains, RateState, rate_step
 
@@ -117,8 +124,13 @@ def control_step(
     q_ned_frd: Quat,
     gyro_B_rad_s: Vec3,
     dt_s: float,
+    limits: Constraints = FREE,
+    landed: bool = False,
 ) -> tuple[ControlState, ControlOutput]:
-    """Run the cascade from the level the setpoint names down to the four rotor speeds."""
+    """Run the cascade from the level the setpoint names down to the four rotor speeds.
+
+    ``limits``: this cycle's constraints (takeoff ramp); ``landed``: the land detector's state,
+    which holds the rate integrators at zero (PX4 RateControl does not integrate while landed)."""
     gyro = gyro_lowpass(state.gyro_lp_rad_s, gyro_B_rad_s, dt_s, gains.gyro_cutoff_hz)
     if isinstance(setpoint, Stop | Idle):
         n = gains.idle_speed_rad_s if isinstance(setpoint, Idle) else 0.0
@@ -142,6 +154,7 @@ def control_step(
             gains.mass_kg,
             gains.gravity_m_s2,
             dt_s,
+            limits,
         )
         q_sp = ta.q_sp_ned_frd
         thrust = ta.thrust_N
@@ -162,6 +175,7 @@ def control_step(
         dt_s,
         saturated_rp=state.saturated_rp,
         saturated_yaw=state.saturated_yaw,
+        landed=landed,
     )
     mix: MixerOutput = allocate(gains.mixer, thrust, tau)
     state = ControlState(pos_state, rate_state, gyro, yaw_hold, mix.saturated_rp, mix.saturated_yaw)

@@ -13,6 +13,19 @@ feedforward. Then, as PX4's ``_accelerationControl``:
 with vertical priority under the thrust limit, a horizontal margin, and PX4's anti-windup
 (vertical: stop integrating into saturation; horizontal: Rundqwist tracking, gain 2 / P).
 Gravity g and the mass come from the configuration (Titan's 1.352 m/s^2 by default).
+
+Not in PX4: the air drag the Cobot feels at its estimated velocity is fed forward,
+
+    a_sp += 1/2 C_d rho A(u) |v| v / m,   A(u) = w h |u_x| + 2l h |u_y| + 2l w |u_z|
+
+(u the unit velocity in the heading frame; the box the physics uses, docs/physics.md), scaled by
+SIM_DRAG_FF. On Earth this is small; in Titan's air a Cobot climbing at 1.5 m/s feels twice its
+weight in drag, more than PX4's integrator (clamped at one weight) can hold, so without it the
+climb falls short of MPC_TKO_SPEED and the wound-up integrator overshoots at the top.
+
+``Constraints`` are PX4's per-cycle limits on top of the gains (vehicle_constraints and the
+takeoff ramp): an upward speed limit (negative during the ramp's start: a descent setpoint, so
+the thrust starts from zero), a thrust floor and a tilt limit.
 """
 
 from __future__ import annotations
@@ -56,6 +69,20 @@ class PositionGains:
     thrust_min_N: float = 0.16  # MPC_THR_MIN x max thrust
     thrust_max_N: float = 32.0  # MPC_THR_MAX x max thrust
     thrust_xy_margin_N: float = 9.6  # MPC_THR_XY_MARG x max thrust
+    # 1/2 C_d rho x the box's areas (w h, 2l h, 2l w) x SIM_DRAG_FF [N s^2/m^2]; 0: no drag feedforward
+    drag_ff_N_s2_m2: Vec3 = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True, slots=True)
+class Constraints:
+    """Limits of this cycle (PX4 vehicle_constraints, takeoff ramp). NaN / inf: the gains' own."""
+
+    speed_up_m_s: float = math.inf  # upward velocity limit (also below the gains'); < 0 asks a descent
+    thrust_min_N: float = NAN  # collective thrust floor
+    tilt_max_rad: float = NAN
+
+
+FREE = Constraints()
 
 
 @dataclass(frozen=True, slots=True)
@@ -134,6 +161,21 @@ def body_z_to_attitude(body_z: Vec3, yaw_rad: float) -> Quat:
     return from_dcm_columns(bx, by, bz)
 
 
+def drag_feedforward_m_s2(coeff_N_s2_m2: Vec3, v_ned_m_s: Vec3, yaw_rad: float, mass_kg: float) -> Vec3:
+    """The acceleration that cancels the air drag at ``v_ned_m_s`` (NED, along v): module doc.
+
+    ``coeff`` holds 1/2 C_d rho A for the box's front (x), side (y) and top (z) faces; the
+    velocity is taken in the heading frame (the Cobot flies near level)."""
+    vx, vy, vz = v_ned_m_s
+    speed = math.sqrt(vx * vx + vy * vy + vz * vz)
+    if speed < 1e-6 or not math.isfinite(speed):
+        return (0.0, 0.0, 0.0)
+    c, s = (math.cos(yaw_rad), math.sin(yaw_rad)) if math.isfinite(yaw_rad) else (1.0, 0.0)
+    fwd, side = c * vx + s * vy, -s * vx + c * vy
+    k = (coeff_N_s2_m2[0] * abs(fwd) + coeff_N_s2_m2[1] * abs(side) + coeff_N_s2_m2[2] * abs(vz)) / mass_kg
+    return (k * vx, k * vy, k * vz)
+
+
 def position_step(
     gains: PositionGains,
     state: PositionState,
@@ -144,6 +186,7 @@ def position_step(
     mass_kg: float,
     gravity_m_s2: float,
     dt_s: float,
+    limits: Constraints = FREE,
 ) -> tuple[PositionState, ThrustAttitude]:
     """One position/velocity/acceleration step (PX4 PositionControl::update)."""
     g = gravity_m_s2
@@ -165,7 +208,8 @@ def position_step(
         )
         vel_sp[0], vel_sp[1] = vx, vy
     if not math.isnan(vel_sp[2]):
-        vel_sp[2] = min(max(vel_sp[2], -gains.vel_max_up_m_s), gains.vel_max_dn_m_s)
+        up = min(gains.vel_max_up_m_s, limits.speed_up_m_s)
+        vel_sp[2] = min(max(vel_sp[2], -up), max(gains.vel_max_dn_m_s, -up))
     # velocity loop
     vi = list(state.vel_int_m_s2)
     vi[2] = min(max(vi[2], -g), g)
@@ -177,14 +221,20 @@ def position_step(
     acc_sp = [sp.a_ned_m_s2[k] for k in range(3)]
     acc_sp = [_add_if_not_nan(acc_sp[k], acc_vel[k]) for k in range(3)]
     acc_sp = [_zero_if_nan(a) for a in acc_sp]
+    cd = gains.drag_ff_N_s2_m2
+    if cd[0] > 0.0 or cd[1] > 0.0 or cd[2] > 0.0:
+        ff = drag_feedforward_m_s2(cd, v_ned_m_s, yaw_sp_rad, mass_kg)
+        acc_sp = [acc_sp[0] + ff[0], acc_sp[1] + ff[1], acc_sp[2] + ff[2]]
     # acceleration -> thrust vector (decoupled horizontal and vertical, PX4's default)
+    tilt_max = gains.tilt_max_rad if math.isnan(limits.tilt_max_rad) else limits.tilt_max_rad
+    t_max = gains.thrust_max_N
+    t_min = gains.thrust_min_N if math.isnan(limits.thrust_min_N) else limits.thrust_min_N
     bz = normalized((-acc_sp[0], -acc_sp[1], g))
-    bz = limit_tilt(bz, gains.tilt_max_rad)
+    bz = limit_tilt(bz, tilt_max)
     f_ned_z = mass_kg * (acc_sp[2] - g)
     cos_tilt = bz[2]
-    collective = min(f_ned_z / cos_tilt, -gains.thrust_min_N)
+    collective = min(f_ned_z / cos_tilt, -t_min)
     thr = [bz[0] * collective, bz[1] * collective, bz[2] * collective]
-    t_max, t_min = gains.thrust_max_N, gains.thrust_min_N
     if (thr[2] >= -t_min and vel_err[2] >= 0.0) or (thr[2] <= -t_max and vel_err[2] <= 0.0):
         vel_err[2] = 0.0
     # vertical priority, horizontal margin

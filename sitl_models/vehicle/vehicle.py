@@ -80,7 +80,9 @@ class Vehicle:
         self.max_thrust_N = cfg.cobot.max_thrust_total_N
         self.geo = GeoOrigin.of(cfg.world)
         self.sample()
-        self.commander = Commander(self.params, self.hover_N, home_ned_m=self._est.p_ned_m)
+        self.commander = Commander(
+            self.params, self.hover_N, cfg.world.gravity_m_s2, home_ned_m=self._est.p_ned_m
+        )
         self.ctrl = ControlState()
         self.ctrl_out = ControlOutput((0.0, 0.0, 0.0, 0.0), 0.0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), None)
         energy_range.warm_up(cfg)
@@ -227,7 +229,16 @@ class Vehicle:
             if not c.armed:
                 sp = Stop()
             self.ctrl, self.ctrl_out = control_step(
-                self.gains, self.ctrl, sp, s.p_ned_m, s.v_ned_m_s, s.q_ned_frd, imu.gyro_B_rad_s, dt_s
+                self.gains,
+                self.ctrl,
+                sp,
+                s.p_ned_m,
+                s.v_ned_m_s,
+                s.q_ned_frd,
+                imu.gyro_B_rad_s,
+                dt_s,
+                c.constraints,
+                c.landed,
             )
         c.last_thrust_cmd_N = self.ctrl_out.thrust_sp_N
         self.world.set_rotor_speed_cmd(self.index, self.ctrl_out.rotor_speed_rad_s)

@@ -47,6 +47,7 @@ def default_specs(cfg: SimConfig, sysid: int) -> list[ParamSpec]:
         i("MAV_COMP_ID", 1, 1, 250, "MAVLink component id", readonly=True),
         f("MIS_TAKEOFF_ALT", 2.5, 0.5, 100.0, "takeoff altitude above home [m]"),
         f("COM_OF_LOSS_T", 1.0, 0.0, 60.0, "offboard setpoint loss timeout [s of vehicle time]"),
+        f("COM_SPOOLUP_TIME", 1.0, 0.0, 30.0, "rotors idle this long after arming before a take-off [s]"),
         i(
             "COM_OBL_RC_ACT",
             0,
@@ -107,8 +108,10 @@ def default_specs(cfg: SimConfig, sysid: int) -> list[ParamSpec]:
         f("MPC_ACC_UP_MAX", 2.0, 0.2, 15.0, "auto-mode upward acceleration [m/s^2]"),
         f("MPC_ACC_DOWN_MAX", 1.0, 0.2, 15.0, "auto-mode downward acceleration [m/s^2] (< g)"),
         f("MPC_TKO_SPEED", 1.5, 1.0, 5.0, "takeoff climb rate [m/s]"),
+        f("MPC_TKO_RAMP_T", 3.0, 0.0, 5.0, "take-off thrust ramp: upward speed limit ramp time [s]"),
         f("MPC_LAND_SPEED", 0.7, 0.3, 4.0, "landing descent rate [m/s]"),
         f("MPC_TILTMAX_AIR", 45.0, 20.0, 89.0, "tilt limit [deg]"),
+        f("MPC_TILTMAX_LND", 12.0, 5.0, 89.0, "tilt limit during the take-off ramp [deg]"),
         f("MPC_THR_MIN", 0.005, 0.0, 0.5, "minimum collective thrust in flight [fraction of max]"),
         f("MPC_THR_MAX", 1.0, 0.0, 1.0, "maximum collective thrust [fraction of max]"),
         f("MPC_THR_XY_MARG", 0.3, 0.0, 0.5, "horizontal thrust margin [fraction of max]"),
@@ -137,7 +140,23 @@ def default_specs(cfg: SimConfig, sysid: int) -> list[ParamSpec]:
             1.0,
             "idle rotor speed when armed on the ground [fraction of hover speed]",
         ),
+        f(
+            "SIM_DRAG_FF",
+            1.0,
+            0.0,
+            1.5,
+            "air drag fed forward in the velocity loop [fraction of the Cobot's drag model] (not PX4)",
+        ),
     ]
+
+
+def drag_feedforward_coefficients(cfg: SimConfig, scale: float) -> tuple[float, float, float]:
+    """1/2 C_d rho A of the flying Cobot's box faces (front w h, side 2l h, top 2l w), x ``scale``:
+    the same box and coefficient the physics' drag uses (docs/physics.md, "Drag")."""
+    c, p = cfg.cobot, cfg.pair
+    k = 0.5 * c.drag_coefficient * cfg.world.air_density_kg_m3 * scale
+    h, w, two_l = c.height_rotor_to_base_m, p.cylinder_width_m, 2.0 * p.cylinder_radius_m
+    return (k * w * h, k * two_l * h, k * two_l * w)
 
 
 def make_store(cfg: SimConfig, sysid: int) -> ParamStore:
@@ -166,6 +185,7 @@ def build_gains(store: ParamStore, cfg: SimConfig, reversed_spin: bool) -> Contr
         thrust_min_N=g("MPC_THR_MIN") * t_max,
         thrust_max_N=g("MPC_THR_MAX") * t_max,
         thrust_xy_margin_N=g("MPC_THR_XY_MARG") * t_max,
+        drag_ff_N_s2_m2=drag_feedforward_coefficients(cfg, g("SIM_DRAG_FF")),
     )
     attitude = AttitudeGains(
         p=(g("MC_ROLL_P"), g("MC_PITCH_P"), g("MC_YAW_P")),
