@@ -3,7 +3,9 @@
 ``Fleet.apply(msg, t_wall_s)`` takes one decoded message (incoming, or one the GCS itself sent:
 those have ``srcSystem == gcs_sysid``) and updates the tracks; discrete changes are appended to
 ``events`` for whoever drains them (the rerun recorder, the console). Live and replay call the
-same method with the same arguments, so they reach the same state.
+same method with the same arguments, so they reach the same state. What plain telemetry says about
+a Cobot is in ``track_updates.py``; here are the messages that raise events (heartbeat: mode,
+arming; landed state; docking; texts; acks; the companion's configuration) and the GCS's own.
 """
 
 from __future__ import annotations
@@ -18,6 +20,8 @@ from mavlink_dialect.generated import shapeshifter as mavlink
 from . import px4_modes
 from .events import Event, Kind, Level, severity_level
 from .names import command_name, config_name, landed_name, result_name
+from .statustext import TextJoiner
+from .track_updates import UPDATES
 from .tracks import AckRecord, CobotTrack, CompanionTrack, GeoOrigin, LinkStats
 
 MAV_TYPE_GCS = mavlink.MAV_TYPE_GCS
@@ -34,7 +38,6 @@ _MODE_COMMANDS = {
     mavlink.MAV_CMD_DO_REPOSITION,  # with MAV_DO_REPOSITION_FLAGS_CHANGE_MODE: PX4 goes to AUTO.LOITER
 }
 _COMMANDED_WINDOW_S = 5.0
-_STATUSTEXT_LEN = 50
 
 
 class Fleet:
@@ -54,22 +57,12 @@ class Fleet:
         self.texts: deque[tuple[float, int, int, str]] = deque(maxlen=256)  # (wall, sysid, severity, text)
         self.roll_setpoint_P_rad_s: tuple[float, float, float] = (0.0, 0.0, 0.0)
         self.messages_seen = 0
-        self._text_chunks: dict[tuple[int, int], dict[int, str]] = {}
+        self._texts = TextJoiner()
         self._last_command_wall: dict[int, float] = {}
         self._handlers: dict[int, Callable[[Any, CobotTrack], None]] = {
             mavlink.MAVLINK_MSG_ID_HEARTBEAT: self._heartbeat,
-            mavlink.MAVLINK_MSG_ID_ATTITUDE_QUATERNION: self._attitude_quaternion,
-            mavlink.MAVLINK_MSG_ID_ATTITUDE: self._attitude,
-            mavlink.MAVLINK_MSG_ID_LOCAL_POSITION_NED: self._local_position,
-            mavlink.MAVLINK_MSG_ID_GLOBAL_POSITION_INT: self._global_position,
-            mavlink.MAVLINK_MSG_ID_HIGHRES_IMU: self._highres_imu,
-            mavlink.MAVLINK_MSG_ID_ATTITUDE_TARGET: self._attitude_target,
-            mavlink.MAVLINK_MSG_ID_SYS_STATUS: self._sys_status,
-            mavlink.MAVLINK_MSG_ID_BATTERY_STATUS: self._battery_status,
             mavlink.MAVLINK_MSG_ID_EXTENDED_SYS_STATE: self._extended_sys_state,
             mavlink.MAVLINK_MSG_ID_SHAPESHIFTER_DOCK_STATUS: self._dock_status,
-            mavlink.MAVLINK_MSG_ID_SHAPESHIFTER_ENERGY_STATUS: self._energy_status,
-            mavlink.MAVLINK_MSG_ID_ACTUATOR_OUTPUT_STATUS: self._actuator_output_status,
             mavlink.MAVLINK_MSG_ID_STATUSTEXT: self._statustext,
             mavlink.MAVLINK_MSG_ID_COMMAND_ACK: self._command_ack,
         }
@@ -114,9 +107,15 @@ class Fleet:
         track = self.cobots.get(sysid)
         if track is None:
             track = self.cobots[sysid] = CobotTrack(sysid)
-        handler = self._handlers.get(mid)
-        if handler is not None:
-            handler(msg, track)
+        update = UPDATES.get(mid)
+        if update is not None:
+            t_s = update(msg, track, self.origin)
+            if t_s is not None:
+                self._vehicle_time(track, t_s)
+        else:
+            handler = self._handlers.get(mid)
+            if handler is not None:
+                handler(msg, track)
         return track
 
     def drain_events(self) -> list[Event]:
@@ -214,64 +213,6 @@ class Fleet:
                 self._event(t.sysid, Kind.FAILSAFE, Level.ERROR, f"system status {msg.system_status}")
             t.system_status = msg.system_status
 
-    def _attitude_quaternion(self, msg: Any, t: CobotTrack) -> None:
-        self._vehicle_time(t, msg.time_boot_ms * 1e-3)
-        t.q_ned_frd = (msg.q1, msg.q2, msg.q3, msg.q4)
-        t.omega_B_rad_s = (msg.rollspeed, msg.pitchspeed, msg.yawspeed)
-
-    def _attitude(self, msg: Any, t: CobotTrack) -> None:
-        self._vehicle_time(t, msg.time_boot_ms * 1e-3)
-        t.omega_B_rad_s = (msg.rollspeed, msg.pitchspeed, msg.yawspeed)
-
-    def _highres_imu(self, msg: Any, t: CobotTrack) -> None:
-        if msg.time_usec < 1e15:  # time since boot (an epoch time is not a vehicle clock)
-            self._vehicle_time(t, msg.time_usec * 1e-6)
-
-    def _attitude_target(self, msg: Any, t: CobotTrack) -> None:
-        self._vehicle_time(t, msg.time_boot_ms * 1e-3)
-
-    def _local_position(self, msg: Any, t: CobotTrack) -> None:
-        self._vehicle_time(t, msg.time_boot_ms * 1e-3)
-        t.t_local_ms = msg.time_boot_ms
-        p = (msg.x, msg.y, msg.z)
-        t.p_local_ned_m = p
-        t.v_local_ned_m_s = (msg.vx, msg.vy, msg.vz)
-        o = t.offset_ned_m
-        t.p_world_ned_m = (p[0] + o[0], p[1] + o[1], p[2] + o[2])
-
-    def _global_position(self, msg: Any, t: CobotTrack) -> None:
-        self._vehicle_time(t, msg.time_boot_ms * 1e-3)
-        t.global_lat_deg = msg.lat * 1e-7
-        t.global_lon_deg = msg.lon * 1e-7
-        t.global_alt_m = msg.alt * 1e-3
-        t.relative_alt_m = msg.relative_alt * 1e-3
-        if self.origin is None:
-            return
-        world = self.origin.to_ned(t.global_lat_deg, t.global_lon_deg, t.global_alt_m)
-        p = t.p_local_ned_m
-        # Learn where the vehicle's local frame sits in the world from a sample taken at the same
-        # instant (or at rest, where timing does not matter).
-        if not math.isnan(p[0]) and (msg.time_boot_ms == t.t_local_ms or t.speed_m_s < 0.3):
-            t.offset_ned_m = (world[0] - p[0], world[1] - p[1], world[2] - p[2])
-        if math.isnan(p[0]):
-            t.p_world_ned_m = world
-
-    def _sys_status(self, msg: Any, t: CobotTrack) -> None:
-        if msg.voltage_battery != 0xFFFF:
-            t.battery_voltage_V = msg.voltage_battery * 1e-3
-        if msg.current_battery >= 0:
-            t.battery_current_A = msg.current_battery * 1e-2
-        if msg.battery_remaining >= 0:
-            t.battery_remaining_pct = float(msg.battery_remaining)
-
-    def _battery_status(self, msg: Any, t: CobotTrack) -> None:
-        if msg.energy_consumed >= 0:
-            t.battery_energy_J = msg.energy_consumed * 100.0  # hJ -> J
-        if msg.battery_remaining >= 0:
-            t.battery_remaining_pct = float(msg.battery_remaining)
-        if msg.current_battery >= 0:
-            t.battery_current_A = msg.current_battery * 1e-2
-
     def _extended_sys_state(self, msg: Any, t: CobotTrack) -> None:
         if msg.landed_state != t.landed_state:
             if t.landed_state != 0 or msg.landed_state != 1:
@@ -295,41 +236,17 @@ class Fleet:
         d.docked = docked
         d.dock_pose = bool(msg.dock_pose)
 
-    def _energy_status(self, msg: Any, t: CobotTrack) -> None:
-        self._vehicle_time(t, msg.time_usec * 1e-6)
-        t.power_W = msg.electrical_power
-        t.energy_used_J = msg.energy_used * 100.0
-        t.energy_remaining_J = msg.energy_remaining * 100.0
-        t.range_roll_m = msg.range_roll
-        t.range_fly_m = msg.range_fly
-
-    def _actuator_output_status(self, msg: Any, t: CobotTrack) -> None:
-        """Measured rotor speeds, rad/s, in PX4 motor order (the SITL's convention, see docs)."""
-        if msg.time_usec < 1e15:
-            self._vehicle_time(t, msg.time_usec * 1e-6)
-        a = msg.actuator
-        t.rotor_speed_rad_s = (a[0], a[1], a[2], a[3])
-
     def _statustext(self, msg: Any, t: CobotTrack) -> None:
         text = self._statustext_event(t.sysid, msg, self.t_wall_s)
         if text is not None:
             t.texts.append((self.t_wall_s, msg.severity, text))
 
     def _statustext_event(self, sysid: int, msg: Any, t_wall_s: float) -> str | None:
-        """Record a STATUSTEXT (chunks of a long one, MAVLink 2 ``id``/``chunk_seq``, are joined:
-        a chunk shorter than 50 characters ends the text); returns the text once complete."""
-        part = _text(msg, strip=False)
-        if msg.id:
-            key = (sysid, int(msg.id))
-            chunks = self._text_chunks.setdefault(key, {})
-            chunks[int(msg.chunk_seq)] = part
-            if len(part) >= _STATUSTEXT_LEN:
-                if len(self._text_chunks) > 64:  # a sender that never finishes: forget the oldest
-                    self._text_chunks.pop(next(iter(self._text_chunks)))
-                return None
-            part = "".join(chunks[k] for k in sorted(chunks))
-            del self._text_chunks[key]
-        text = part.strip()
+        """Record a STATUSTEXT (chunks of a long one joined, ``statustext.TextJoiner``); returns
+        the text once complete."""
+        text = self._texts.add(sysid, msg)
+        if text is None:
+            return None
         self.texts.append((t_wall_s, sysid, msg.severity, text))
         kind = Kind.FAILSAFE if "failsafe" in text.lower() else Kind.TEXT
         level = severity_level(msg.severity)
@@ -390,11 +307,3 @@ class Fleet:
         comp.link_ok = msg.link_ok
         comp.safety_stop = bool(msg.safety_stop)
         comp.rolled_distance_m = msg.rolled_distance
-
-
-def _text(msg: Any, strip: bool = True) -> str:
-    text = msg.text
-    if isinstance(text, bytes | bytearray):
-        text = text.decode("utf-8", "replace")
-    text = str(text).split("\x00", 1)[0]
-    return text.strip() if strip else text
