@@ -4,9 +4,10 @@
 datagrams, decodes them, writes each frame to the tlog, hands it to the recorder (fleet state and
 rerun), sends the GCS heartbeat (1 Hz) and the setpoint streams, and wakes waiters. Every message the
 GCS sends passes through the same path (decoded from its own bytes), so the tlog and the recording
-hold both directions. Callers in other threads use ``command_long`` (COMMAND_LONG with MAVSDK's
-retries: 0.5 s, 3 retries, IN_PROGRESS extends the wait), ``wait_until`` (on vehicle time) and
-``start_stream``/``stop_stream``. Never call them from an event callback (the I/O thread).
+hold both directions. Callers in other threads use ``command_long``/``command_int`` (MAVSDK's
+retries, ``command_protocol.py``), ``wait_until`` (on vehicle time, ``vehicle_wait.py``) and
+``start_stream``/``stop_stream`` (``streams.py``). Never call them from an event callback (the I/O
+thread). The value a command returns is ``command_result.CommandResult`` (re-exported here).
 """
 
 from __future__ import annotations
@@ -15,71 +16,28 @@ import math
 import threading
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
 from typing import Any
 
 from mavlink_dialect.generated import shapeshifter as mavlink
 from mavlink_dialect.loader import new_codec
 
+from .command_protocol import run_command
+from .command_result import LOCAL, NO_ACK, CommandResult, refused
 from .events import Event, Kind, Level
 from .fleet import Fleet
 from .frames import FrameDecoder
 from .link import Address, UdpLink
-from .names import command_name, result_name
+from .names import command_name
 from .signing import enable_signing
+from .streams import Build, StreamTable
 from .tlog import TlogWriter, wall_time_us
+from .vehicle_wait import wait_on_vehicle_time
 from .viewer import ViewerProcess
 from .viz.recorder import TelemetryRecorder
 
 GCS_SYSID = 255
 GCS_COMPID = mavlink.MAV_COMP_ID_MISSIONPLANNER  # 190, as QGroundControl
-NO_ACK = -1  # CommandResult.result when no COMMAND_ACK came after the last retry
-LOCAL = -2  # refused by the GCS itself before anything was sent
-
-
-@dataclass(frozen=True, slots=True)
-class CommandResult:
-    """What became of an operator command: accepted, or refused with the reason."""
-
-    name: str
-    target: str
-    accepted: bool
-    result: int  # MAV_RESULT, NO_ACK or LOCAL
-    reason: str = ""
-    attempts: int = 0
-    elapsed_s: float = 0.0
-    parts: tuple[CommandResult, ...] = field(default=())
-
-    @property
-    def result_name(self) -> str:
-        if self.result == NO_ACK:
-            return "NO_ACK"
-        if self.result == LOCAL:
-            return "REFUSED_LOCALLY"
-        return result_name(self.result)
-
-    def __bool__(self) -> bool:
-        return self.accepted
-
-    def __str__(self) -> str:
-        text = f"{self.name} -> {self.target}: {self.result_name}"
-        if self.reason:
-            text += f" ({self.reason})"
-        return text
-
-
-def refused(name: str, target: str, reason: str) -> CommandResult:
-    return CommandResult(name, target, False, LOCAL, reason)
-
-
-class _Stream:
-    __slots__ = ("build", "next_s", "period_s", "until_s")
-
-    def __init__(self, period_s: float, build: Callable[[Any, float], Any], until_s: float) -> None:
-        self.period_s = period_s
-        self.build = build
-        self.next_s = 0.0
-        self.until_s = until_s
+__all__ = ["GCS_COMPID", "GCS_SYSID", "LOCAL", "NO_ACK", "CommandResult", "GcsSession", "refused"]
 
 
 class GcsSession:
@@ -119,7 +77,7 @@ class GcsSession:
         self._cond = threading.Condition(self._lock)
         self._thread: threading.Thread | None = None
         self._running = False
-        self._streams: dict[str, _Stream] = {}
+        self._streams = StreamTable()
         self._peer_of: dict[int, Address] = {}
         self._next_heartbeat = 0.0
         self._t0_mono = time.monotonic()
@@ -183,8 +141,7 @@ class GcsSession:
     def _step(self) -> None:
         wait = 0.02
         if self._streams:
-            now = time.monotonic()
-            wait = min(wait, max(0.0, min(s.next_s for s in self._streams.values()) - now))
+            wait = min(wait, max(0.0, self._streams.next_due_s() - time.monotonic()))
         datagrams = self.link.recv_all() if self.link.wait_readable(wait) else []
         now_us = wall_time_us()
         with self._lock:
@@ -220,14 +177,9 @@ class GcsSession:
                 ),
                 0,
             )
-        for key, st in list(self._streams.items()):
-            if now >= st.until_s:
-                del self._streams[key]
-                continue
-            if now >= st.next_s:
-                st.next_s = max(st.next_s + st.period_s, now)
-                msg = st.build(self._codec, now)
-                self.send(msg, getattr(msg, "target_system", 0))
+        for build in self._streams.due(now):
+            msg = build(self._codec, now)
+            self.send(msg, getattr(msg, "target_system", 0))
 
     # -- sending -----------------------------------------------------------------------------
 
@@ -255,20 +207,18 @@ class GcsSession:
         """The encoder (``codec.xxx_encode(...)``) whose messages ``send`` accepts."""
         return self._codec
 
-    def start_stream(
-        self, key: str, rate_hz: float, build: Callable[[Any, float], Any], duration_s: float = math.inf
-    ) -> None:
+    def start_stream(self, key: str, rate_hz: float, build: Build, duration_s: float = math.inf) -> None:
         """Send ``build(codec, now_monotonic_s)`` at ``rate_hz`` (replacing a stream of that key)."""
         with self._lock:
-            self._streams[key] = _Stream(1.0 / rate_hz, build, time.monotonic() + duration_s)
+            self._streams.start(key, rate_hz, build, time.monotonic(), duration_s)
 
     def stop_stream(self, key: str) -> bool:
         with self._lock:
-            return self._streams.pop(key, None) is not None
+            return self._streams.stop(key)
 
     def streams(self) -> list[str]:
         with self._lock:
-            return sorted(self._streams)
+            return self._streams.keys()
 
     def operator_event(self, kind: Kind, level: Level, text: str, sysid: int = 0) -> None:
         """Log an event that only the live GCS knows (in the recording, not derivable from the tlog)."""
@@ -300,7 +250,7 @@ class GcsSession:
         def build(attempt: int) -> Any:
             return self._codec.command_long_encode(target_sysid, target_compid, command, attempt, *p)
 
-        return self._command(target_sysid, target_compid, command, build, name or command_name(command))
+        return run_command(self, target_sysid, target_compid, command, build, name or command_name(command))
 
     def command_int(
         self,
@@ -324,69 +274,7 @@ class GcsSession:
                 target_sysid, target_compid, frame, command, 0, 0, *params, x, y, z
             )
 
-        return self._command(target_sysid, target_compid, command, build, name or command_name(command))
-
-    def _command(
-        self, target_sysid: int, target_compid: int, command: int, build: Callable[[int], Any], label: str
-    ) -> CommandResult:
-        """Send ``build(attempt)`` until its COMMAND_ACK comes: MAVSDK's 0.5 s, 3 retries; an
-        IN_PROGRESS ack extends the wait; a refusal's reason is the target's STATUSTEXT."""
-        target = f"{target_sysid}/{target_compid}"
-        if not self.link.peers:
-            return refused(label, target, "no system heard yet: nothing to send to")
-        t_start = time.monotonic()
-        with self._cond:
-            first_ack = self.fleet.ack_count
-            since_wall = time.time() - 0.05
-            attempts = 0
-            ack = None
-            while attempts <= self.retries and ack is None:
-                self.send(build(attempts), target_sysid)
-                attempts += 1
-                deadline = time.monotonic() + self.ack_timeout_s
-                while True:
-                    found = self._find_ack(first_ack, target_sysid, target_compid, command)
-                    if found is not None and found.result == mavlink.MAV_RESULT_IN_PROGRESS:
-                        first_ack = found.index + 1
-                        deadline = time.monotonic() + 3.0 * self.ack_timeout_s
-                        continue
-                    if found is not None:
-                        ack = found
-                        break
-                    remaining = deadline - time.monotonic()
-                    if remaining <= 0:
-                        break
-                    self._cond.wait(remaining)
-            elapsed = time.monotonic() - t_start
-            if ack is None:
-                res = CommandResult(
-                    label,
-                    target,
-                    False,
-                    NO_ACK,
-                    f"no COMMAND_ACK after {attempts} attempts",
-                    attempts,
-                    elapsed,
-                )
-                self.operator_event(Kind.OPERATOR, Level.WARN, str(res), target_sysid)
-                return res
-            accepted = ack.result == mavlink.MAV_RESULT_ACCEPTED
-            reason = ""
-            if not accepted:
-                self._cond.wait_for(lambda: self.texts_since(since_wall, target_sysid) != "", 0.15)
-                reason = self.texts_since(since_wall, target_sysid)
-            return CommandResult(label, target, accepted, ack.result, reason, attempts, elapsed)
-
-    def _find_ack(self, first: int, sysid: int, compid: int, command: int) -> Any:
-        for a in self.fleet.acks_since(first):
-            if a.command != command or a.sysid != sysid:
-                continue
-            if compid and a.compid != compid:
-                continue
-            if a.target_system not in (0, self.gcs_sysid):
-                continue
-            return a
-        return None
+        return run_command(self, target_sysid, target_compid, command, build, name or command_name(command))
 
     def texts_since(self, t_wall_s: float, sysid: int) -> str:
         """STATUSTEXTs of ``sysid`` received since ``t_wall_s``, joined (a refusal's reason)."""
@@ -400,24 +288,7 @@ class GcsSession:
         """Wait until ``predicate(fleet)`` holds; False after ``timeout_s`` of vehicle time (the
         SITL may run faster than real time) or ``wall_timeout_s`` (default 30 s + 3 x timeout).
         A predicate that raises KeyError (``fleet.cobot(3)`` before Cobot 3 was heard) is false."""
-        wall_cap = wall_timeout_s if wall_timeout_s is not None else 30.0 + 3.0 * timeout_s
-        w0 = time.monotonic()
-        with self._cond:
-            t0 = self.fleet.t_vehicle_s if self.fleet.t_vehicle_s > 0 else None
-            while True:
-                try:
-                    if predicate(self.fleet):
-                        return True
-                except KeyError:
-                    pass
-                tv = self.fleet.t_vehicle_s
-                if tv > 0 and (t0 is None or tv < t0):
-                    t0 = tv  # first telemetry, or the vehicle clock restarted
-                if t0 is not None and tv - t0 >= timeout_s:
-                    return False
-                if time.monotonic() - w0 >= wall_cap:
-                    return False
-                self._cond.wait(0.05)
+        return wait_on_vehicle_time(self._cond, self.fleet, predicate, timeout_s, wall_timeout_s)
 
     def wait_for_cobots(self, sysids: tuple[int, ...] = (1, 2), timeout_s: float = 10.0) -> bool:
         """Wait (wall time) until each Cobot sent a heartbeat."""
@@ -430,3 +301,8 @@ class GcsSession:
     def locked(self) -> threading.RLock:
         """Hold this while reading ``fleet`` from another thread for a consistent snapshot."""
         return self._lock
+
+    @property
+    def condition(self) -> threading.Condition:
+        """The lock's condition: the I/O thread notifies it after every step (new messages)."""
+        return self._cond
