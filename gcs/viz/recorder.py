@@ -4,20 +4,22 @@ live GCS and ``shapeshifter replay`` share.
 ``handle(msg, t_wall_s)`` updates ``Fleet`` and appends rows to column buffers (no rerun call on
 the hot path); ``tick(t_wall_s)`` flushes every ``flush_interval_s`` of wall time and samples link
 health; events (mode changes, acks, refusals, failsafes) go to the ``events`` TextLog at once.
-Replay drives it with the tlog's timestamps, so both produce the same series.
+Replay drives it with the tlog's timestamps, so both produce the same series. Here: which message
+feeds which series; each Cobot's buffers and static entities are in ``cobot_views.py``, the
+scene's shapes in ``scene.py``, events and link health in ``event_log.py``, the analytic energy
+estimate in ``gcs/energy_estimate.py``.
 """
 
 from __future__ import annotations
 
 import math
-from collections import deque
 from collections.abc import Callable
 from typing import Any
 
 import rerun as rr
 
 from gcs.energy_estimate import EnergyEstimator
-from gcs.events import Event, Level
+from gcs.events import Event
 from gcs.fleet import Fleet
 from gcs.frames import DecodeCounters
 from gcs.tracks import CobotTrack
@@ -27,76 +29,13 @@ from sitl_models.config import SimConfig
 from sitl_models.config.geometry import base_to_pair_rate, top_to_pair_rate
 
 from . import entities as ent
-from . import geometry
-from .columns import VEHICLE_TIME, WALL_TIME, ColumnBatcher
+from . import geometry, scene
+from .cobot_views import COBOT_COLOURS, CobotViz, log_cobot_static
+from .columns import ColumnBatcher
+from .event_log import log_events, log_health
 
-_LEVEL_COLOURS = {
-    Level.DEBUG: (150, 150, 150),
-    Level.INFO: (220, 220, 220),
-    Level.WARN: (255, 190, 60),
-    Level.ERROR: (255, 80, 60),
-    Level.CRITICAL: (255, 40, 200),
-}
-_COBOT_COLOURS = ((70, 160, 255), (255, 120, 60), (120, 220, 90), (220, 90, 220))
 _DOCKED = (2, 3)  # SHAPESHIFTER_CONFIG_DOCKED, _ROLLING
 _ROLLING = 3
-_SERIES_NAMES = {
-    "rates": ["p", "q", "r"],
-    "rates_setpoint": ["p setpoint", "q setpoint", "r setpoint"],
-    "gyro": ["gyro x", "gyro y", "gyro z"],
-    "motors/measured": [f"rotor {i} measured" for i in range(1, 5)],
-    "motors/commanded": [f"rotor {i} commanded" for i in range(1, 5)],
-}
-_Q_Z_TO_Y = (-math.sqrt(0.5), 0.0, 0.0, math.sqrt(0.5))  # xyzw: rotates the cylinder's z axis onto y
-
-
-class _CobotViz:
-    """Buffers of one Cobot's entities."""
-
-    __slots__ = (
-        "altitude",
-        "battery_J",
-        "battery_V",
-        "battery_pct",
-        "colour",
-        "gyro",
-        "measured_J",
-        "model_J",
-        "model_power",
-        "motors_cmd",
-        "motors_meas",
-        "pem_key",
-        "pose",
-        "power",
-        "rates",
-        "rates_sp",
-        "speed",
-        "thrust",
-        "trail",
-        "trail_next_s",
-    )
-
-    def __init__(self, b: ColumnBatcher, sysid: int, colour: tuple[int, int, int], cfg: SimConfig) -> None:
-        self.colour = colour
-        self.pose = b.pose(ent.cobot_frame(sysid))
-        self.thrust = b.arrows(ent.thrust(sysid), 4, lambda n: geometry.thrust_vectors_B(cfg, n))
-        self.rates = b.scalars(ent.series(sysid, "rates"), 3)
-        self.rates_sp = b.scalars(ent.series(sysid, "rates_setpoint"), 3)
-        self.gyro = b.scalars(ent.series(sysid, "gyro"), 3)
-        self.motors_meas = b.scalars(ent.series(sysid, "motors/measured"), 4)
-        self.motors_cmd = b.scalars(ent.series(sysid, "motors/commanded"), 4)
-        self.power = b.scalars(ent.series(sysid, "power_W"))
-        self.model_power = b.scalars(ent.series(sysid, "model_power_W"))
-        self.battery_pct = b.scalars(ent.series(sysid, "battery/remaining_pct"))
-        self.battery_V = b.scalars(ent.series(sysid, "battery/voltage_V"))
-        self.measured_J = b.scalars(ent.series(sysid, "energy/measured_J"))
-        self.model_J = b.scalars(ent.series(sysid, "energy/model_J"))
-        self.battery_J = b.scalars(ent.series(sysid, "energy/battery_J"))
-        self.altitude = b.scalars(ent.series(sysid, "altitude_m"))
-        self.speed = b.scalars(ent.series(sysid, "speed_m_s"))
-        self.trail: deque[tuple[float, float, float]] = deque(maxlen=600)
-        self.trail_next_s = -math.inf
-        self.pem_key: tuple[bool, bool, bool, bool] | None = None
 
 
 class TelemetryRecorder:
@@ -130,7 +69,7 @@ class TelemetryRecorder:
         self._pending = 0
         self._last_flush_wall = -math.inf
         self._next_health_wall = -math.inf
-        self._viz: dict[int, _CobotViz] = {}
+        self._viz: dict[int, CobotViz] = {}
         self._pair_omega = self.batcher.scalars(ent.PAIR_OMEGA, 3)
         self._pair_sp = self.batcher.scalars(ent.PAIR_OMEGA_SETPOINT, 3)
         self._pair_rolled = self.batcher.scalars(ent.PAIR_ROLLED)
@@ -160,47 +99,15 @@ class TelemetryRecorder:
 
     def log_static(self) -> None:
         """World frame, terrain and Home-base: once, at the start of a recording."""
-        rec = self.rec
-        rec.log(ent.WORLD, rr.ViewCoordinates.FRD, static=True)  # NED: x north, y east, z down
-        v, t, c = geometry.terrain_mesh_ned(self._terrain, half_extent_m=self._terrain_half_extent_m)
-        rec.log(ent.TERRAIN, rr.Mesh3D(vertex_positions=v, triangle_indices=t, vertex_colors=c), static=True)
-        rec.log(
-            ent.HOME,
-            rr.Points3D(
-                [[0.0, 0.0, -self._terrain(0.0, 0.0)]],
-                radii=0.15,
-                colors=[(255, 255, 255)],
-                labels=["Home-base"],
-            ),
-            static=True,
-        )
-        for name, labels in (
-            (ent.PAIR_OMEGA, ["x_P", "y_P (roll)", "z_P"]),
-            (ent.PAIR_OMEGA_SETPOINT, ["x_P setpoint", "y_P setpoint", "z_P setpoint"]),
-        ):
-            rec.log(name, rr.SeriesLines(names=labels), static=True)
+        scene.log_world(self.rec, self._terrain, self._terrain_half_extent_m)
 
-    def _cobot_viz(self, sysid: int) -> _CobotViz:
+    def _cobot_viz(self, sysid: int) -> CobotViz:
         viz = self._viz.get(sysid)
         if viz is not None:
             return viz
-        colour = _COBOT_COLOURS[len(self._viz) % len(_COBOT_COLOURS)]
-        viz = self._viz[sysid] = _CobotViz(self.batcher, sysid, colour, self.cfg)
-        rec = self.rec
-        verts, tris = geometry.shell_mesh_B(self.cfg)
-        rec.log(
-            ent.shell(sysid),
-            rr.Mesh3D(vertex_positions=verts, triangle_indices=tris, albedo_factor=colour),
-            static=True,
-        )
-        rec.log(
-            ent.thrust(sysid),
-            rr.Arrows3D.from_fields(origins=self._thrust_origins, colors=[(255, 230, 80)] * 4),
-            static=True,
-        )
-        rec.log(ent.cobot_frame(sysid), rr.TransformAxes3D(axis_length=0.25), static=True)
-        for name, labels in _SERIES_NAMES.items():
-            rec.log(ent.series(sysid, name), rr.SeriesLines(names=labels), static=True)
+        colour = COBOT_COLOURS[len(self._viz) % len(COBOT_COLOURS)]
+        viz = self._viz[sysid] = CobotViz(self.batcher, sysid, colour, self.cfg)
+        log_cobot_static(self.rec, self.cfg, sysid, colour, self._thrust_origins)
         for cb in self.on_new_cobot:
             cb(sysid)
         return viz
@@ -312,10 +219,8 @@ class TelemetryRecorder:
         if vt >= viz.trail_next_s:
             viz.trail_next_s = vt + self._trail_period_s
             viz.trail.append(p)
-            self._at(vt, wall)
-            self.rec.log(
-                ent.trail(t.sysid), rr.LineStrips3D([list(viz.trail)], colors=[viz.colour], radii=0.03)
-            )
+            scene.at(self.rec, vt, wall)
+            scene.log_trail(self.rec, t.sysid, viz.trail, viz.colour)
 
     def _global_position(self, msg: Any, t: CobotTrack, wall: float) -> None:
         if math.isnan(t.p_local_ned_m[0]) and not math.isnan(t.p_world_ned_m[0]):
@@ -353,24 +258,8 @@ class TelemetryRecorder:
         if key == viz.pem_key:
             return
         viz.pem_key = key
-        centres, half = geometry.pem_boxes_B(self.cfg)
-        colours = [(60, 220, 90) if e else (140, 140, 140) for e in d.pem_engaged]
-        labels = [
-            f"PEM {i + 1} {'engaged' if e else 'released'}{' contact' if c else ''}"
-            for i, (e, c) in enumerate(zip(d.pem_engaged, d.contact, strict=True))
-        ]
-        self._at(t.t_vehicle_s, wall)
-        self.rec.log(
-            ent.pem(t.sysid),
-            rr.Boxes3D(
-                centers=centres,
-                half_sizes=half,
-                colors=colours,
-                labels=labels,
-                fill_mode="solid",
-                show_labels=False,
-            ),
-        )
+        scene.at(self.rec, t.t_vehicle_s, wall)
+        scene.log_pems(self.rec, self.cfg, t.sysid, d)
 
     def _configuration(self, msg: Any, wall: float) -> None:
         comp = self.fleet.companion
@@ -386,60 +275,17 @@ class TelemetryRecorder:
         key = base * 2 + int(rolling)
         if key == self._cylinder_on:
             return
-        self._at(vt, wall)
+        scene.at(self.rec, vt, wall)
         if self._cylinder_on and self._cylinder_on // 2 != base:
-            self.rec.log(ent.cylinder(self._cylinder_on // 2), rr.Clear(recursive=False))
+            scene.clear_cylinder(self.rec, self._cylinder_on // 2)
         self._cylinder_on = key
         if base:
-            colour = (255, 200, 80, 110) if rolling else (200, 200, 200, 90)
-            self.rec.log(
-                ent.cylinder(base),
-                rr.Cylinders3D(
-                    lengths=[self.cfg.pair.cylinder_width_m],
-                    radii=[self.cfg.pair.cylinder_radius_m],
-                    centers=[geometry.pair_axis_offset_B(self.cfg)],
-                    quaternions=[_Q_Z_TO_Y],
-                    colors=[colour],
-                    labels=["rolling" if rolling else "docked"],
-                ),
-            )
+            scene.log_cylinder(self.rec, self.cfg, base, rolling)
 
     # -- events and link health --------------------------------------------------------------
 
-    def _at(self, t_vehicle_s: float, t_wall_s: float) -> None:
-        self.rec.set_time(VEHICLE_TIME, duration=t_vehicle_s)
-        self.rec.set_time(WALL_TIME, timestamp=t_wall_s)
-
     def _log_events(self, events: list[Event]) -> None:
-        for ev in events:
-            self._at(ev.t_vehicle_s, ev.t_wall_s)
-            who = f"[{ev.sysid}] " if ev.sysid else ""
-            self.rec.log(
-                ent.EVENTS,
-                rr.TextLog(
-                    f"{who}{ev.kind.value}: {ev.text}", level=ev.level.value, color=_LEVEL_COLOURS[ev.level]
-                ),
-            )
-            self.events_logged += 1
-            for cb in self.on_event:
-                cb(ev)
+        self.events_logged += log_events(self.rec, events, self.on_event)
 
     def _log_health(self, wall: float) -> None:
-        fleet = self.fleet
-        vt = fleet.t_vehicle_s
-        self._at(vt, wall)
-        for sysid, track in fleet.cobots.items():
-            stats = fleet.links.get((sysid, 1))
-            if stats is None:
-                continue
-            age = wall - track.last_heartbeat_wall_s if track.heartbeats else math.nan
-            self.rec.log(ent.link(sysid, "rate_hz"), rr.Scalars(stats.rate_hz(wall)))
-            self.rec.log(ent.link(sysid, "lost"), rr.Scalars(float(stats.lost)))
-            self.rec.log(ent.link(sysid, "heartbeat_age_s"), rr.Scalars(age))
-        comp = fleet.companion
-        if comp is not None and not math.isnan(comp.last_heartbeat_wall_s):
-            self.rec.log(
-                ent.link(comp.sysid, "heartbeat_age_s"), rr.Scalars(wall - comp.last_heartbeat_wall_s)
-            )
-        if self.counters is not None:
-            self.rec.log(ent.LINK_REJECTED, rr.Scalars(float(self.counters.rejected)))
+        log_health(self.rec, self.fleet, self.counters, wall)

@@ -1,0 +1,94 @@
+"""What the 3D scene draws beyond poses: the static world (frame, terrain, Home-base), each
+Cobot's PEM plates, the docked pair's cylinder and the trail of each Cobot (rerun calls at the
+given times; the caller decides when something changed)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+
+import rerun as rr
+
+from gcs.tracks import DockTrack
+from sitl_models.config import SimConfig
+
+from . import entities as ent
+from . import geometry
+from .columns import VEHICLE_TIME, WALL_TIME
+
+_Q_Z_TO_Y = (-math.sqrt(0.5), 0.0, 0.0, math.sqrt(0.5))  # xyzw: rotates the cylinder's z axis onto y
+
+
+def at(rec: rr.RecordingStream, t_vehicle_s: float, t_wall_s: float) -> None:
+    """Set both timelines for the next ``rec.log`` calls."""
+    rec.set_time(VEHICLE_TIME, duration=t_vehicle_s)
+    rec.set_time(WALL_TIME, timestamp=t_wall_s)
+
+
+def log_world(rec: rr.RecordingStream, terrain: geometry.HeightFn, half_extent_m: float) -> None:
+    """World frame (NED: x north, y east, z down), terrain mesh, Home-base, the pair's series names."""
+    rec.log(ent.WORLD, rr.ViewCoordinates.FRD, static=True)
+    v, t, c = geometry.terrain_mesh_ned(terrain, half_extent_m=half_extent_m)
+    rec.log(ent.TERRAIN, rr.Mesh3D(vertex_positions=v, triangle_indices=t, vertex_colors=c), static=True)
+    rec.log(
+        ent.HOME,
+        rr.Points3D(
+            [[0.0, 0.0, -terrain(0.0, 0.0)]], radii=0.15, colors=[(255, 255, 255)], labels=["Home-base"]
+        ),
+        static=True,
+    )
+    for name, labels in (
+        (ent.PAIR_OMEGA, ["x_P", "y_P (roll)", "z_P"]),
+        (ent.PAIR_OMEGA_SETPOINT, ["x_P setpoint", "y_P setpoint", "z_P setpoint"]),
+    ):
+        rec.log(name, rr.SeriesLines(names=labels), static=True)
+
+
+def log_trail(
+    rec: rr.RecordingStream,
+    sysid: int,
+    points: Iterable[tuple[float, float, float]],
+    colour: tuple[int, int, int],
+) -> None:
+    rec.log(ent.trail(sysid), rr.LineStrips3D([list(points)], colors=[colour], radii=0.03))
+
+
+def log_pems(rec: rr.RecordingStream, cfg: SimConfig, sysid: int, dock: DockTrack) -> None:
+    """The two docking plates: green engaged, grey released; labels say whether they touch."""
+    centres, half = geometry.pem_boxes_B(cfg)
+    colours = [(60, 220, 90) if e else (140, 140, 140) for e in dock.pem_engaged]
+    labels = [
+        f"PEM {i + 1} {'engaged' if e else 'released'}{' contact' if c else ''}"
+        for i, (e, c) in enumerate(zip(dock.pem_engaged, dock.contact, strict=True))
+    ]
+    rec.log(
+        ent.pem(sysid),
+        rr.Boxes3D(
+            centers=centres,
+            half_sizes=half,
+            colors=colours,
+            labels=labels,
+            fill_mode="solid",
+            show_labels=False,
+        ),
+    )
+
+
+def log_cylinder(rec: rr.RecordingStream, cfg: SimConfig, base_sysid: int, rolling: bool) -> None:
+    """The docked pair's cylinder in the base Cobot's frame: grey docked, amber rolling."""
+    colour = (255, 200, 80, 110) if rolling else (200, 200, 200, 90)
+    rec.log(
+        ent.cylinder(base_sysid),
+        rr.Cylinders3D(
+            lengths=[cfg.pair.cylinder_width_m],
+            radii=[cfg.pair.cylinder_radius_m],
+            centers=[geometry.pair_axis_offset_B(cfg)],
+            quaternions=[_Q_Z_TO_Y],
+            colors=[colour],
+            labels=["rolling" if rolling else "docked"],
+        ),
+    )
+
+
+def clear_cylinder(rec: rr.RecordingStream, base_sysid: int) -> None:
+    rec.log(ent.cylinder(base_sysid), rr.Clear(recursive=False))
