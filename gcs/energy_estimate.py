@@ -42,6 +42,9 @@ ROLLING = 3  # SHAPESHIFTER_CONFIG_ROLLING
 SLOW_M_S = 0.05
 SLOPE_PROBE_M = 0.5  # half the baseline of the central difference along the track
 NO_MEASUREMENT_S = 2.0
+# One evaluation of the flying model costs ~0.7 ms (its tilt solve): every 0.2 s of vehicle time is
+# 10 a second per Cobot at real time, 40 at the demo's 4x (docs/benchmarks.md).
+MIN_STEP_S = 0.2
 
 
 def slope_along_rad(terrain: HeightFn, north_m: float, east_m: float, vn_m_s: float, ve_m_s: float) -> float:
@@ -84,7 +87,7 @@ class EnergyEstimator:
         terrain: HeightFn,
         *,
         model: EnergyModel | None = None,
-        min_step_s: float = 0.1,
+        min_step_s: float = MIN_STEP_S,
     ) -> None:
         self.model = model or build_model(cfg)
         self.crr = cfg.pair.rolling_resistance

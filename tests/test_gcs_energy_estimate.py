@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from gcs.app import GcsOptions, new_recorder
+from gcs.energy_estimate import MIN_STEP_S
 from gcs.frames import FrameDecoder
 from gcs.viz.readback import read_recording
 from mavlink_dialect.generated import shapeshifter as mavlink
@@ -112,8 +113,9 @@ def test_model_power_is_the_analytic_model_for_each_mode(rrd: Path, sysid: int) 
     rec = read_recording(rrd)
     power = rec.series(f"/cobot/{sysid}/model_power_W", "Scalars:scalars")
     t, p = np.asarray(power.t_vehicle_s), power.array()[:, 0]
-    assert len(t) > 80  # every 0.1 s of vehicle time (or the next position sample after it)
-    assert np.all(np.diff(t) >= 0.1 - 1e-9)
+    assert len(t) > 40  # every MIN_STEP_S of vehicle time (or the next position sample after it)
+    assert np.all(np.diff(t) >= MIN_STEP_S - 1e-9)
+    assert np.all(np.diff(t) < MIN_STEP_S + 1.5 / RATE_HZ)
     seen = set()
     for ti, pi in zip(t, p, strict=True):
         phase = _phase_of(ti)
@@ -141,7 +143,7 @@ def test_model_energy_integrates_the_model_not_the_measurement(rrd: Path, sysid:
     assert np.allclose(np.diff(e), trapezoid, rtol=1e-9, atol=1e-8)  # time stamps in ns
     # Over the whole script: the analytic piecewise integral (boundaries smear by < one step each).
     exact = sum(_expected_W(name) * (min(t1, t[-1]) - max(t0, t[0])) for name, t0, t1 in PHASES)
-    step = 0.1 + 0.25
+    step = MIN_STEP_S + 0.25
     assert e[-1] - e[0] == pytest.approx(exact, abs=2 * step * _expected_W("fly"))
     # The measurement grew at 5 W all along: the two lines are not the same line.
     m = measured.array()[:, 0]

@@ -165,7 +165,7 @@ def test_rrd_values_match_what_was_sent(run: Run) -> None:
         # The analytic model at the circle's speed on flat ground, not the vehicle's 60 W.
         model_W = rec.series(f"/cobot/{s}/model_power_W", "Scalars:scalars").array()[:, 0]
         speed = cobot.radius_m * cobot.omega_rad_s
-        assert len(model_W) >= 15  # every 0.1 s of vehicle time
+        assert len(model_W) >= 8  # every 0.2 s of vehicle time (2 s of traffic)
         assert np.allclose(model_W, float(fly_power_W(build_model(CFG), speed, 0.0)), rtol=1e-6)
         assert np.all(model_W < 0.5 * cobot.power_W)
         motors = rec.series(f"/cobot/{s}/motors/measured", "Scalars:scalars").array()
