@@ -142,3 +142,23 @@ def test_px4_mode_names_round_trip() -> None:
     assert mode_name(custom_mode(4, 9)) == "UNKNOWN(4,9)"
     with pytest.raises(ValueError, match="known: "):
         parse_mode("SPORT")
+
+
+@pytest.mark.parametrize("world", ["titan", "earth"])
+@pytest.mark.parametrize(
+    "ned", [(0.0, 0.0, 0.0), (6.0, -3.0, -3.0), (-2280.0, 150.0, 12.5), (1.0e5, -4.0e4, -250.0)]
+)
+def test_goto_positions_go_out_by_the_sitls_projection(world: str, ned: tuple[float, float, float]) -> None:
+    """`goto` turns world NED into lat/lon/AMSL with the SITL's equirectangular projection about
+    the world origin (``sitl_models/vehicle/geodesy.py``) and the GCS reads telemetry back with
+    its inverse: both directions agree with the SITL's functions."""
+    from gcs.app import geo_origin
+    from sitl_models.config import load_config
+    from sitl_models.vehicle.geodesy import GeoOrigin, geo_to_ned, ned_to_geo
+
+    cfg = load_config(world)
+    ours, sitl = geo_origin(cfg), GeoOrigin.of(cfg.world)
+    geo = ours.to_geo(*ned)
+    assert geo == pytest.approx(ned_to_geo(sitl, *ned), abs=1e-12)
+    assert ours.to_ned(*geo) == pytest.approx(geo_to_ned(sitl, *geo), abs=1e-6)
+    assert ours.to_ned(*geo) == pytest.approx(ned, abs=1e-6)
