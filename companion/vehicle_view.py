@@ -12,6 +12,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
+from mavlink_dialect import px4_modes
 from mavlink_dialect.generated import shapeshifter as d
 
 from .pair_state import CobotFacts
@@ -21,17 +22,11 @@ Vec3 = tuple[float, float, float]
 LANDED_ON_GROUND = d.MAV_LANDED_STATE_ON_GROUND
 LANDED_IN_AIR = d.MAV_LANDED_STATE_IN_AIR
 
-PX4_MAIN_AUTO = 4
-PX4_MAIN_OFFBOARD = 6
-PX4_SUB_AUTO_LOITER = 3
-PX4_SUB_AUTO_LAND = 6
-
-
-def px4_custom_mode(main_mode: int, sub_mode: int = 0) -> int:
-    """PX4's HEARTBEAT custom_mode: main_mode << 16 | sub_mode << 24."""
-    return (main_mode << 16) | (sub_mode << 24)
-
-
+PX4_MAIN_AUTO = px4_modes.MAIN_AUTO
+PX4_MAIN_OFFBOARD = px4_modes.MAIN_OFFBOARD
+PX4_SUB_AUTO_LOITER = px4_modes.SUB_AUTO_LOITER
+PX4_SUB_AUTO_LAND = px4_modes.SUB_AUTO_LAND
+px4_custom_mode = px4_modes.custom_mode
 OFFBOARD_CUSTOM_MODE = px4_custom_mode(PX4_MAIN_OFFBOARD)
 
 

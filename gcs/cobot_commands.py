@@ -6,10 +6,9 @@ import math
 import time
 from typing import Any
 
-from mavlink_dialect import loader
+from mavlink_dialect import loader, px4_modes
 from mavlink_dialect.generated import shapeshifter as mavlink
 
-from . import px4_modes
 from .command_table import AUTOPILOT, NAN, Param, register, track_of
 from .session import CommandResult, GcsSession, refused
 

@@ -13,7 +13,8 @@ import shlex
 import sys
 from typing import IO, Any
 
-from . import px4_modes
+from mavlink_dialect import px4_modes
+
 from .commands import COMMANDS, OperatorCommand
 from .conditions import FUNCTIONS, ConditionError, Context, parse_condition
 from .events import Event

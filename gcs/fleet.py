@@ -15,9 +15,9 @@ from collections import deque
 from collections.abc import Callable
 from typing import Any
 
+from mavlink_dialect import px4_modes
 from mavlink_dialect.generated import shapeshifter as mavlink
 
-from . import px4_modes
 from .events import Event, Kind, Level, severity_level
 from .names import command_name, config_name, landed_name, result_name
 from .statustext import TextJoiner

@@ -20,12 +20,11 @@ from typing import Any
 
 import pytest
 
-from gcs import px4_modes
 from gcs.app import GcsOptions, open_gcs
 from gcs.mission_file import parse_mission, run_mission
 from gcs.session import LOCAL, NO_ACK, GcsSession
 from gcs.viz.readback import read_recording
-from mavlink_dialect import loader
+from mavlink_dialect import loader, px4_modes
 from mavlink_dialect.generated import shapeshifter as mavlink
 from mavlink_dialect.loader import new_codec
 from sitl_models.config import load_config

@@ -10,10 +10,10 @@ import pytest
 from gcs.conditions import ConditionError, Context, parse_condition
 from gcs.fleet import Fleet
 from gcs.mission_file import MissionError, load_mission, parse_mission
-from gcs.px4_modes import MAIN_AUTO, SUB_AUTO_LOITER, custom_mode, mode_name, parse_mode
 from gcs.tracks import GeoOrigin
 from mavlink_dialect.generated import shapeshifter as mavlink
 from mavlink_dialect.loader import new_codec
+from mavlink_dialect.px4_modes import MAIN_AUTO, SUB_AUTO_LOITER, custom_mode, mode_name, parse_mode
 
 
 def _fleet() -> Fleet:

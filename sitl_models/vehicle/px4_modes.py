@@ -11,21 +11,46 @@ from __future__ import annotations
 from enum import Enum
 
 from mavlink_dialect.generated import shapeshifter as mavlink
+from mavlink_dialect.px4_modes import (
+    MAIN_ACRO,
+    MAIN_ALTCTL,
+    MAIN_AUTO,
+    MAIN_MANUAL,
+    MAIN_OFFBOARD,
+    MAIN_POSCTL,
+    MAIN_STABILIZED,
+    SUB_AUTO_LAND,
+    SUB_AUTO_LOITER,
+    SUB_AUTO_MISSION,
+    SUB_AUTO_READY,
+    SUB_AUTO_RTL,
+    SUB_AUTO_TAKEOFF,
+    split_custom_mode,
+)
+from mavlink_dialect.px4_modes import custom_mode as encode_custom_mode
 
-MAIN_MANUAL = 1
-MAIN_ALTCTL = 2
-MAIN_POSCTL = 3
-MAIN_AUTO = 4
-MAIN_ACRO = 5
-MAIN_OFFBOARD = 6
-MAIN_STABILIZED = 7
-
-SUB_AUTO_READY = 1
-SUB_AUTO_TAKEOFF = 2
-SUB_AUTO_LOITER = 3
-SUB_AUTO_MISSION = 4
-SUB_AUTO_RTL = 5
-SUB_AUTO_LAND = 6
+__all__ = [
+    "MAIN_ACRO",
+    "MAIN_ALTCTL",
+    "MAIN_AUTO",
+    "MAIN_MANUAL",
+    "MAIN_OFFBOARD",
+    "MAIN_POSCTL",
+    "MAIN_STABILIZED",
+    "SUB_AUTO_LAND",
+    "SUB_AUTO_LOITER",
+    "SUB_AUTO_MISSION",
+    "SUB_AUTO_READY",
+    "SUB_AUTO_RTL",
+    "SUB_AUTO_TAKEOFF",
+    "FlightMode",
+    "base_mode",
+    "decode_custom_mode",
+    "encode_custom_mode",
+    "known",
+    "lookup",
+    "mode_name",
+]
 
 
 class FlightMode(Enum):
@@ -59,12 +84,7 @@ _NAMES = {
 }
 
 
-def encode_custom_mode(main: int, sub: int = 0) -> int:
-    return (main & 0xFF) << 16 | (sub & 0xFF) << 24
-
-
-def decode_custom_mode(custom_mode: int) -> tuple[int, int]:
-    return (custom_mode >> 16) & 0xFF, (custom_mode >> 24) & 0xFF
+decode_custom_mode = split_custom_mode
 
 
 def mode_name(main: int, sub: int) -> str:

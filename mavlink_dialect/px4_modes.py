@@ -1,5 +1,9 @@
 """PX4 flight modes as MAVLink carries them: ``custom_mode = main_mode << 16 | sub_mode << 24``.
 
+The one encoding shared by the SITL vehicle (which reports and obeys modes), the companion (which
+switches the Cobots to OFFBOARD and Hold) and the GCS (which names them for the operator); values
+from PX4's ``px4_custom_mode.h``.
+
 Names follow QGroundControl/MAVSDK ("POSCTL", "AUTO.LOITER", "OFFBOARD"). ``DO_SET_MODE`` takes
 param1 = MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, param2 = main mode, param3 = sub mode.
 """
@@ -47,7 +51,8 @@ MODES.update({f"AUTO.{name}": (MAIN_AUTO, sub) for sub, name in _AUTO_SUB_NAMES.
 
 
 def custom_mode(main_mode: int, sub_mode: int = 0) -> int:
-    return (main_mode << 16) | (sub_mode << 24)
+    """HEARTBEAT ``custom_mode`` of a PX4 (main, sub) mode."""
+    return (main_mode & 0xFF) << 16 | (sub_mode & 0xFF) << 24
 
 
 def split_custom_mode(custom: int) -> tuple[int, int]:
