@@ -15,6 +15,7 @@ import sys
 from pathlib import Path
 from types import FrameType
 
+from mavlink_dialect.signing_key import load_key
 from sitl_models.config.cli import add_config_arguments
 from sitl_models.config.loader import ConfigError, dump_effective, load_config
 
@@ -24,7 +25,7 @@ from .pair_state import Guards
 from .roll_control import RollGains
 from .safety import WatchdogLimits
 from .settings import MOTOR_MSG_DIALECT, MOTOR_MSG_LEGACY, CompanionSettings
-from .signing import Signer, load_key
+from .signing import Signer
 
 
 def _vec3(text: str) -> tuple[float, float, float]:

@@ -16,31 +16,12 @@ import hashlib
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from pathlib import Path
+
+from mavlink_dialect.signing_key import TICKS_PER_S, unix_to_mavlink_ts
 
 from .framing import HEADER_LEN_V2, INCOMPAT_SIGNED, MSG_TABLE, SIGNATURE_LEN, STX_V2, Frame, frame_crc
 
-EPOCH_2015_UNIX_S = 1420070400.0
-ONE_MINUTE_TS = 60 * 100_000
-
-
-def load_key(path: str | Path) -> bytes:
-    """A 32-byte key from a file: 32 raw bytes, or 64 hex digits (whitespace ignored)."""
-    data = Path(path).read_bytes()
-    if len(data) == 32:
-        return data
-    text = data.decode("ascii", errors="replace").strip()
-    try:
-        key = bytes.fromhex(text)
-    except ValueError as exc:
-        raise ValueError(f"{path}: a signing key is 32 raw bytes or 64 hex digits") from exc
-    if len(key) != 32:
-        raise ValueError(f"{path}: a signing key is 32 bytes, got {len(key)}")
-    return key
-
-
-def unix_to_mavlink_ts(unix_s: float) -> int:
-    return int((unix_s - EPOCH_2015_UNIX_S) * 100_000)
+ONE_MINUTE_TS = 60 * TICKS_PER_S
 
 
 @dataclass(slots=True)

@@ -11,24 +11,11 @@ them without the key (pymavlink checks signatures only when it has one).
 from __future__ import annotations
 
 import time
-from pathlib import Path
 from typing import Any
 
-EPOCH_2015_UNIX_S = 1420070400.0
+from mavlink_dialect.signing_key import load_key, unix_to_mavlink_ts
 
-
-def load_key(path: str | Path) -> bytes:
-    """32 raw bytes, or 64 hex digits (whitespace ignored); ValueError says which rule failed."""
-    data = Path(path).read_bytes()
-    if len(data) == 32:
-        return data
-    try:
-        key = bytes.fromhex(data.decode("ascii", errors="replace").strip())
-    except ValueError:
-        raise ValueError(f"{path}: a signing key is 32 raw bytes or 64 hex digits") from None
-    if len(key) != 32:
-        raise ValueError(f"{path}: a signing key is 32 bytes, got {len(key)}")
-    return key
+__all__ = ["enable_signing", "load_key"]
 
 
 def enable_signing(codec: Any, key: bytes, *, sign_outgoing: bool) -> None:
@@ -37,5 +24,5 @@ def enable_signing(codec: Any, key: bytes, *, sign_outgoing: bool) -> None:
     s.secret_key = key
     s.sign_outgoing = sign_outgoing
     s.link_id = 0
-    s.timestamp = int((time.time() - EPOCH_2015_UNIX_S) * 100_000)
+    s.timestamp = unix_to_mavlink_ts(time.time())
     s.allow_unsigned_callback = None

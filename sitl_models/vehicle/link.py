@@ -23,11 +23,11 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from mavlink_dialect.generated import shapeshifter as mavlink
+from mavlink_dialect.signing_key import load_key, unix_to_mavlink_ts
 
 log = logging.getLogger("shapeshifter.sitl.link")
 
 Address = tuple[str, int]
-_SIGNING_EPOCH_UNIX_S = 1420070400.0  # 2015-01-01, MAVLink signing timestamps in 10 us
 
 
 @dataclass(frozen=True, slots=True)
@@ -47,18 +47,7 @@ class Signing:
 
 def read_key_file(path: str) -> bytes:
     """A key file holds 32 raw bytes, or 64 hexadecimal characters (whitespace ignored)."""
-    with open(path, "rb") as fh:
-        raw = fh.read()
-    if len(raw) == 32:
-        return raw
-    text = raw.decode("ascii", errors="replace").strip()
-    try:
-        key = bytes.fromhex(text)
-    except ValueError:
-        key = b""
-    if len(key) != 32:
-        raise ValueError(f"{path}: expected 32 raw bytes or 64 hex characters, got {len(raw)} bytes")
-    return key
+    return load_key(path)
 
 
 def _reason_kind(reason: str) -> str:
@@ -101,7 +90,7 @@ class UdpMavLink:
             sg.secret_key = signing.key
             sg.link_id = signing.link_id
             sg.sign_outgoing = True
-            sg.timestamp = int((time.time() - _SIGNING_EPOCH_UNIX_S) * 100_000)
+            sg.timestamp = unix_to_mavlink_ts(time.time())
             accept = signing.accept_unsigned
             sg.allow_unsigned_callback = lambda _mav, msg_id: msg_id in accept
 
