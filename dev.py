@@ -44,7 +44,7 @@ def setup() -> None:
 
 def _typed_dirs() -> list[str]:
     """The code folders mypy checks strictly (bench/ once it holds scripts)."""
-    dirs = ["companion", "gcs", "sitl_models", "mavlink_dialect", "bench"]
+    dirs = ["shapeshifter", "companion", "gcs", "sitl_models", "mavlink_dialect", "bench"]
     return [d for d in dirs if any((ROOT / d).rglob("*.py"))]
 
 

@@ -42,7 +42,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from companion.framing import FrameSplitter  # noqa: E402
+from companion.bridge.framing import FrameSplitter  # noqa: E402
 from mavlink_dialect.generated import shapeshifter as d  # noqa: E402
 from mavlink_dialect.loader import CMD_SET_CONFIGURATION, new_codec  # noqa: E402
 
@@ -202,7 +202,7 @@ class Side:
         gport = int(self.gcs.getsockname()[1])
         self.stats = tmp / f"companion_{name}.json"
         self.proc = subprocess.Popen(
-            [str(PY), "-m", "companion.cli", "companion", "--cobot0", f"udpin:127.0.0.1:{p0}",
+            [str(PY), "-m", "shapeshifter.cli", "companion", "--cobot0", f"udpin:127.0.0.1:{p0}",
              "--cobot1", f"udpin:127.0.0.1:{p1}", "--gcs", f"udpout:127.0.0.1:{gport}",
              "--stats", str(self.stats), "--motor-echo-hz", str(echo_hz)],
             cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,

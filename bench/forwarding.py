@@ -185,7 +185,7 @@ def ensure_mavproxy() -> Path:
 def start_companion(in_port: int, out_port: int) -> subprocess.Popen[bytes]:
     other = free_port()
     proc = subprocess.Popen(
-        [str(PY), "-m", "companion.cli", "companion", "--cobot0", f"udpin:127.0.0.1:{in_port}",
+        [str(PY), "-m", "shapeshifter.cli", "companion", "--cobot0", f"udpin:127.0.0.1:{in_port}",
          "--cobot1", f"udpin:127.0.0.1:{other}", "--gcs", f"udpout:127.0.0.1:{out_port}"],
         cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
     )  # fmt: skip

@@ -36,10 +36,10 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from gcs.app import GcsOptions, new_recorder, open_gcs  # noqa: E402
-from gcs.link import open_link  # noqa: E402
-from gcs.session import GcsSession  # noqa: E402
+from gcs.link.udp import open_link  # noqa: E402
+from gcs.recording.tlog import TlogWriter  # noqa: E402
+from gcs.session.session import GcsSession  # noqa: E402
 from gcs.synthetic import SyntheticCobot  # noqa: E402
-from gcs.tlog import TlogWriter  # noqa: E402
 from sitl_models.config import load_config  # noqa: E402
 
 TARGET = 2000.0

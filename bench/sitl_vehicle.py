@@ -21,7 +21,7 @@ import time
 
 from sitl_models.config import load_config
 from sitl_models.sim_loop import LoopOptions, SimLoop
-from sitl_models.vehicle.link import UdpMavLink
+from sitl_models.vehicle.mavlink.link import UdpMavLink
 from sitl_models.vehicle.vehicle import Vehicle
 from sitl_models.world import World
 

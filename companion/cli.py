@@ -1,101 +1,172 @@
-"""The ``shapeshifter`` console script: one entry, a subcommand per process or tool.
+"""``shapeshifter companion``: bridge both Cobots and the GCS, run the pair's controllers.
 
-Handled here for every subcommand: ``--print-config`` (print the effective configuration and exit 0)
-and a bad ``--world``/``--set`` (``ConfigError``: one line naming the key on stderr, exit 2). A
-subcommand whose module does not exist says "not built yet" (exit 2); one whose module exists but
-fails to import says BROKEN with the reason and exits 1 when used, without breaking the others.
-Only the selected subcommand's module is imported, so ``shapeshifter --help`` costs no imports.
+Defaults match the SITL (and PX4 SITL): Cobot sysid 1 on ``udpin:0.0.0.0:14540``, Cobot sysid 2
+on ``udpin:0.0.0.0:14541``, the GCS at ``udpout:127.0.0.1:14550``. On hardware give serial links,
+e.g. ``--cobot0 /dev/ttyAMA0,921600``. The companion's own sysid/compid default to 191/191.
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib
+import json
+import logging
+import signal
 import sys
-from collections.abc import Callable, Sequence
+from pathlib import Path
+from types import FrameType
 
-# name -> (module that defines `add_arguments(parser)` and `run(args) -> int`, help)
-SUBCOMMANDS: dict[str, tuple[str, str]] = {
-    "sitl": ("sitl_models.cli", "run the Python SITL: PX4-like MAVLink vehicles for the Cobots"),
-    "companion": ("companion.app_cli", "bridge both Cobots and the GCS, run the pair's controllers"),
-    "gcs": ("gcs.cli", "operator console: commands, rerun live view, .tlog/.rrd recording"),
-    "demo": ("gcs.demo", "the full simulated Titan mission (SITL + companion + headless GCS)"),
-    "energy": ("sitl_models.energy.cli", "energy analysis: optimum speed, range, terrain heat map"),
-    "replay": ("gcs.replay_cli", "rebuild a rerun recording from a .tlog"),
-    "config": ("sitl_models.config.cli", "print the effective configuration (with --set overrides)"),
-}
+from companion.bridge.links import LinkError, open_link
+from companion.bridge.signing import Signer
+from companion.control.roll_control import RollGains
+from companion.control.safety import WatchdogLimits
+from companion.pair.state import Guards
+from mavlink_dialect.signing_key import load_key
+from sitl_models.config.cli import add_config_arguments
+from sitl_models.config.loader import ConfigError, dump_effective, load_config
 
-
-def _selected(argv: Sequence[str]) -> str | None:
-    """The subcommand named on the command line (the first word that is one), if any."""
-    for word in argv:
-        if word in SUBCOMMANDS:
-            return word
-        if not word.startswith("-"):
-            return None
-    return None
+from .mainloop import Clock, Companion, VehicleClock, WallClock
+from .settings import MOTOR_MSG_DIALECT, MOTOR_MSG_LEGACY, CompanionSettings
 
 
-def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
-    """The parser; only the selected subcommand's module is imported (``--help`` stays fast:
-    the SITL pulls in numba, the GCS rerun, the dialect alone takes ~0.5 s)."""
-    parser = argparse.ArgumentParser(
-        prog="shapeshifter",
-        description="Shapeshifter ground station, companion and SITL (two Cobots on Titan).",
+def _vec3(text: str) -> tuple[float, float, float]:
+    parts = [float(p) for p in text.split(",")]
+    if len(parts) != 3:
+        raise argparse.ArgumentTypeError(f"expected three comma-separated numbers, got {text!r}")
+    return (parts[0], parts[1], parts[2])
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    add_config_arguments(parser)
+    g = parser.add_argument_group("links (pymavlink connection strings)")
+    g.add_argument(
+        "--cobot0", default="udpin:0.0.0.0:14540", help="link to Cobot index 0 (default %(default)s)"
     )
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    selected = _selected(argv)
-    for name, (module_name, help_text) in SUBCOMMANDS.items():
-        if name != selected:
-            sub.add_parser(name, help=help_text, description=help_text, add_help=False)
-            continue
-        try:
-            module = importlib.import_module(module_name)
-        except ModuleNotFoundError as exc:
-            if exc.name and module_name.startswith(exc.name):  # the module (or its package) is absent
-                p = sub.add_parser(name, help=help_text, description=help_text)
-                p.set_defaults(_missing=f"'shapeshifter {name}' is not built yet ({module_name})", _rc=2)
-                continue
-            broken: Exception = exc
-        except Exception as exc:  # a module that exists but cannot be imported
-            broken = exc
-        else:
-            p = sub.add_parser(name, help=help_text, description=help_text)
-            add: Callable[[argparse.ArgumentParser], None] = module.add_arguments
-            add(p)
-            p.set_defaults(_run=module.run)
-            continue
-        # One broken module must not take the other subcommands down: say so when it is used.
-        reason = f"{module_name} fails to import: {type(broken).__name__}: {broken}"
-        p = sub.add_parser(name, help=f"{help_text} [BROKEN]", description=f"{help_text}\n\nBROKEN: {reason}")
-        p.set_defaults(_missing=f"'shapeshifter {name}' is broken: {reason}", _rc=1)
-    return parser
+    g.add_argument(
+        "--cobot1", default="udpin:0.0.0.0:14541", help="link to Cobot index 1 (default %(default)s)"
+    )
+    g.add_argument("--gcs", default="udpout:127.0.0.1:14550", help="link to the GCS (default %(default)s)")
+    g.add_argument("--cobot-sysids", default="1,2", help="sysids of Cobot 0 and 1 (default %(default)s)")
+    g.add_argument("--sysid", type=int, default=191, help="the companion's own sysid (default 191)")
+    g.add_argument("--compid", type=int, default=191, help="the companion's compid (default 191)")
+    g.add_argument(
+        "--key", type=Path, help="MAVLink 2 signing key file (32 bytes or 64 hex) for the GCS link"
+    )
+    r = parser.add_argument_group("pair")
+    r.add_argument("--top", type=int, default=0, help="sysid of the top Cobot (default: Cobot 0's)")
+    r.add_argument("--base", type=int, default=0, help="sysid of the base Cobot (default: Cobot 1's)")
+    r.add_argument("--imu", type=int, default=0, help="sysid whose IMU leads the rolling controller")
+    r.add_argument(
+        "--motor-message",
+        choices=(MOTOR_MSG_DIALECT, MOTOR_MSG_LEGACY),
+        default=MOTOR_MSG_DIALECT,
+        help="SHAPESHIFTER_MOTOR_COMMAND, or SET_ACTUATOR_CONTROL_TARGET for PX4 <= 1.13",
+    )
+    r.add_argument(
+        "--motor-echo-hz",
+        type=float,
+        default=25.0,
+        help="copies of each Cobot's SHAPESHIFTER_MOTOR_COMMAND to the GCS, Hz per Cobot (0: off)",
+    )
+    r.add_argument("--kp", type=_vec3, help="PI proportional gains x,y,z [N m s/rad]")
+    r.add_argument("--ki", type=_vec3, help="PI integral gains x,y,z [N m/rad]")
+    r.add_argument("--offboard-rate", type=float, default=25.0, help="offboard setpoint rate, Hz (20-50)")
+    r.add_argument("--battery-reserve", type=float, default=20.0, help="battery reserve for transitions, %%")
+    r.add_argument("--max-speed", type=float, default=0.15, help="speed bound for dock/undock, m/s")
+    r.add_argument(
+        "--link-timeout", type=float, default=0.2, help="rolling safety stop after this quiet time, s"
+    )
+    r.add_argument("--imu-timeout", type=float, default=0.05, help="rolling safety stop on a stale IMU, s")
+    t = parser.add_argument_group("time and output")
+    t.add_argument(
+        "--lockstep", action="store_true", help="run on vehicle time (HIGHRES_IMU), for a lockstep SITL"
+    )
+    t.add_argument("--duration", type=float, help="exit after this many seconds (wall time)")
+    t.add_argument("--stats", type=Path, help="write counters (JSON) here on exit")
+    t.add_argument("-v", "--verbose", action="store_true")
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    words = list(sys.argv[1:] if argv is None else argv)
-    parser = build_parser(words)
-    args = parser.parse_args(words)
-    if args.command is None:
-        parser.print_help()
-        return 2
-    missing = getattr(args, "_missing", None)
-    if missing:
-        print(missing, file=sys.stderr)
-        rc: int = args._rc
-        return rc
-    from sitl_models.config import ConfigError, dump_effective
+def _sysid_index(sysids: tuple[int, int], sysid: int, default: int) -> int:
+    if sysid == 0:
+        return default
+    if sysid not in sysids:
+        raise ValueError(f"sysid {sysid} is not one of the Cobots {sysids}")
+    return sysids.index(sysid)
 
-    run: Callable[[argparse.Namespace], int] = args._run
+
+def settings_from_args(args: argparse.Namespace, imu_default: int) -> CompanionSettings:
+    sysids_list = [int(x) for x in str(args.cobot_sysids).split(",")]
+    if len(sysids_list) != 2:
+        raise ValueError("--cobot-sysids takes two sysids, e.g. 1,2")
+    sysids = (sysids_list[0], sysids_list[1])
+    gains = RollGains()
+    gains = RollGains(
+        kp_Nm_s_rad=args.kp or gains.kp_Nm_s_rad,
+        ki_Nm_rad=args.ki or gains.ki_Nm_rad,
+        integral_limit_Nm=gains.integral_limit_Nm,
+    )
+    top = _sysid_index(sysids, args.top, 0 if args.base == 0 else 1 - _sysid_index(sysids, args.base, 1))
+    base = _sysid_index(sysids, args.base, 1 - top)
+    return CompanionSettings(
+        own_sysid=args.sysid,
+        own_compid=args.compid,
+        cobot_sysids=sysids,
+        top_index=top,
+        base_index=base,
+        imu_index=_sysid_index(sysids, args.imu, imu_default),
+        motor_message=args.motor_message,
+        motor_echo_hz=args.motor_echo_hz,
+        offboard_rate_hz=args.offboard_rate,
+        gains=gains,
+        guards=Guards(max_speed_m_s=args.max_speed, battery_reserve_pct=args.battery_reserve),
+        watchdog=WatchdogLimits(link_timeout_s=args.link_timeout, imu_timeout_s=args.imu_timeout),
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    logging.basicConfig(
+        level=logging.INFO if args.verbose else logging.WARNING, format="%(name)s: %(message)s"
+    )
+    if args.print_config:
+        print(dump_effective(args.world, args.overrides))
+        return 0
     try:
-        if getattr(args, "print_config", False):
-            print(dump_effective(args.world, args.overrides))
-            return 0
-        return run(args)
-    except ConfigError as exc:
-        print(f"shapeshifter {args.command}: {exc}", file=sys.stderr)
+        cfg = load_config(args.world, args.overrides)
+        settings = settings_from_args(args, cfg.cobot.imu_cobot_index)
+        signer = Signer(load_key(args.key)) if args.key else None
+    except (ConfigError, ValueError, OSError) as exc:
+        print(f"shapeshifter companion: {exc}", file=sys.stderr)
         return 2
+    links = []
+    try:
+        for name, spec in (("cobot0", args.cobot0), ("cobot1", args.cobot1), ("gcs", args.gcs)):
+            links.append(open_link(spec, name))
+    except LinkError as exc:
+        for link in links:
+            link.close()
+        print(f"shapeshifter companion: {exc}", file=sys.stderr)
+        return 2
+    clock: Clock = VehicleClock() if args.lockstep else WallClock()
+    companion = Companion(links[:2], links[2], cfg, settings, clock, signer)
+    stop = {"flag": False}
 
+    def _on_signal(signum: int, frame: FrameType | None) -> None:
+        stop["flag"] = True
 
-if __name__ == "__main__":
-    sys.exit(main())
+    signal.signal(signal.SIGTERM, _on_signal)
+    signal.signal(signal.SIGINT, _on_signal)
+    print(
+        f"shapeshifter companion: sysid {settings.own_sysid}, Cobots {settings.cobot_sysids} on "
+        f"{args.cobot0} / {args.cobot1}, GCS {args.gcs}{' (signed)' if signer else ''}"
+        f"{', lockstep' if args.lockstep else ''}",
+        file=sys.stderr,
+        flush=True,
+    )
+    try:
+        companion.run(lambda: stop["flag"], args.duration)
+    finally:
+        stats = companion.stats()
+        companion.close()
+        if args.stats:
+            args.stats.write_text(json.dumps(stats, indent=2))
+        print(json.dumps(stats), file=sys.stderr)
+    return 0

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from .pair_state import Guards
-from .procedures import DockingParams
-from .roll_control import RollGains
-from .roll_supervisor import RollLimits
-from .safety import WatchdogLimits
+from companion.control.roll_control import RollGains
+from companion.control.roll_supervisor import RollLimits
+from companion.control.safety import WatchdogLimits
+from companion.pair.procedures import DockingParams
+from companion.pair.state import Guards
 
 MOTOR_MSG_DIALECT = "dialect"  # SHAPESHIFTER_MOTOR_COMMAND (PX4 >= 1.14 has no MAVLink message for it)
 MOTOR_MSG_LEGACY = "legacy"  # SET_ACTUATOR_CONTROL_TARGET, as PX4 <= 1.13 took it

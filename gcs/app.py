@@ -20,15 +20,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from gcs.fleet.fleet import Fleet
+from gcs.fleet.tracks import GeoOrigin
+from gcs.link.decode import FrameDecoder
+from gcs.link.udp import open_link
+from gcs.recording.tlog import TlogWriter
+from gcs.session.session import GCS_SYSID, GcsSession
+from gcs.viz.viewer import ViewerProcess, open_recording, serve_web, spawn_native
 from sitl_models.config import SimConfig
 
-from .fleet import Fleet
-from .frames import FrameDecoder
-from .link import open_link
-from .session import GCS_SYSID, GcsSession
-from .tlog import TlogWriter
-from .tracks import GeoOrigin
-from .viewer import ViewerProcess, open_recording, serve_web, spawn_native
 from .viz.blueprint import build_blueprint
 from .viz.geometry import HeightFn, flat_terrain
 from .viz.recorder import TelemetryRecorder
@@ -55,7 +55,7 @@ class GcsOptions:
     gcs_sysid: int = GCS_SYSID
     application_id: str = APPLICATION_ID
     recording_id: str | None = None
-    signing_key: bytes | None = None  # MAVLink 2 signing of the link (gcs.signing.load_key)
+    signing_key: bytes | None = None  # MAVLink 2 signing of the link (gcs.link.signing.load_key)
 
 
 def terrain_height_fn(name: str, slope_deg: float = 5.0) -> HeightFn:

@@ -17,14 +17,14 @@ import threading
 from pathlib import Path
 from typing import Any
 
+from gcs.link.signing import load_key
+from gcs.link.udp import LinkError
+from gcs.operator.mission_file import MissionError, load_mission, run_mission
+from gcs.viz.viewer import ViewerError, ViewerProcess, serve_web, spawn_native
 from sitl_models.config import ConfigError, load_config
 from sitl_models.config.cli import add_config_arguments
 
 from .app import GcsOptions, open_gcs
-from .link import LinkError
-from .mission_file import MissionError, load_mission, run_mission
-from .signing import load_key
-from .viewer import ViewerError, ViewerProcess, serve_web, spawn_native
 
 TERRAINS = ("flat", "slope", "sotra", "sotra-flank")
 
@@ -177,7 +177,7 @@ def run(args: argparse.Namespace) -> int:
         elif args.duration is not None:
             stop.wait(args.duration)
         else:
-            from .console import run_console
+            from gcs.operator.console import run_console
 
             run_console(session)
     except KeyboardInterrupt:

@@ -14,11 +14,10 @@ import socket
 import time
 from typing import Any
 
+from gcs.fleet.tracks import GeoOrigin
 from mavlink_dialect import px4_modes
 from mavlink_dialect.generated import shapeshifter as mavlink
 from mavlink_dialect.loader import new_codec
-
-from .tracks import GeoOrigin
 
 # titan.toml's world origin (the tests pass the loaded config's origin where it matters).
 TITAN_ORIGIN = GeoOrigin(-14.5, -40.0, 0.0, 2574730.0)

@@ -48,7 +48,7 @@ def dialect_xml_text() -> str:
 
     The file as shipped: MAVSDK 4.1 (libmav) ignores ``<include>`` (common.xml is built in) and
     reads the ``<messages>``; an XML it cannot parse raises ``MavlinkDirectError``
-    (tests/test_dialect_mavsdk.py).
+    (tests/dialect/test_dialect_mavsdk.py).
     """
     return XML_PATH.read_text(encoding="utf-8")
 

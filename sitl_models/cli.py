@@ -24,11 +24,12 @@ from collections.abc import Sequence
 from types import FrameType
 from typing import Any
 
+from sitl_models.vehicle.mavlink.link import Signing, UdpMavLink, read_key_file
+
 from .config.cli import add_config_arguments
 from .config.loader import ConfigError, dump_effective, load_config
 from .sim_loop import LoopOptions, SimLoop
 from .terrain import terrain_by_name
-from .vehicle.link import Signing, UdpMavLink, read_key_file
 from .vehicle.vehicle import Vehicle
 from .world import World
 

@@ -29,8 +29,8 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 from mavlink_dialect.generated import shapeshifter as mavlink
+from sitl_models.vehicle.mavlink.link import UdpMavLink
 
-from .vehicle.link import UdpMavLink
 from .vehicle.vehicle import Vehicle
 from .world_api import WorldLike
 

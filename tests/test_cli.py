@@ -1,7 +1,7 @@
 """The installed ``shapeshifter`` console script: subcommands listed, each ``--help`` works.
 
 Runs the real console script (``.venv/bin/shapeshifter``, i.e. the one beside this interpreter) as a
-subprocess. The test covers every name in ``companion.cli.SUBCOMMANDS``: a subcommand whose module
+subprocess. The test covers every name in ``shapeshifter.cli.SUBCOMMANDS``: a subcommand whose module
 imports must give a working ``--help`` with the shared config options; one whose module does not
 exist yet must say "not built yet" and exit 2. As modules land, they are covered without edits here.
 """
@@ -19,7 +19,7 @@ from typing import Any
 
 import pytest
 
-from companion.cli import SUBCOMMANDS, build_parser
+from shapeshifter.cli import SUBCOMMANDS, build_parser
 
 SCRIPT = Path(sys.executable).with_name("shapeshifter")
 EXPECTED = ("sitl", "companion", "gcs", "demo", "energy", "replay", "config")
@@ -146,7 +146,7 @@ def test_a_broken_module_is_reported_without_taking_the_others_down(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
     """A module that exists but fails to import (here: a missing dependency) is BROKEN, exit 1."""
-    from companion import cli
+    from shapeshifter import cli
 
     (tmp_path / "ss_broken_subcommand.py").write_text("import ss_no_such_dependency\n", encoding="utf-8")
     monkeypatch.syspath_prepend(str(tmp_path))

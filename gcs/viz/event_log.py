@@ -8,9 +8,9 @@ from collections.abc import Callable, Iterable
 
 import rerun as rr
 
-from gcs.events import Event, Level
-from gcs.fleet import Fleet
-from gcs.frames import DecodeCounters
+from gcs.fleet.events import Event, Level
+from gcs.fleet.fleet import Fleet
+from gcs.link.decode import DecodeCounters
 
 from . import entities as ent
 from .scene import at

@@ -7,7 +7,7 @@ health; events (mode changes, acks, refusals, failsafes) go to the ``events`` Te
 Replay drives it with the tlog's timestamps, so both produce the same series. Here: which message
 feeds which series; each Cobot's buffers and static entities are in ``cobot_views.py``, the
 scene's shapes in ``scene.py``, events and link health in ``event_log.py``, the analytic energy
-estimate in ``gcs/energy_estimate.py``.
+estimate in ``gcs/fleet/energy_estimate.py``.
 """
 
 from __future__ import annotations
@@ -18,11 +18,11 @@ from typing import Any
 
 import rerun as rr
 
-from gcs.energy_estimate import EnergyEstimator
-from gcs.events import Event
-from gcs.fleet import Fleet
-from gcs.frames import DecodeCounters
-from gcs.tracks import CobotTrack
+from gcs.fleet.energy_estimate import EnergyEstimator
+from gcs.fleet.events import Event
+from gcs.fleet.fleet import Fleet
+from gcs.fleet.tracks import CobotTrack
+from gcs.link.decode import DecodeCounters
 from mavlink_dialect.generated import shapeshifter as mavlink
 from mavlink_dialect.loader import CMD_ROLL_DISTANCE
 from sitl_models.config import SimConfig

@@ -9,7 +9,7 @@ from collections.abc import Iterable
 
 import rerun as rr
 
-from gcs.tracks import DockTrack
+from gcs.fleet.tracks import DockTrack
 from sitl_models.config import SimConfig
 
 from . import entities as ent

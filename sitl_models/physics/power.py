@@ -31,7 +31,7 @@ battery).
 
 Two forms of the one algorithm: the array form (floats or numpy arrays, for the energy analysis)
 and ``*_scalar_*`` (plain ``math`` on floats, compiled by numba in the SITL's physics step).
-``tests/test_energy_power_solver.py`` checks they agree.
+``tests/energy/test_energy_power_solver.py`` checks they agree.
 
 """
 

@@ -21,15 +21,15 @@ import math
 from dataclasses import dataclass, field
 
 from mavlink_dialect.generated import shapeshifter as mavlink
+from sitl_models.vehicle.fc.auto_reference import Limits, Reference, advance, reached, stopping_point
+from sitl_models.vehicle.fc.cascade import AttitudeSetpoint, Idle, RateSetpoint, Setpoint, Stop
+from sitl_models.vehicle.fc.land_detector import LandState, land_detect
+from sitl_models.vehicle.fc.position_control import FREE, NAN, Constraints, TrajectorySetpoint
+from sitl_models.vehicle.fc.quat import Quat, Vec3, yaw_of
+from sitl_models.vehicle.fc.takeoff import TakeoffPhase, TakeoffState, on_the_ground, takeoff_step
 
-from .auto_reference import Limits, Reference, advance, reached, stopping_point
-from .flight_controller import AttitudeSetpoint, Idle, RateSetpoint, Setpoint, Stop
-from .land_detector import LandState, land_detect
 from .params import ParamStore
-from .position_control import FREE, NAN, Constraints, TrajectorySetpoint
 from .px4_modes import FlightMode
-from .quat import Quat, Vec3, yaw_of
-from .takeoff import TakeoffPhase, TakeoffState, on_the_ground, takeoff_step
 
 ACCEPTED = mavlink.MAV_RESULT_ACCEPTED
 TEMP_REJECTED = mavlink.MAV_RESULT_TEMPORARILY_REJECTED

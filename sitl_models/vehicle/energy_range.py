@@ -15,9 +15,8 @@ import math
 
 from sitl_models.config.params import SimConfig
 from sitl_models.energy.range_table import range_remaining_m
+from sitl_models.vehicle.fc.quat import yaw_of
 from sitl_models.world_api import CobotState, WorldLike
-
-from .quat import yaw_of
 
 
 def warm_up(cfg: SimConfig) -> None:

@@ -17,16 +17,17 @@ from typing import Any
 
 from mavlink_dialect.generated import shapeshifter as mavlink
 from sitl_models.config.params import SimConfig
+from sitl_models.vehicle.fc.cascade import ControlOutput, ControlState, Stop, control_step, gyro_lowpass
+from sitl_models.vehicle.mavlink.link import UdpMavLink
+from sitl_models.vehicle.mavlink.motor_direct import MotorDirect
+from sitl_models.vehicle.mavlink.streams import StreamTable
+from sitl_models.vehicle.mavlink.telemetry import API_RATES_HZ, BUILDERS, GCS_RATES_HZ, Snapshot
 from sitl_models.world_api import WorldLike
 
-from . import energy_range, inbound
+from . import energy_range
 from .commander import Commander, Sensed
-from .flight_controller import ControlOutput, ControlState, Stop, control_step, gyro_lowpass
 from .geodesy import GeoOrigin
-from .link import UdpMavLink
-from .motor_direct import MotorDirect
-from .streams import StreamTable
-from .telemetry import API_RATES_HZ, BUILDERS, GCS_RATES_HZ, Snapshot
+from .mavlink import inbound
 from .vehicle_params import build_gains, make_store
 
 log = logging.getLogger("shapeshifter.sitl.vehicle")

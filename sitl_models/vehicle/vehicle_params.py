@@ -12,13 +12,13 @@ import math
 
 from sitl_models.config.geometry import cobot_rotors_B
 from sitl_models.config.params import SimConfig
+from sitl_models.vehicle.fc.attitude_control import AttitudeGains
+from sitl_models.vehicle.fc.cascade import ControlGains
+from sitl_models.vehicle.fc.mixer import build_mixer
+from sitl_models.vehicle.fc.position_control import PositionGains
+from sitl_models.vehicle.fc.rate_control import RateGains
 
-from .attitude_control import AttitudeGains
-from .flight_controller import ControlGains
-from .mixer import build_mixer
 from .params import ParamSpec, ParamStore, f, i
-from .position_control import PositionGains
-from .rate_control import RateGains
 
 # Action codes of COM_OBL_RC_ACT (PX4 1.14): what offboard loss falls back to.
 OBL_ACTIONS = {

@@ -1,0 +1,127 @@
+"""mavlink-router-like forwarding between the two Cobots and the GCS, on checked raw frames.
+
+Rules (targets read from the frame by :mod:`companion.bridge.framing`, payloads never decoded here):
+
+* From a Cobot: to the GCS, unless the frame targets the companion itself (then it is only
+  handled locally) or is a message the companion answers in the vehicle's place
+  (``local_msgids_from_cobots``, by default TIMESYNC: the companion is the vehicle's time-sync
+  peer, and a second responder could release a lockstep tick before the motor commands). A frame
+  that targets the other Cobot also goes to it.
+* From the GCS: ``target_system`` 0 (or no target field) goes to both Cobots and is handled
+  locally; the companion's own sysid is handled locally only; a Cobot's sysid goes to that Cobot.
+  An unknown target is dropped and counted (``no_route``). With a signer, unsigned or badly signed
+  GCS frames are dropped and counted (by :class:`~companion.bridge.signing.Signer`), and every frame to
+  the GCS is signed.
+
+Which sysids live behind each Cobot link is learnt from the frames that arrive on it, seeded with
+the expected sysid so that commands can go out before the first heartbeat.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+from mavlink_dialect.generated import shapeshifter as _d
+
+from .framing import Frame
+from .links import Link
+from .signing import Signer
+
+MSG_TIMESYNC = _d.MAVLINK_MSG_ID_TIMESYNC
+
+
+@dataclass(slots=True)
+class RouterStats:
+    to_gcs: int = 0
+    to_cobot: list[int] = field(default_factory=lambda: [0, 0])
+    no_route: int = 0
+    unsigned_dropped: int = 0
+    local_only: int = 0
+
+    def as_dict(self) -> dict[str, object]:
+        return {
+            "to_gcs": self.to_gcs,
+            "to_cobot": list(self.to_cobot),
+            "no_route": self.no_route,
+            "unsigned_dropped": self.unsigned_dropped,
+            "local_only": self.local_only,
+        }
+
+
+class Router:
+    """Forwarding decisions and the sends they imply; returns whether the companion handles a frame."""
+
+    def __init__(
+        self,
+        cobots: Sequence[Link],
+        gcs: Link,
+        own_sysid: int,
+        expected_sysids: Sequence[int],
+        signer: Signer | None = None,
+        local_msgids_from_cobots: frozenset[int] = frozenset({MSG_TIMESYNC}),
+    ) -> None:
+        if len(cobots) != len(expected_sysids):
+            raise ValueError("one expected sysid per Cobot link")
+        self.cobots = list(cobots)
+        self.gcs = gcs
+        self.own_sysid = own_sysid
+        self.signer = signer
+        self.local_msgids = local_msgids_from_cobots
+        self.sysid_to_cobot: dict[int, int] = {s: i for i, s in enumerate(expected_sysids)}
+        self.stats = RouterStats(to_cobot=[0] * len(self.cobots))
+
+    def send_to_gcs(self, raw: bytes) -> bool:
+        if self.signer is not None:
+            signed = self.signer.sign(raw)
+            if signed is None:
+                return False
+            raw = signed
+        ok = self.gcs.send(raw)
+        if ok:
+            self.stats.to_gcs += 1
+        return ok
+
+    def send_to_cobot(self, index: int, raw: bytes) -> bool:
+        ok = self.cobots[index].send(raw)
+        if ok:
+            self.stats.to_cobot[index] += 1
+        return ok
+
+    def from_cobot(self, index: int, frame: Frame) -> bool:
+        """Route a frame that arrived on Cobot link ``index``; True if the companion should handle it."""
+        if frame.sysid not in self.sysid_to_cobot and frame.sysid != self.own_sysid:
+            self.sysid_to_cobot[frame.sysid] = index
+        tsys = frame.target_system
+        if tsys == self.own_sysid:
+            self.stats.local_only += 1
+            return True
+        if frame.msgid in self.local_msgids:
+            self.stats.local_only += 1
+            return True
+        self.send_to_gcs(frame.raw)
+        if tsys:
+            other = self.sysid_to_cobot.get(tsys)
+            if other is not None and other != index:
+                self.send_to_cobot(other, frame.raw)
+        return True
+
+    def from_gcs(self, frame: Frame) -> bool:
+        """Route a frame from the GCS; True if the companion should handle it too."""
+        if self.signer is not None and not self.signer.verify(frame):
+            self.stats.unsigned_dropped += 1
+            return False
+        tsys = frame.target_system
+        if tsys == 0:
+            for i in range(len(self.cobots)):
+                self.send_to_cobot(i, frame.raw)
+            return True
+        if tsys == self.own_sysid:
+            self.stats.local_only += 1
+            return True
+        index = self.sysid_to_cobot.get(tsys)
+        if index is None:
+            self.stats.no_route += 1
+            return False
+        self.send_to_cobot(index, frame.raw)
+        return False

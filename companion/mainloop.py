@@ -1,0 +1,255 @@
+"""The companion's event loop: links in, router, pair controller, links out.
+
+:class:`Companion` is handed its open links and a clock (never opens a socket itself). One pass
+of :meth:`Companion.poll` waits for input (at most ``max_wait_s``), reads every ready link, routes
+each frame (:mod:`companion.bridge.router`), decodes only the messages the companion acts on, hands them
+to the :class:`~companion.pair.controller.PairController`, then runs its periodic work. Frames are
+handled in arrival order, so an answer to a vehicle's TIMESYNC goes out after the motor commands
+for the IMU sample that preceded it (the lockstep contract with the SITL).
+
+Clocks: :class:`WallClock` (monotonic; hardware, real-time SITL) or :class:`VehicleClock`
+(``--lockstep``: the latest HIGHRES_IMU time of either Cobot, so timeouts and periodic work run
+on simulated time and a mission runs as fast as the SITL can go).
+"""
+
+from __future__ import annotations
+
+import logging
+import selectors
+import time
+from collections.abc import Callable, Sequence
+from typing import Any, Protocol
+
+from companion.bridge.framing import Frame
+from companion.bridge.links import Link
+from companion.bridge.router import Router
+from companion.bridge.signing import Signer
+from companion.pair.controller import PairController
+from mavlink_dialect.generated import shapeshifter as d
+from mavlink_dialect.loader import new_codec
+from sitl_models.config.params import SimConfig
+
+from .settings import CompanionSettings
+
+log = logging.getLogger("companion")
+
+# Telemetry the views only need the latest of: decoded at most once per THROTTLE_S per Cobot.
+THROTTLED_MSGIDS = frozenset(
+    {
+        d.MAVLINK_MSG_ID_LOCAL_POSITION_NED,
+        d.MAVLINK_MSG_ID_GLOBAL_POSITION_INT,
+        d.MAVLINK_MSG_ID_ATTITUDE,
+        d.MAVLINK_MSG_ID_SYS_STATUS,
+        d.MAVLINK_MSG_ID_BATTERY_STATUS,
+        d.MAVLINK_MSG_ID_EXTENDED_SYS_STATE,
+    }
+)
+# What the companion decodes from a Cobot (everything else is only forwarded).
+COBOT_MSGIDS = THROTTLED_MSGIDS | frozenset(
+    {
+        d.MAVLINK_MSG_ID_HEARTBEAT,
+        d.MAVLINK_MSG_ID_HIGHRES_IMU,
+        d.MAVLINK_MSG_ID_COMMAND_ACK,
+        d.MAVLINK_MSG_ID_TIMESYNC,
+        d.MAVLINK_MSG_ID_STATUSTEXT,
+        d.MAVLINK_MSG_ID_SHAPESHIFTER_DOCK_STATUS,
+    }
+)
+THROTTLE_S = 0.01
+TICK_PERIOD_S = 0.002  # periodic work (watchdog, streams, retries) at most this often
+READ_BATCH = 32  # datagrams read from one link before handling them
+GCS_MSGIDS = frozenset(
+    {
+        d.MAVLINK_MSG_ID_COMMAND_LONG,
+        d.MAVLINK_MSG_ID_COMMAND_INT,
+        d.MAVLINK_MSG_ID_SHAPESHIFTER_ROLL_SETPOINT,
+    }
+)
+
+
+class LatencyLog:
+    """Leading IMU frame read -> handled (both motor commands sent): the last 20 000 samples [s]."""
+
+    def __init__(self, keep: int = 20_000) -> None:
+        self.keep = keep
+        self.samples: list[float] = []
+        self.count = 0
+
+    def add(self, seconds: float) -> None:
+        self.count += 1
+        if len(self.samples) >= self.keep:
+            self.samples[self.count % self.keep] = seconds
+        else:
+            self.samples.append(seconds)
+
+    def summary_us(self) -> dict[str, float]:
+        if not self.samples:
+            return {"n": 0}
+        ys = sorted(self.samples)
+
+        def q(p: float) -> float:
+            return round(ys[min(len(ys) - 1, int(p * len(ys)))] * 1e6, 1)
+
+        return {"n": self.count, "p50": q(0.5), "p99": q(0.99), "max": round(ys[-1] * 1e6, 1)}
+
+
+class Clock(Protocol):
+    def now_s(self) -> float: ...
+
+
+class WallClock:
+    def now_s(self) -> float:
+        return time.monotonic()
+
+
+class VehicleClock:
+    """Simulated time: the latest vehicle timestamp seen (it never runs backwards)."""
+
+    def __init__(self) -> None:
+        self.t_s = 0.0
+
+    def now_s(self) -> float:
+        return self.t_s
+
+    def advance(self, t_s: float) -> None:
+        self.t_s = max(self.t_s, t_s)
+
+
+class Companion:
+    def __init__(
+        self,
+        cobots: Sequence[Link],
+        gcs: Link,
+        cfg: SimConfig,
+        settings: CompanionSettings,
+        clock: Clock,
+        signer: Signer | None = None,
+    ) -> None:
+        if len(cobots) != 2:
+            raise ValueError("the companion bridges exactly two Cobots")
+        self.cobots = list(cobots)
+        self.gcs = gcs
+        self.clock = clock
+        self.vehicle_clock = clock if isinstance(clock, VehicleClock) else None
+        self.router = Router(cobots, gcs, settings.own_sysid, settings.cobot_sysids, signer)
+        self.ctl = PairController(cfg, settings, self)
+        self.decoder = new_codec(settings.own_sysid, settings.own_compid)
+        self.decode_errors = 0
+        self.throttled = 0
+        self._decode_after: dict[tuple[int, int], float] = {}
+        self._next_tick_s = -1.0
+        self.latency = LatencyLog()
+        self._selector: selectors.BaseSelector | None = None
+
+    # Outbox for the controller
+    def to_cobot(self, index: int, raw: bytes) -> None:
+        self.router.send_to_cobot(index, raw)
+
+    def to_gcs(self, raw: bytes) -> None:
+        self.router.send_to_gcs(raw)
+
+    def _decode(self, frame: Frame) -> Any | None:
+        try:
+            return self.decoder.decode(bytearray(frame.raw))
+        except Exception:  # pymavlink raises its own MAVError and struct errors alike
+            self.decode_errors += 1
+            return None
+
+    def handle_cobot_frame(self, index: int, frame: Frame) -> None:
+        ctl = self.ctl
+        if frame.msgid == d.MAVLINK_MSG_ID_HIGHRES_IMU and self.vehicle_clock is not None:
+            payload = frame.payload
+            if len(payload) >= 8:
+                self.vehicle_clock.advance(int.from_bytes(payload[:8], "little") * 1e-6)
+        now = self.clock.now_s()
+        if frame.sysid == ctl.views[index].sysid:
+            ctl.note_rx(index, now, frame.sysid, frame.compid, frame.seq)
+            if frame.msgid == d.MAVLINK_MSG_ID_HIGHRES_IMU:
+                # The rolling loop's input: motor commands go out before the GCS copy does.
+                msg = self._decode(frame)
+                if msg is not None:
+                    ctl.on_cobot_message(index, msg, now)
+                self.router.from_cobot(index, frame)
+                return
+        if not self.router.from_cobot(index, frame) or frame.msgid not in COBOT_MSGIDS:
+            return
+        if frame.sysid != ctl.views[index].sysid:
+            return
+        if frame.msgid in THROTTLED_MSGIDS:
+            key = (index, frame.msgid)
+            if now < self._decode_after.get(key, -1.0):
+                self.throttled += 1
+                return
+            self._decode_after[key] = now + THROTTLE_S
+        msg = self._decode(frame)
+        if msg is not None and not ctl.on_cobot_message(index, msg, now):
+            self.router.send_to_gcs(frame.raw)  # a vehicle's TIMESYNC reply to the GCS
+
+    def handle_gcs_frame(self, frame: Frame) -> None:
+        if not self.router.from_gcs(frame) or frame.msgid not in GCS_MSGIDS:
+            return
+        msg = self._decode(frame)
+        if msg is not None:
+            self.ctl.on_gcs_message(msg, self.clock.now_s())
+
+    def _selector_for_links(self) -> selectors.BaseSelector:
+        if self._selector is None:
+            sel = selectors.DefaultSelector()
+            for i, link in enumerate(self.cobots):
+                sel.register(link.fileno(), selectors.EVENT_READ, i)
+            sel.register(self.gcs.fileno(), selectors.EVENT_READ, -1)
+            self._selector = sel
+        return self._selector
+
+    def poll(self, max_wait_s: float = 0.005) -> int:
+        """Wait up to ``max_wait_s`` for input, handle it all, run periodic work; frames handled."""
+        n = 0
+        for key, _ in self._selector_for_links().select(max_wait_s):
+            index = key.data
+            if index < 0:
+                for frame in self.gcs.read_frames():
+                    self.handle_gcs_frame(frame)
+                    n += 1
+            else:
+                link = self.cobots[index]
+                frames = link.read_frames(READ_BATCH)
+                t_rx = time.perf_counter()
+                lead = index == self.ctl.imu
+                for frame in frames:
+                    self.handle_cobot_frame(index, frame)
+                    if lead and frame.msgid == d.MAVLINK_MSG_ID_HIGHRES_IMU:
+                        self.latency.add(time.perf_counter() - t_rx)
+                    n += 1
+        now = self.clock.now_s()
+        if now >= self._next_tick_s or now < self._next_tick_s - 1.0:
+            self._next_tick_s = now + TICK_PERIOD_S
+            self.ctl.tick(now)
+        return n
+
+    def run(self, should_stop: Callable[[], bool], duration_s: float | None = None) -> None:
+        end = None if duration_s is None else time.monotonic() + duration_s
+        while not should_stop():
+            if end is not None and time.monotonic() >= end:
+                break
+            self.poll()
+
+    def stats(self) -> dict[str, object]:
+        links = {link.name: {**link.stats.as_dict(), **link.splitter.stats.as_dict()} for link in self.cobots}
+        links[self.gcs.name] = {**self.gcs.stats.as_dict(), **self.gcs.splitter.stats.as_dict()}
+        out: dict[str, object] = {
+            "router": self.router.stats.as_dict(),
+            "links": links,
+            "decode_errors": self.decode_errors,
+            "decodes_throttled": self.throttled,
+            "imu_to_motor_commands_us": self.latency.summary_us(),
+            "controller": self.ctl.counters_dict(),
+        }
+        if self.router.signer is not None:
+            out["signing"] = self.router.signer.stats.as_dict()
+        return out
+
+    def close(self) -> None:
+        if self._selector is not None:
+            self._selector.close()
+        for link in (*self.cobots, self.gcs):
+            link.close()

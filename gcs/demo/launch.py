@@ -1,0 +1,89 @@
+"""How the demo starts its children: ports, command lines, and what their counters say at the end.
+
+The companion first, on two free UDP ports (picked by binding port 0; retried if another process
+takes one first), sending to the GCS's port; then the SITL, whose API links bind ports the OS picks
+and send to the companion's. Both in lockstep, with PX4's default parameters (the GCS streams
+nothing during the mission: its `goto` is a MAV_CMD_DO_REPOSITION that the vehicle flies on its own
+clock), and both get a backstop duration.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import json
+import socket
+import sys
+from pathlib import Path
+from typing import Any
+
+from .processes import ChildError, ChildProcesses
+
+TERRAIN = "sotra-flank"
+SYSIDS = (1, 2)  # Cobot 0 (the top) and Cobot 1 (the base), as the SITL numbers them
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def free_udp_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def _config_args(args: argparse.Namespace) -> list[str]:
+    out = ["--world", args.world]
+    for item in args.overrides:
+        out += ["--set", item]
+    return out
+
+
+def start_children(
+    children: ChildProcesses, args: argparse.Namespace, gcs_port: int, out: Path, sim_limit_s: float
+) -> None:
+    """The companion (on two free ports, retried if another process takes one first), then the SITL."""
+    py = sys.executable
+    for attempt in range(3):
+        p0, p1 = free_udp_port(), free_udp_port()
+        argv = [
+            py, "-m", "shapeshifter.cli", "companion", *_config_args(args),
+            "--cobot0", f"udpin:127.0.0.1:{p0}", "--cobot1", f"udpin:127.0.0.1:{p1}",
+            "--gcs", f"udpout:127.0.0.1:{gcs_port}", "--lockstep",
+            "--duration", f"{args.wall_limit_s + 120.0:.0f}",  # a backstop if the demo is SIGKILLed
+            "--stats", str(out / "logs" / "companion_stats.json"),
+        ]  # fmt: skip
+        try:
+            children.start("companion", argv, lambda line: line.startswith("shapeshifter companion: sysid"))
+            break
+        except ChildError:
+            children.stop_all()
+            children.children.clear()
+            if attempt == 2:
+                raise
+    argv = [
+        py, "-m", "sitl_models.cli", *_config_args(args), "--cobots", "2", "--terrain", TERRAIN,
+        "--seed", str(args.seed), "--lockstep", "--speed", "1", "--no-gcs-link",
+        "--host", "127.0.0.1", "--remote-host", "127.0.0.1",
+        "--api-bind-ports", "0,0", "--api-remote-ports", f"{p0},{p1}",
+        "--duration", f"{sim_limit_s:.0f}",
+    ]  # fmt: skip
+    # The first run after a change of the physics compiles it with numba (10-40 s).
+    children.start("sitl", argv, lambda line: '"event": "ready"' in line, timeout_s=180.0)
+
+
+def process_info(children: ChildProcesses, out: Path) -> dict[str, Any]:
+    info: dict[str, Any] = {}
+    for child in children.children:
+        entry: dict[str, Any] = {"pid": child.pid, "exit_code": child.exit_code, "killed": child.killed}
+        for line in child.lines:
+            if child.name == "sitl" and '"event": "stopped"' in line:
+                with contextlib.suppress(ValueError, KeyError):
+                    entry["loop"] = json.loads(line)["loop"]
+        info[child.name] = entry
+    stats = out / "logs" / "companion_stats.json"
+    if stats.exists() and "companion" in info:
+        try:
+            ctl = json.loads(stats.read_text())["controller"]
+            info["companion"]["controller"] = {k: v for k, v in ctl.items() if not isinstance(v, list | dict)}
+        except (ValueError, KeyError):
+            pass
+    return info

@@ -1,0 +1,214 @@
+"""Mission files: TOML steps, each an operator command and the condition that ends it.
+
+::
+
+    [mission]
+    name = "hop"
+    timeout_s = 60            # default vehicle-time limit of a step's condition
+
+    [[step]]
+    command = "arm"
+    args = [1]                # positional arguments (the Cobot first for Cobot commands)
+    until = "armed(1)"
+
+    [[step]]
+    command = "takeoff"
+    args = [1]
+    kwargs = { alt_m = 4.0 }
+    until = "alt(1) > 3.5"
+    timeout_s = 30
+    retry_s = 1.0             # resend every 1 s while the answer is TEMPORARILY_REJECTED
+
+    [[step]]                  # a step without a command only waits
+    until = "elapsed() > 2"
+
+A step fails when its command is refused (after the retries) or its condition does not hold within
+``timeout_s`` of vehicle time; the mission stops at the first failure unless the step says
+``optional = true``. Everything is checked when the file loads: unknown commands or keys, bad
+arguments and conditions are errors naming the step.
+"""
+
+from __future__ import annotations
+
+import time
+import tomllib
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from gcs.session.session import CommandResult, GcsSession
+from mavlink_dialect.generated import shapeshifter as mavlink
+
+from .commands import COMMANDS, UsageError, bind
+from .conditions import Condition, ConditionError, Context, parse_condition
+
+_STEP_KEYS = {"name", "command", "args", "kwargs", "until", "timeout_s", "retry_s", "optional"}
+
+
+class MissionError(ValueError):
+    """A mission file that cannot be used; the message names the step and the problem."""
+
+
+@dataclass(frozen=True, slots=True)
+class Step:
+    index: int
+    name: str
+    command: str | None
+    args: tuple[Any, ...]
+    kwargs: dict[str, Any]
+    until: Condition | None
+    timeout_s: float
+    retry_s: float
+    optional: bool
+
+
+@dataclass(frozen=True, slots=True)
+class Mission:
+    name: str
+    steps: tuple[Step, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class StepResult:
+    step: Step
+    ok: bool
+    command: CommandResult | None
+    waited_s: float  # vehicle time from the command to the condition (or the timeout)
+    reason: str = ""
+
+    def line(self) -> str:
+        state = "ok" if self.ok else ("skipped failure" if self.step.optional else "FAILED")
+        text = f"step {self.step.index} {self.step.name}: {state}"
+        if self.command is not None:
+            text += f" [{self.command}]"
+        if self.reason:
+            text += f" -- {self.reason}"
+        return text
+
+
+@dataclass(frozen=True, slots=True)
+class MissionResult:
+    mission: Mission
+    steps: tuple[StepResult, ...] = field(default=())
+
+    @property
+    def ok(self) -> bool:
+        return len(self.steps) == len(self.mission.steps) and all(s.ok or s.step.optional for s in self.steps)
+
+
+def _step(raw: Any, index: int, default_timeout_s: float) -> Step:
+    where = f"step {index}"
+    if not isinstance(raw, dict):
+        raise MissionError(f"{where}: must be a table")
+    extra = set(raw) - _STEP_KEYS
+    if extra:
+        raise MissionError(
+            f"{where}: unknown keys {sorted(extra)} (allowed: {', '.join(sorted(_STEP_KEYS))})"
+        )
+    command = raw.get("command")
+    args = raw.get("args", [])
+    kwargs = raw.get("kwargs", {})
+    if not isinstance(args, list) or not isinstance(kwargs, dict):
+        raise MissionError(f"{where}: args must be an array and kwargs a table")
+    if command is not None:
+        cmd = COMMANDS.get(command)
+        if cmd is None:
+            raise MissionError(f"{where}: unknown command {command!r}; known: {', '.join(sorted(COMMANDS))}")
+        try:
+            bind(cmd, args, kwargs)
+        except UsageError as exc:
+            raise MissionError(f"{where}: {exc}") from None
+    until_text = raw.get("until")
+    if command is None and until_text is None:
+        raise MissionError(f"{where}: needs a command, an until condition, or both")
+    try:
+        until = parse_condition(str(until_text)) if until_text is not None else None
+    except ConditionError as exc:
+        raise MissionError(f"{where}: {exc}") from None
+    timeout_s = float(raw.get("timeout_s", default_timeout_s))
+    if not timeout_s > 0:
+        raise MissionError(f"{where}: timeout_s must be > 0")
+    name = str(
+        raw.get("name") or (f"{command} {' '.join(str(a) for a in args)}".strip() if command else "wait")
+    )
+    return Step(
+        index,
+        name,
+        command,
+        tuple(args),
+        dict(kwargs),
+        until,
+        timeout_s,
+        float(raw.get("retry_s", 0.0)),
+        bool(raw.get("optional", False)),
+    )
+
+
+def parse_mission(text: str, source: str = "<mission>") -> Mission:
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise MissionError(f"{source}: not valid TOML ({exc})") from None
+    head = doc.get("mission", {})
+    steps_raw = doc.get("step", [])
+    if not isinstance(steps_raw, list) or not steps_raw:
+        raise MissionError(f"{source}: no [[step]] tables")
+    default_timeout = float(head.get("timeout_s", 60.0))
+    steps = tuple(_step(raw, i + 1, default_timeout) for i, raw in enumerate(steps_raw))
+    return Mission(str(head.get("name", Path(source).stem)), steps)
+
+
+def load_mission(path: str | Path) -> Mission:
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise MissionError(f"{p}: {exc.strerror}") from None
+    return parse_mission(text, str(p))
+
+
+def _run_command(session: GcsSession, step: Step) -> CommandResult:
+    assert step.command is not None
+    deadline = time.monotonic() + step.timeout_s
+    while True:
+        res = session.command(step.command, *step.args, **step.kwargs)
+        temporary = res.result == mavlink.MAV_RESULT_TEMPORARILY_REJECTED
+        if res.accepted or not temporary or step.retry_s <= 0 or time.monotonic() + step.retry_s > deadline:
+            return res
+        time.sleep(step.retry_s)
+
+
+def run_step(session: GcsSession, step: Step) -> StepResult:
+    start = session.fleet.t_vehicle_s
+    res = _run_command(session, step) if step.command is not None else None
+    if res is not None and not res.accepted:
+        return StepResult(step, False, res, 0.0, "command refused")
+    if step.until is None:
+        return StepResult(step, True, res, 0.0)
+    ctx = Context(session.fleet, start)
+    met = session.wait_until(lambda _f: step.until.holds(ctx) if step.until else True, step.timeout_s)
+    waited = session.fleet.t_vehicle_s - start
+    if not met:
+        return StepResult(
+            step, False, res, waited, f"'{step.until.text}' not met within {step.timeout_s:g} s"
+        )
+    return StepResult(step, True, res, waited)
+
+
+def run_mission(
+    session: GcsSession,
+    mission: Mission,
+    on_step: Callable[[StepResult], None] | None = None,
+    steps: Sequence[Step] | None = None,
+) -> MissionResult:
+    """Run the steps in order; stops at the first failure of a step that is not optional."""
+    done: list[StepResult] = []
+    for step in steps if steps is not None else mission.steps:
+        r = run_step(session, step)
+        done.append(r)
+        if on_step is not None:
+            on_step(r)
+        if not r.ok and not step.optional:
+            break
+    return MissionResult(mission, tuple(done))

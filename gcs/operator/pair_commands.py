@@ -1,0 +1,108 @@
+"""Commands to the docked pair, through the companion (see ``commands.py`` for the table)."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from gcs.fleet.names import CONFIG_BY_NAME
+from gcs.session.session import CommandResult, GcsSession, refused
+from mavlink_dialect import loader
+
+from .cobot_commands import hold
+from .table import NO_COMPANION, Param, companion_of, register
+
+ROLL_RATE_HZ = 10.0
+
+
+def _set_configuration(
+    session: GcsSession, name: str, config: str, base: int = 0, top: int = 0, imu: int = 0
+) -> CommandResult:
+    comp = companion_of(session)
+    if comp is None:
+        return refused(name, "companion", NO_COMPANION)
+    return session.command_long(
+        comp[0],
+        comp[1],
+        loader.CMD_SET_CONFIGURATION,
+        (float(CONFIG_BY_NAME[config]), float(base), float(top), float(imu)),
+        name=name,
+    )
+
+
+@register(
+    "dock",
+    "dock the top Cobot onto the landed base (companion)",
+    False,
+    Param("base", int, 0, "base sysid (0: keep)"),
+    Param("top", int, 0, "top sysid (0: keep)"),
+    Param("imu", int, 0, "IMU sysid (0: keep)"),
+)
+def dock(session: GcsSession, base: int, top: int, imu: int) -> CommandResult:
+    return _set_configuration(session, "dock", "DOCKED", base, top, imu)
+
+
+@register("undock", "release the PEMs and lift the top Cobot off (companion)", False)
+def undock(session: GcsSession) -> CommandResult:
+    session.stop_stream("roll")
+    return _set_configuration(session, "undock", "SINGLE_FLIGHT")
+
+
+@register(
+    "roll",
+    "roll the docked pair: 'rate W' (rad/s about y_P) or 'distance D [R]'",
+    False,
+    Param("how", str),
+    Param("value", float),
+    Param("rate_rad_s", float, 1.0),
+)
+def roll(session: GcsSession, how: str, value: float, rate_rad_s: float) -> CommandResult:
+    comp = companion_of(session)
+    if comp is None:
+        return refused("roll", "companion", NO_COMPANION)
+    if not math.isfinite(value) or not math.isfinite(rate_rad_s):
+        return refused("roll", "companion", "rate and distance must be finite")
+    how = how.lower()
+    if how == "distance":
+        session.stop_stream("roll")
+        return session.command_long(
+            comp[0],
+            comp[1],
+            loader.CMD_ROLL_DISTANCE,
+            (value, abs(rate_rad_s)),
+            name=f"roll distance {value:g} m",
+        )
+    if how != "rate":
+        return refused("roll", "companion", f"roll how? 'rate' or 'distance', got {how!r}")
+    _roll_stream(session, comp, value)
+    res = _set_configuration(session, f"roll rate {value:g} rad/s", "ROLLING")
+    if not res.accepted:
+        session.stop_stream("roll")
+    return res
+
+
+def _roll_stream(
+    session: GcsSession, comp: tuple[int, int], omega_y: float, duration_s: float = math.inf
+) -> None:
+    def build(codec: Any, _now: float) -> Any:
+        return codec.shapeshifter_roll_setpoint_encode(
+            comp[0], comp[1], session.time_boot_ms, 0.0, omega_y, 0.0
+        )
+
+    session.start_stream("roll", ROLL_RATE_HZ, build, duration_s)
+
+
+@register("stop", "stop rolling (no sysid), or hold Cobot N ('stop N')", False, Param("sysid", int, 0))
+def stop(session: GcsSession, sysid: int) -> CommandResult:
+    if sysid:
+        return hold(session, sysid)
+    comp = companion_of(session)
+    if comp is None:
+        return refused("stop", "companion", NO_COMPANION)
+    with session.locked():
+        c = session.fleet.companion
+        rolling = c is not None and c.configuration == CONFIG_BY_NAME["ROLLING"]
+    if not rolling and "roll" not in session.streams():
+        return refused("stop", "companion", "the pair is not rolling; to hold a Cobot: stop <sysid>")
+    _roll_stream(session, comp, 0.0, duration_s=1.5)
+    return _set_configuration(session, "stop", "DOCKED")

@@ -1,0 +1,161 @@
+"""The operator command table: what a command is (name, summary, parameters), how arguments bind
+(positional or by name, converted and checked), and ``execute``. The commands themselves are in
+``cobot_commands.py`` and ``pair_commands.py``; ``commands.py`` assembles them (see its table).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+from gcs.session.session import CommandResult, GcsSession, refused
+
+if TYPE_CHECKING:
+    from gcs.fleet.tracks import CobotTrack
+
+NAN = math.nan
+AUTOPILOT = 1  # MAV_COMP_ID_AUTOPILOT1
+
+
+class UsageError(ValueError):
+    """Arguments that do not fit the command; the message includes its usage line."""
+
+
+@dataclass(frozen=True, slots=True)
+class Param:
+    name: str
+    kind: type
+    default: Any = None  # None: required
+    help: str = ""
+
+
+@dataclass(frozen=True, slots=True)
+class OperatorCommand:
+    name: str
+    summary: str
+    targeted: bool  # first argument is a Cobot sysid (or "all")
+    params: tuple[Param, ...]
+    run: Callable[..., CommandResult]
+
+    @property
+    def usage(self) -> str:
+        parts = [self.name] + (["<sysid|all>"] if self.targeted else [])
+        parts += [f"<{p.name}>" if p.default is None else f"[{p.name}={p.default}]" for p in self.params]
+        return " ".join(parts)
+
+
+COMMANDS: dict[str, OperatorCommand] = {}
+
+
+def register(
+    name: str, summary: str, targeted: bool, *params: Param
+) -> Callable[[Callable[..., CommandResult]], Callable[..., CommandResult]]:
+    def deco(fn: Callable[..., CommandResult]) -> Callable[..., CommandResult]:
+        COMMANDS[name] = OperatorCommand(name, summary, targeted, params, fn)
+        return fn
+
+    return deco
+
+
+# -- argument handling ------------------------------------------------------------------------
+
+
+def _convert(cmd: OperatorCommand, p: Param, value: Any) -> Any:
+    try:
+        if p.kind is float:
+            out = float(value)
+            if math.isnan(out) and p.default is None:
+                raise ValueError("NaN")
+            return out
+        if p.kind is int:
+            return int(value)
+        return str(value)
+    except (TypeError, ValueError):
+        raise UsageError(
+            f"{cmd.name}: {p.name} must be {p.kind.__name__}, got {value!r}; usage: {cmd.usage}"
+        ) from None
+
+
+def bind(
+    cmd: OperatorCommand, args: Sequence[Any], kwargs: Mapping[str, Any]
+) -> tuple[list[int] | None, dict[str, Any]]:
+    """(targets or None, parameter values) for ``cmd``; UsageError names what is wrong."""
+    args = list(args)
+    targets: list[int] | None = None
+    if cmd.targeted:
+        tgt = kwargs.get("target", args.pop(0) if args else None)
+        if tgt is None:
+            raise UsageError(f"{cmd.name}: which Cobot? usage: {cmd.usage}")
+        if str(tgt).lower() == "all":
+            targets = []
+        else:
+            try:
+                targets = [int(tgt)]
+            except ValueError:
+                raise UsageError(f"{cmd.name}: target must be a sysid or 'all', got {tgt!r}") from None
+    names = [p.name for p in cmd.params]
+    unknown = set(kwargs) - set(names) - {"target"}
+    if unknown:
+        raise UsageError(f"{cmd.name}: unknown argument(s) {sorted(unknown)}; usage: {cmd.usage}")
+    if len(args) > len(cmd.params):
+        raise UsageError(f"{cmd.name}: too many arguments; usage: {cmd.usage}")
+    values: dict[str, Any] = {}
+    for i, p in enumerate(cmd.params):
+        if i < len(args):
+            values[p.name] = _convert(cmd, p, args[i])
+        elif p.name in kwargs:
+            values[p.name] = _convert(cmd, p, kwargs[p.name])
+        elif p.default is None:
+            raise UsageError(f"{cmd.name}: missing {p.name}; usage: {cmd.usage}")
+        else:
+            values[p.name] = p.default
+    return targets, values
+
+
+def execute(
+    session: GcsSession, name: str, args: Sequence[Any] = (), kwargs: Mapping[str, Any] | None = None
+) -> CommandResult:
+    """Run operator command ``name``; unknown names and bad arguments are refused, not raised."""
+    cmd = COMMANDS.get(name)
+    if cmd is None:
+        return refused(name, "-", f"unknown command; known: {', '.join(sorted(COMMANDS))}")
+    try:
+        targets, values = bind(cmd, args, kwargs or {})
+    except UsageError as exc:
+        return refused(name, "-", str(exc))
+    if not cmd.targeted:
+        return cmd.run(session, **values)
+    if targets == []:
+        with session.locked():
+            targets = sorted(session.fleet.cobots)
+        if not targets:
+            return refused(name, "all", "no Cobot heard yet")
+        parts = tuple(cmd.run(session, t, **values) for t in targets)
+        return CommandResult(
+            name,
+            "all",
+            all(p.accepted for p in parts),
+            parts[-1].result,
+            "; ".join(str(p) for p in parts if not p.accepted),
+            parts=parts,
+        )
+    assert targets is not None
+    return cmd.run(session, targets[0], **values)
+
+
+def track_of(session: GcsSession, sysid: int) -> CobotTrack | None:
+    with session.locked():
+        return session.fleet.cobots.get(sysid)
+
+
+def companion_of(session: GcsSession) -> tuple[int, int] | None:
+    with session.locked():
+        c = session.fleet.companion
+        return (c.sysid, c.compid) if c is not None else None
+
+
+NO_COMPANION = (
+    "no companion heard (HEARTBEAT MAV_TYPE_ONBOARD_CONTROLLER); is `shapeshifter companion` running?"
+)

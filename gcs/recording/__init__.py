@@ -1,0 +1,1 @@
+"""``.tlog`` writing and reading, and replaying a tlog into a rerun recording."""

@@ -1,0 +1,44 @@
+"""Rebuild a rerun recording from a .tlog through the live GCS's own code path.
+
+Each record's timestamp is the wall time the live GCS received (or sent) the frame, so the
+recorder sees the same messages at the same times as it did live and logs the same series.
+Frames that do not decode are counted, as live.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from gcs.link.decode import DecodeCounters, FrameDecoder
+from gcs.viz.recorder import TelemetryRecorder
+
+from .tlog import read_tlog
+
+
+@dataclass(frozen=True, slots=True)
+class ReplayStats:
+    records: int
+    messages: int
+    counters: DecodeCounters
+    first_wall_s: float
+    last_wall_s: float
+
+
+def replay_tlog(path: str | Path, recorder: TelemetryRecorder) -> ReplayStats:
+    decoder = FrameDecoder()
+    recorder.counters = decoder.counters
+    records = 0
+    messages = 0
+    first = last = float("nan")
+    for rec in read_tlog(path):
+        if records == 0:
+            first = rec.t_wall_s
+        last = rec.t_wall_s
+        records += 1
+        for msg in decoder.decode(rec.frame):
+            recorder.handle(msg, rec.t_wall_s)
+            messages += 1
+        recorder.tick(rec.t_wall_s)
+    recorder.flush()
+    return ReplayStats(records, messages, decoder.counters, first, last)

@@ -1,0 +1,309 @@
+"""A running ground station: the link, the tlog, the recorder, and an I/O thread between them.
+
+``GcsSession`` is what the console, mission files and the demo drive. Its I/O thread receives
+datagrams, decodes them, writes each frame to the tlog, hands it to the recorder (fleet state and
+rerun), sends the GCS heartbeat (1 Hz) and the setpoint streams, and wakes waiters. Every message the
+GCS sends passes through the same path (decoded from its own bytes), so the tlog and the recording
+hold both directions. Callers in other threads use ``command_long``/``command_int`` (MAVSDK's
+retries, ``command_protocol.py``), ``wait_until`` (on vehicle time, ``vehicle_wait.py``) and
+``start_stream``/``stop_stream`` (``streams.py``). Never call them from an event callback (the I/O
+thread). The value a command returns is ``command_result.CommandResult`` (re-exported here).
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from collections.abc import Callable
+from typing import Any
+
+from gcs.fleet.events import Event, Kind, Level
+from gcs.fleet.fleet import Fleet
+from gcs.fleet.names import command_name
+from gcs.link.decode import FrameDecoder
+from gcs.link.signing import enable_signing
+from gcs.link.udp import Address, UdpLink
+from gcs.recording.tlog import TlogWriter, wall_time_us
+from gcs.viz.recorder import TelemetryRecorder
+from gcs.viz.viewer import ViewerProcess
+from mavlink_dialect.generated import shapeshifter as mavlink
+from mavlink_dialect.loader import new_codec
+
+from .command_protocol import run_command
+from .result import LOCAL, NO_ACK, CommandResult, refused
+from .streams import Build, StreamTable
+from .vehicle_wait import wait_on_vehicle_time
+
+GCS_SYSID = 255
+GCS_COMPID = mavlink.MAV_COMP_ID_MISSIONPLANNER  # 190, as QGroundControl
+__all__ = ["GCS_COMPID", "GCS_SYSID", "LOCAL", "NO_ACK", "CommandResult", "GcsSession", "refused"]
+
+
+class GcsSession:
+    """One ground station on one link. Use as a context manager, or ``start()``/``close()``."""
+
+    def __init__(
+        self,
+        link: UdpLink,
+        recorder: TelemetryRecorder,
+        *,
+        tlog: TlogWriter | None = None,
+        decoder: FrameDecoder | None = None,
+        gcs_sysid: int = GCS_SYSID,
+        gcs_compid: int = GCS_COMPID,
+        heartbeat_period_s: float = 1.0,
+        ack_timeout_s: float = 0.5,
+        retries: int = 3,
+        signing_key: bytes | None = None,
+    ) -> None:
+        self.link = link
+        self.recorder = recorder
+        self.fleet: Fleet = recorder.fleet
+        self.tlog = tlog
+        self.decoder = decoder or FrameDecoder()
+        if recorder.counters is None:
+            recorder.counters = self.decoder.counters
+        self.gcs_sysid = gcs_sysid
+        self.gcs_compid = gcs_compid
+        self.heartbeat_period_s = heartbeat_period_s
+        self.ack_timeout_s = ack_timeout_s
+        self.retries = retries
+        self._codec: Any = new_codec(gcs_sysid, gcs_compid)
+        if signing_key is not None:  # sign what we send; the decoder (given the key) checks what comes
+            enable_signing(self._codec, signing_key, sign_outgoing=True)
+        self._self_decoder = FrameDecoder()
+        self._lock = threading.RLock()
+        self._cond = threading.Condition(self._lock)
+        self._thread: threading.Thread | None = None
+        self._running = False
+        self._streams = StreamTable()
+        self._peer_of: dict[int, Address] = {}
+        self._next_heartbeat = 0.0
+        self._t0_mono = time.monotonic()
+        self.viewer: ViewerProcess | None = None  # stopped by close()
+        self._closed = False
+        self.loop_errors = 0
+        self.last_error = ""
+
+    # -- life cycle --------------------------------------------------------------------------
+
+    def start(self) -> GcsSession:
+        if self._thread is not None:
+            return self
+        self._running = True
+        self._thread = threading.Thread(target=self._run, name="gcs-io", daemon=True)
+        self._thread.start()
+        return self
+
+    def close(self) -> None:
+        """Stop the I/O thread, flush the recording and the tlog, close the link, stop the viewer
+        process if the session has one. Idempotent."""
+        if self._closed:
+            return
+        self._closed = True
+        self._running = False
+        if self._thread is not None:
+            self._thread.join(timeout=5.0)
+            self._thread = None
+        with self._lock:
+            self._streams.clear()
+            self.recorder.flush()
+            if self.tlog is not None:
+                self.tlog.close()
+        rec = self.recorder.rec
+        try:
+            rec.flush(timeout_sec=10.0)
+        finally:
+            rec.disconnect()
+            self.link.close()
+            if self.viewer is not None:
+                self.viewer.stop()
+
+    def __enter__(self) -> GcsSession:
+        return self.start()
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # -- the I/O thread ----------------------------------------------------------------------
+
+    def _run(self) -> None:
+        while self._running:
+            try:
+                self._step()
+            except Exception as exc:  # one bad message must not stop the ground station
+                self.loop_errors += 1
+                self.last_error = f"{type(exc).__name__}: {exc}"
+                if self.loop_errors <= 3:
+                    self.operator_event(Kind.OPERATOR, Level.ERROR, f"GCS loop error: {self.last_error}")
+
+    def _step(self) -> None:
+        wait = 0.02
+        if self._streams:
+            wait = min(wait, max(0.0, self._streams.next_due_s() - time.monotonic()))
+        datagrams = self.link.recv_all() if self.link.wait_readable(wait) else []
+        now_us = wall_time_us()
+        with self._lock:
+            for data, addr in datagrams:
+                self.ingest(data, now_us, addr)
+            self._send_due(time.monotonic())
+            self.recorder.tick(now_us * 1e-6)
+            if self.tlog is not None:
+                self.tlog.tick()
+            self._cond.notify_all()
+
+    def ingest(self, datagram: bytes, t_us: int, addr: Address | None = None) -> int:
+        """Decode one datagram received at ``t_us`` (wall, us) and record each message (the hot
+        path; the benchmark drives it too)."""
+        t_wall_s = t_us * 1e-6
+        msgs = self.decoder.decode(datagram)
+        tlog = self.tlog
+        handle = self.recorder.handle
+        for msg in msgs:
+            if addr is not None:
+                self._peer_of[msg._header.srcSystem] = addr
+            if tlog is not None:
+                tlog.write(t_us, msg.get_msgbuf())
+            handle(msg, t_wall_s)
+        return len(msgs)
+
+    def _send_due(self, now: float) -> None:
+        if now >= self._next_heartbeat and self.link.peers:
+            self._next_heartbeat = now + self.heartbeat_period_s
+            self.send(
+                self._codec.heartbeat_encode(
+                    mavlink.MAV_TYPE_GCS, mavlink.MAV_AUTOPILOT_INVALID, 0, 0, mavlink.MAV_STATE_ACTIVE
+                ),
+                0,
+            )
+        for build in self._streams.due(now):
+            msg = build(self._codec, now)
+            self.send(msg, getattr(msg, "target_system", 0))
+
+    # -- sending -----------------------------------------------------------------------------
+
+    @property
+    def time_boot_ms(self) -> int:
+        """Milliseconds since the session started (the GCS's own boot clock)."""
+        return int((time.monotonic() - self._t0_mono) * 1000) & 0xFFFFFFFF
+
+    def send(self, msg: Any, target_sysid: int = 0) -> bool:
+        """Pack and send a message built with this session's codec; it is recorded like incoming
+        traffic. Goes to the peer ``target_sysid`` was heard from (all peers when unknown)."""
+        with self._lock:
+            frame = bytes(msg.pack(self._codec))
+            peer = self._peer_of.get(target_sysid) if target_sysid else None
+            sent = self.link.send(frame, peer) > 0
+            now_us = wall_time_us()
+            for m in self._self_decoder.decode(frame):
+                if self.tlog is not None:
+                    self.tlog.write(now_us, m.get_msgbuf())
+                self.recorder.handle(m, now_us * 1e-6)
+            return sent
+
+    @property
+    def codec(self) -> Any:
+        """The encoder (``codec.xxx_encode(...)``) whose messages ``send`` accepts."""
+        return self._codec
+
+    def start_stream(self, key: str, rate_hz: float, build: Build, duration_s: float = math.inf) -> None:
+        """Send ``build(codec, now_monotonic_s)`` at ``rate_hz`` (replacing a stream of that key)."""
+        with self._lock:
+            self._streams.start(key, rate_hz, build, time.monotonic(), duration_s)
+
+    def stop_stream(self, key: str) -> bool:
+        with self._lock:
+            return self._streams.stop(key)
+
+    def streams(self) -> list[str]:
+        with self._lock:
+            return self._streams.keys()
+
+    def operator_event(self, kind: Kind, level: Level, text: str, sysid: int = 0) -> None:
+        """Log an event that only the live GCS knows (in the recording, not derivable from the tlog)."""
+        with self._lock:
+            ev = Event(self.fleet.t_vehicle_s, wall_time_us() * 1e-6, sysid, kind, level, text)
+            self.recorder.log_operator_event(ev)
+
+    # -- commands ----------------------------------------------------------------------------
+
+    def command(self, name: str, *args: Any, **kwargs: Any) -> CommandResult:
+        """Run an operator command (``gcs.operator.commands.COMMANDS``), e.g.
+        ``command("takeoff", 1, alt_m=5)``, ``command("roll", "distance", 10.0, rate_rad_s=1.0)``;
+        returns the ack or the refusal."""
+        from gcs.operator.commands import execute
+
+        return execute(self, name, args, kwargs)
+
+    def command_long(
+        self,
+        target_sysid: int,
+        target_compid: int,
+        command: int,
+        params: tuple[float, ...] = (),
+        *,
+        name: str | None = None,
+    ) -> CommandResult:
+        """COMMAND_LONG with retries; returns when the final ack came, or after the last retry."""
+        p = (*params, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)[:7]
+
+        def build(attempt: int) -> Any:
+            return self._codec.command_long_encode(target_sysid, target_compid, command, attempt, *p)
+
+        return run_command(self, target_sysid, target_compid, command, build, name or command_name(command))
+
+    def command_int(
+        self,
+        target_sysid: int,
+        target_compid: int,
+        command: int,
+        frame: int,
+        params: tuple[float, float, float, float],
+        x: int,
+        y: int,
+        z: float,
+        *,
+        name: str | None = None,
+    ) -> CommandResult:
+        """COMMAND_INT (x, y: lat/lon in 1e-7 deg for a global frame, z: altitude in m) with the same
+        retries as ``command_long``; a retry is the same message again (COMMAND_INT has no
+        confirmation counter)."""
+
+        def build(_attempt: int) -> Any:
+            return self._codec.command_int_encode(
+                target_sysid, target_compid, frame, command, 0, 0, *params, x, y, z
+            )
+
+        return run_command(self, target_sysid, target_compid, command, build, name or command_name(command))
+
+    def texts_since(self, t_wall_s: float, sysid: int) -> str:
+        """STATUSTEXTs of ``sysid`` received since ``t_wall_s``, joined (a refusal's reason)."""
+        return "; ".join(t for (w, s, _, t) in self.fleet.texts if s == sysid and w >= t_wall_s)
+
+    # -- waiting -----------------------------------------------------------------------------
+
+    def wait_until(
+        self, predicate: Callable[[Fleet], bool], timeout_s: float, *, wall_timeout_s: float | None = None
+    ) -> bool:
+        """Wait until ``predicate(fleet)`` holds; False after ``timeout_s`` of vehicle time (the
+        SITL may run faster than real time) or ``wall_timeout_s`` (default 30 s + 3 x timeout).
+        A predicate that raises KeyError (``fleet.cobot(3)`` before Cobot 3 was heard) is false."""
+        return wait_on_vehicle_time(self._cond, self.fleet, predicate, timeout_s, wall_timeout_s)
+
+    def wait_for_cobots(self, sysids: tuple[int, ...] = (1, 2), timeout_s: float = 10.0) -> bool:
+        """Wait (wall time) until each Cobot sent a heartbeat."""
+        return self.wait_until(
+            lambda f: all(s in f.cobots and f.cobots[s].heartbeats > 0 for s in sysids),
+            math.inf,
+            wall_timeout_s=timeout_s,
+        )
+
+    def locked(self) -> threading.RLock:
+        """Hold this while reading ``fleet`` from another thread for a consistent snapshot."""
+        return self._lock
+
+    @property
+    def condition(self) -> threading.Condition:
+        """The lock's condition: the I/O thread notifies it after every step (new messages)."""
+        return self._cond

@@ -1,0 +1,216 @@
+"""Bad input and lost links, through real UDP sockets (the companion in-process, vehicle time).
+
+* NaN / infinite SHAPESHIFTER_ROLL_SETPOINT or ROLL_DISTANCE: refused with a reason, counted; a
+  roll under way goes on at the last good setpoint.
+* SET_CONFIGURATION with a value that is not a configuration (or not a sysid): DENIED +
+  STATUSTEXT, nothing changes (2.5 is not DOCKED, -0.5 is not SINGLE_FLIGHT).
+* A Cobot link that drops mid-roll: zero torque to both, reported; when it comes back the pair
+  stays stopped (zero torque, setpoints refused with the reason) until the operator asks.
+* A GCS that disappears: a roll by rate stops after the setpoint hold time and stays stopped
+  when the stream comes back; a zero-rate stream never starts a roll nor delays a stop.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from typing import Any
+
+import pytest
+from test_companion_app import CFG, Rig, _docked_rig, _gcs_command, state, texts
+
+from companion.mainloop import VehicleClock
+from companion.pair.state import PairConfig
+from mavlink_dialect import loader
+from mavlink_dialect.generated import shapeshifter as d
+
+J_CONTACT = CFG.pair_inertia_kg_m2()[1] + CFG.pair_mass_kg() * CFG.pair.cylinder_radius_m**2
+ZERO_TORQUE = d.SHAPESHIFTER_MOTOR_FLAG_ZERO_TORQUE
+
+
+@pytest.fixture
+def rig() -> Iterator[Rig]:
+    r = Rig(VehicleClock())
+    _docked_rig(r)
+    for p in (*r.v, r.gcs):
+        p.drain()
+        p.inbox.clear()
+    yield r
+    r.close()
+
+
+class Run:
+    """Steps the rig at 250 Hz: IMU of the live Cobots, status at 10 Hz, the GCS's setpoint
+    stream at 10 Hz (None: quiet), the pair as a wheel driven by the commanded torque."""
+
+    def __init__(self, rig: Rig) -> None:
+        self.rig = rig
+        self.k = 0
+        self.said: list[str] = []
+        self.gcs: list[Any] = []
+
+    def step(self, n: int, setpoint: float | None = None, live: tuple[int, ...] = (0, 1)) -> None:
+        r = self.rig
+        for _ in range(n):
+            r.t_us += 4000
+            if self.k % 25 == 0:
+                for i in live:
+                    r.status(i)
+                if setpoint is not None:
+                    r.gcs.send("shapeshifter_roll_setpoint", 191, 191, 0, 0.0, setpoint, 0.0)
+            self.k += 1
+            for i in live:
+                r.imu(i)
+            r.pump(1)
+            for v in r.v:
+                v.drain()
+            got = r.gcs.drain()
+            self.gcs += got
+            self.said += texts(got)
+            tau = r.motor_torque_y() or 0.0
+            r.omega_y += 0.004 * (tau - 0.01 * r.omega_y) / J_CONTACT
+
+    def acks(self) -> list[int]:
+        return [m.result for m in self.gcs if m.get_type() == "COMMAND_ACK"]
+
+
+def _last_commands(rig: Rig) -> list[Any]:
+    return [v.of_type("SHAPESHIFTER_MOTOR_COMMAND")[-1] for v in rig.v]
+
+
+def test_nan_and_inf_roll_inputs_are_refused_and_the_roll_goes_on(rig: Rig) -> None:
+    run = Run(rig)
+    ctl = rig.companion.ctl
+    # From DOCKED a NaN setpoint starts nothing.
+    rig.gcs.send("shapeshifter_roll_setpoint", 191, 191, 0, 0.0, math.nan, 0.0)
+    run.step(5)
+    assert state(rig) == PairConfig.DOCKED
+    assert ctl.counters["bad_setpoints"] == 1
+    run.step(100, setpoint=1.0)
+    assert state(rig) == PairConfig.ROLLING
+    assert rig.omega_y > 0.3
+    # Mid-roll: NaN and infinite setpoints, infinite / NaN ROLL_DISTANCE.
+    for bad in ((math.nan, 1.0, 0.0), (0.0, math.inf, 0.0), (0.0, 1.0, -math.inf)):
+        rig.gcs.send("shapeshifter_roll_setpoint", 191, 191, 0, *bad)
+    _gcs_command(rig, loader.CMD_ROLL_DISTANCE, math.inf, 1.0)
+    _gcs_command(rig, loader.CMD_ROLL_DISTANCE, 2.0, math.nan)
+    run.step(5)
+    assert ctl.counters["bad_setpoints"] == 1 + 5
+    assert run.acks() == [d.MAV_RESULT_DENIED, d.MAV_RESULT_DENIED]
+    assert sum("roll distance refused: distance and rate must be finite" in t for t in run.said) == 2
+    assert any(t.startswith("roll setpoint refused: not finite") for t in run.said)
+    # Nothing lost: the roll keeps its last good setpoint and the pair keeps turning at it.
+    assert state(rig) == PairConfig.ROLLING
+    assert (ctl.roll.mode, ctl.roll.omega_target) == ("setpoint", (0.0, 1.0, 0.0))
+    run.step(200, setpoint=1.0)
+    assert rig.omega_y == pytest.approx(1.0, abs=0.05)
+
+
+@pytest.mark.parametrize("value", [9.0, -1.0, 2.5, -0.5, 3.7, math.nan, math.inf, 1e9])
+def test_set_configuration_with_an_unknown_value_is_denied(rig: Rig, value: float) -> None:
+    run = Run(rig)
+    _gcs_command(rig, loader.CMD_SET_CONFIGURATION, value)
+    rig.gcs.send("command_int", 191, 191, 0, loader.CMD_SET_CONFIGURATION, 0, 0, value, 0, 0, 0, 0, 0, 0)
+    run.step(5)
+    assert run.acks() == [d.MAV_RESULT_DENIED, d.MAV_RESULT_DENIED]
+    said = [t for t in run.said if "unknown configuration" in t]
+    assert len(said) == 2
+    assert "0 SINGLE_FLIGHT, 1 DOCKING, 2 DOCKED, 3 ROLLING, 4 UNDOCKING" in said[0]
+    assert state(rig) == PairConfig.DOCKED  # neither undocking (-0.5) nor rolling (3.7)
+    assert rig.companion.ctl.transitions[-1][1] == "DOCKED"
+
+
+def test_set_configuration_with_a_sysid_that_is_not_one_is_denied(rig: Rig) -> None:
+    run = Run(rig)
+    _gcs_command(rig, loader.CMD_SET_CONFIGURATION, PairConfig.ROLLING, 0, 0, 1.5)
+    _gcs_command(rig, loader.CMD_SET_CONFIGURATION, PairConfig.ROLLING, 0, 0, math.nan)
+    run.step(5)
+    assert run.acks() == [d.MAV_RESULT_DENIED, d.MAV_RESULT_DENIED]
+    assert any("no Cobot with sysid 1.5" in t for t in run.said)
+    assert any("no Cobot with sysid nan" in t for t in run.said)
+    assert state(rig) == PairConfig.DOCKED
+
+
+def test_a_link_that_drops_mid_roll_stops_both_and_stays_stopped_when_it_returns(rig: Rig) -> None:
+    run = Run(rig)
+    ctl = rig.companion.ctl
+    run.step(100, setpoint=1.0)
+    assert state(rig) == PairConfig.ROLLING
+    assert rig.omega_y > 0.3
+    # Cobot 2 falls silent for 0.4 s; the GCS keeps streaming.
+    run.step(100, setpoint=1.0, live=(0,))
+    assert state(rig) == PairConfig.DOCKED
+    assert ctl.safety_stop
+    assert any("link to Cobot 2 quiet" in t and t.endswith("zero torque to both") for t in run.said)
+    # It comes back; the GCS still streams 1 rad/s: the pair stays stopped, zero torque to both.
+    run.step(250, setpoint=1.0)
+    assert state(rig) == PairConfig.DOCKED
+    assert ctl.safety_stop
+    for cmd in _last_commands(rig):
+        assert cmd.flags & ZERO_TORQUE
+        assert list(cmd.rotor_speed) == [0.0, 0.0, 0.0, 0.0]
+    assert rig.motor_torque_y() == 0.0
+    assert any("links and leading IMU back; the pair stays stopped" in t for t in run.said)
+    refused = [t for t in run.said if t.startswith("roll setpoint refused: the roll stopped (safety stop")]
+    assert 1 <= len(refused) <= 2  # a stream's refusal (1.2 s of it): reported at most once a second
+    assert ctl.counters["refusals"] >= 10  # and every one counted
+    assert [m for m in run.gcs if m.get_type() == "SHAPESHIFTER_CONFIGURATION"][-1].safety_stop == 1
+    hb = [m for m in run.gcs if m.get_type() == "HEARTBEAT" and m.get_srcSystem() == 191][-1]
+    assert hb.system_status == d.MAV_STATE_CRITICAL
+    # The operator asks: it rolls again on the stream that was refused.
+    _gcs_command(rig, loader.CMD_SET_CONFIGURATION, PairConfig.ROLLING)
+    run.step(200, setpoint=1.0)
+    assert run.acks()[-1] == d.MAV_RESULT_ACCEPTED
+    assert state(rig) == PairConfig.ROLLING
+    assert not ctl.safety_stop
+    assert not any(c.flags & ZERO_TORQUE for c in _last_commands(rig))
+    assert rig.omega_y == pytest.approx(1.0, abs=0.1)
+
+
+def test_a_gcs_that_disappears_stops_a_roll_by_rate_and_it_stays_stopped(rig: Rig) -> None:
+    run = Run(rig)
+    ctl = rig.companion.ctl
+    run.step(150, setpoint=1.0)
+    assert state(rig) == PairConfig.ROLLING
+    last_sp_s = ctl.roll.last_setpoint_s
+    # The GCS goes quiet: the last setpoint holds 1 s, then the ramp stops the pair.
+    stop_s = None
+    while state(rig) == PairConfig.ROLLING and run.k < 2000:
+        run.step(1)
+        if stop_s is None and ctl.roll.mode == "stopping":
+            stop_s = rig.t_us * 1e-6
+    assert stop_s is not None
+    assert stop_s - last_sp_s == pytest.approx(1.0, abs=0.01)
+    assert state(rig) == PairConfig.DOCKED
+    assert abs(rig.omega_y) < 0.05
+    assert any("ROLLING -> DOCKED: roll stopped: no ROLL_SETPOINT for 1.0 s" in t for t in run.said)
+    # The GCS comes back with its old stream: refused, the pair stays docked.
+    run.said.clear()
+    run.step(150, setpoint=1.0)
+    assert state(rig) == PairConfig.DOCKED
+    assert any(
+        "roll setpoint refused: the roll stopped (roll stopped: no ROLL_SETPOINT" in t for t in run.said
+    )
+    # A command from the operator rolls again.
+    _gcs_command(rig, loader.CMD_ROLL_DISTANCE, 0.5, 1.0)
+    run.step(10)
+    assert run.acks()[-1] == d.MAV_RESULT_ACCEPTED
+    assert state(rig) == PairConfig.ROLLING
+
+
+def test_zero_setpoints_neither_start_a_roll_nor_delay_the_operators_stop(rig: Rig) -> None:
+    run = Run(rig)
+    ctl = rig.companion.ctl
+    run.step(100, setpoint=0.0)
+    assert state(rig) == PairConfig.DOCKED
+    assert ctl.counters["zero_setpoints_ignored"] == 4
+    run.step(150, setpoint=1.0)
+    assert state(rig) == PairConfig.ROLLING
+    # The GCS's stop: SET_CONFIGURATION DOCKED and a zero-rate stream (1.5 s).
+    _gcs_command(rig, loader.CMD_SET_CONFIGURATION, PairConfig.DOCKED)
+    run.step(250, setpoint=0.0)
+    assert state(rig) == PairConfig.DOCKED  # at rest within 1 s, while the zero stream still runs
+    assert any("ROLLING -> DOCKED: roll stopped by the operator" in t for t in run.said)
+    # Not an unasked stop: a new stream rolls from DOCKED as before.
+    run.step(50, setpoint=-1.0)
+    assert state(rig) == PairConfig.ROLLING

@@ -1,0 +1,100 @@
+"""`goto` against the real Python SITL running 4x faster than real time, with PX4's default
+offboard-loss timeout (COM_OF_LOSS_T = 1 s of vehicle time): the GCS stalls twice for 0.6 s of
+wall time (2.4 s of vehicle time) on the way, and the Cobot still gets there without a failsafe.
+
+An offboard `goto` (a setpoint stream on the GCS's wall clock) fails here: the stall starves the
+stream, the commander falls back to Hold short of the target. A MAV_CMD_DO_REPOSITION is one
+command that the vehicle flies on its own clock.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+from gcs.app import GcsOptions, open_gcs
+from gcs.fleet.events import Event, Kind
+from gcs.fleet.fleet import Fleet
+from gcs.session.session import GcsSession
+from sitl_models.config import load_config
+
+pytestmark = [pytest.mark.sitl, pytest.mark.slow]
+ROOT = Path(__file__).resolve().parents[2]
+CFG = load_config("titan")
+TARGET = (6.0, 0.0, -3.0)
+
+
+def _free_udp_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+@pytest.fixture
+def flying(tmp_path: Path) -> Iterator[tuple[GcsSession, list[Event]]]:
+    session = open_gcs(CFG, GcsOptions(connect="udpin:127.0.0.1:0", tlog=tmp_path / "goto.tlog"))
+    events: list[Event] = []
+    session.recorder.on_event.append(events.append)
+    sitl = subprocess.Popen(
+        [
+            sys.executable, "-m", "sitl_models.cli", "--cobots", "1", "--speed", "4", "--duration", "300",
+            "--gcs-remote-port", str(session.link.local_address[1]), "--gcs-bind-ports", "0",
+            "--api-bind-ports", "0", "--api-remote-ports", str(_free_udp_port()),
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        cwd=ROOT,
+    )  # fmt: skip
+    try:
+        ready = sitl.stdout.readline() if sitl.stdout else ""
+        assert '"ready"' in ready, sitl.stderr.read() if sitl.stderr else ready
+        assert session.wait_for_cobots((1,), timeout_s=120.0)
+        assert session.wait_until(lambda f: f.cobot(1).t_vehicle_s > 1.0, 10.0, wall_timeout_s=120.0)
+        for _ in range(5):
+            if session.command("arm", 1).accepted:
+                break
+            time.sleep(0.5)
+        assert session.command("takeoff", 1, alt_m=3.0).accepted
+        assert session.wait_until(lambda f: f.cobot(1).altitude_m > 2.7, 30.0)
+        yield session, events
+    finally:
+        os.killpg(sitl.pid, signal.SIGTERM)
+        sitl.communicate(timeout=30)
+        session.close()
+
+
+def test_goto_survives_gcs_stalls_at_4x_with_the_default_offboard_timeout(
+    flying: tuple[GcsSession, list[Event]],
+) -> None:
+    session, events = flying
+    n_events = len(events)
+    res = session.command("goto", 1, *TARGET)
+    assert res.accepted, res
+    for _ in range(2):  # the GCS stalls: nothing is received or sent for 0.6 s of wall time
+        assert session.wait_until(lambda f: False, 1.0) is False  # 1 s of vehicle time in flight
+        with session.locked():
+            time.sleep(0.6)
+
+    def there(f: Fleet) -> bool:
+        t = f.cobot(1)
+        n, e, _ = t.p_world_ned_m
+        return abs(n - TARGET[0]) < 0.3 and abs(e - TARGET[1]) < 0.3 and t.speed_m_s < 0.2
+
+    assert session.wait_until(there, 40.0), session.fleet.cobot(1).p_world_ned_m
+    with session.locked():
+        track = session.fleet.cobot(1)
+        assert track.mode == "AUTO.LOITER"
+        assert abs(-track.p_world_ned_m[2] - 3.0) < 0.3
+    failsafes = [e.text for e in events[n_events:] if e.kind is Kind.FAILSAFE]
+    assert failsafes == []
+    assert session.streams() == []  # nothing streamed from the GCS
