@@ -1,19 +1,18 @@
 """Start ``shapeshifter sitl`` as a real subprocess on free ports, for tests and tools.
 
-``SitlProcess`` runs ``python -m sitl_models.cli`` in its own process group, reads the
-``{"event": "ready", ...}`` line (every bound port), and on ``stop`` sends SIGTERM to the group,
-waits, escalates to SIGKILL, and returns the ``{"event": "stopped", ...}`` counters. Clients listen on
+``SitlProcess`` runs ``python -m sitl_models.cli`` through the one launcher
+(:func:`shapeshifter.children.spawn`: its own process group, gone within 2 s if this process dies),
+reads the ``{"event": "ready", ...}`` line (every bound port), and on ``stop`` stops the group
+(SIGTERM, wait, SIGKILL) and returns the ``{"event": "stopped", ...}`` counters. Clients listen on
 the *remote* ports (the SITL sends there first, as PX4 SITL sends to 14540+N): pass the ports your
 client binds, or let ``free_udp_port`` pick them.
 """
 
 from __future__ import annotations
 
-import contextlib
 import fcntl
 import json
 import os
-import signal
 import socket
 import subprocess
 import sys
@@ -23,6 +22,8 @@ import venv
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
+
+from shapeshifter.children import Child, SpawnError, spawn
 
 ROOT = Path(__file__).resolve().parent.parent
 MAVPROXY_VERSION = "1.8.75"
@@ -80,11 +81,13 @@ class SitlProcess:
             args.append("--no-gcs-link")
         self.args = [*args, *extra_args]
         self.ready_timeout_s = ready_timeout_s
+        self.child: Child | None = None
         self.proc: subprocess.Popen[str] | None = None
         self.ready: dict[str, Any] = {}
         self.stopped: dict[str, Any] = {}
         self.stderr_lines: list[str] = []
         self._stdout_lines: list[str] = []
+        self._pumps: list[threading.Thread] = []
 
     def _pump_stderr(self) -> None:
         assert self.proc is not None
@@ -100,17 +103,25 @@ class SitlProcess:
 
     def start(self) -> dict[str, Any]:
         env = dict(os.environ, PYTHONUNBUFFERED="1")
-        self.proc = subprocess.Popen(
-            self.args,
-            cwd=ROOT,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
-            text=True,
-            start_new_session=True,
-            env=env,
-        )
-        threading.Thread(target=self._pump_stderr, daemon=True).start()
-        threading.Thread(target=self._pump_stdout, daemon=True).start()
+        try:
+            self.child = spawn(
+                self.args,
+                name="sitl",
+                cwd=ROOT,
+                stdout=subprocess.PIPE,
+                stderr=subprocess.PIPE,
+                text=True,
+                env=env,
+            )
+        except SpawnError as exc:
+            raise SitlError(str(exc)) from exc
+        self.proc = self.child.proc
+        self._pumps = [
+            threading.Thread(target=self._pump_stderr, daemon=True),
+            threading.Thread(target=self._pump_stdout, daemon=True),
+        ]
+        for t in self._pumps:
+            t.start()
         deadline = time.monotonic() + self.ready_timeout_s
         while time.monotonic() < deadline:
             for line in list(self._stdout_lines):
@@ -128,18 +139,11 @@ class SitlProcess:
 
     def stop(self, timeout_s: float = 10.0) -> dict[str, Any]:
         """SIGTERM the process group, then SIGKILL; returns the final counters if printed."""
-        p = self.proc
-        if p is None:
+        if self.child is None:
             return {}
-        if p.poll() is None:
-            with contextlib.suppress(ProcessLookupError):
-                os.killpg(p.pid, signal.SIGTERM)
-            try:
-                p.wait(timeout=timeout_s)
-            except subprocess.TimeoutExpired:
-                os.killpg(p.pid, signal.SIGKILL)
-                p.wait(timeout=timeout_s)
-        time.sleep(0.05)
+        self.child.stop(grace_s=timeout_s, kill_wait_s=timeout_s)
+        for t in self._pumps:  # the last lines, up to the pipes' end-of-file
+            t.join(timeout=2.0)
         for line in self._stdout_lines:
             if line.startswith("{") and '"stopped"' in line:
                 self.stopped = json.loads(line)

@@ -1,0 +1,128 @@
+"""Stop signals for a program that owns children and files: the first signal raises, once; every
+later one is recorded, never raised, so the clean-up runs to its end.
+
+``with StopSignals() as stops:`` installs handlers for SIGINT, SIGTERM and SIGHUP in the main
+thread. The first of them raises :class:`Stopped` there (a ``KeyboardInterrupt``, so code that
+handles Ctrl-C handles it, and ``except Exception`` does not swallow it). Every later signal, and
+every signal after :meth:`StopSignals.shield` (call it as the first line of the clean-up), is only
+appended to ``received``: a second (or third) signal 0-0.3 s after the first can no longer raise
+inside a ``finally``, a thread join or a child's stop, which is how a program loses its report and
+orphans its children. :meth:`StopSignals.interrupt` lets another thread (a watchdog) stop the main
+thread the same way, with a reason instead of a signal.
+
+Exit codes follow the shell's convention, 128 + the first signal: 130 for SIGINT, 143 for SIGTERM,
+129 for SIGHUP (:meth:`StopSignals.exit_code`).
+"""
+
+from __future__ import annotations
+
+import _thread
+import signal
+import threading
+from collections.abc import Sequence
+from types import FrameType, TracebackType
+from typing import Any
+
+STOP_SIGNALS: tuple[signal.Signals, ...] = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+
+
+def signal_name(signum: int) -> str:
+    try:
+        return signal.Signals(signum).name
+    except ValueError:
+        return f"signal {signum}"
+
+
+class Stopped(KeyboardInterrupt):
+    """The main thread was asked to stop: by ``signum`` (None: by :meth:`StopSignals.interrupt`,
+    whose ``reason`` says why)."""
+
+    def __init__(self, signum: int | None, reason: str = "") -> None:
+        self.signum = signum
+        self.reason = reason or (f"stopped by {signal_name(signum)}" if signum is not None else "stopped")
+        super().__init__(self.reason)
+
+    @property
+    def exit_code(self) -> int | None:
+        """128 + the signal (None when a watchdog, not a signal, stopped it)."""
+        return 128 + self.signum if self.signum is not None else None
+
+
+class StopSignals:
+    """Handlers for the stop signals; use as a context manager in the main thread."""
+
+    def __init__(self, signals: Sequence[int] = STOP_SIGNALS) -> None:
+        self.signals = tuple(signals)
+        self.received: list[int] = []  # every stop signal, in order of arrival
+        self.raised: Stopped | None = None
+        self._shielded = False
+        self._pending_reason: str | None = None
+        self._old: dict[int, Any] = {}
+
+    # -- life cycle ------------------------------------------------------------------------------
+
+    def install(self) -> StopSignals:
+        if threading.current_thread() is not threading.main_thread():
+            raise RuntimeError("StopSignals must be installed from the main thread")
+        for s in self.signals:
+            self._old[s] = signal.signal(s, self._handle)
+        return self
+
+    def restore(self) -> None:
+        """Put the previous handlers back (after the clean-up; a signal from here on acts as before)."""
+        old, self._old = self._old, {}
+        for s, handler in old.items():
+            signal.signal(s, handler)
+
+    def __enter__(self) -> StopSignals:
+        return self.install()
+
+    def __exit__(
+        self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
+    ) -> None:
+        self.restore()
+
+    # -- what the program asks -------------------------------------------------------------------
+
+    def shield(self) -> None:
+        """From now on signals are recorded and never raised (the clean-up has begun)."""
+        self._shielded = True
+
+    @property
+    def shielded(self) -> bool:
+        return self._shielded
+
+    @property
+    def first(self) -> int | None:
+        """The first stop signal received, if any."""
+        return self.received[0] if self.received else None
+
+    def exit_code(self) -> int | None:
+        """128 + the first signal received (None: no signal)."""
+        first = self.first
+        return 128 + first if first is not None else None
+
+    def names(self) -> list[str]:
+        return [signal_name(s) for s in self.received]
+
+    def interrupt(self, reason: str) -> None:
+        """From any thread: raise ``Stopped(None, reason)`` in the main thread (unless it is already
+        stopping or shielded). SIGINT must be one of ``signals``: it is the way in."""
+        if self._shielded or self.raised is not None:
+            return
+        self._pending_reason = reason
+        _thread.interrupt_main(signal.SIGINT)
+
+    # -- the handler -----------------------------------------------------------------------------
+
+    def _handle(self, signum: int, _frame: FrameType | None) -> None:
+        reason, self._pending_reason = self._pending_reason, None
+        if reason is None or signum != signal.SIGINT:
+            self.received.append(signum)
+            stop = Stopped(signum)
+        else:
+            stop = Stopped(None, reason)  # interrupt(): not a signal from outside
+        if self._shielded or self.raised is not None:
+            return
+        self.raised = stop
+        raise stop
