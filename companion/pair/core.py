@@ -190,7 +190,10 @@ class PairCore:
 
     def _abort_docking(self, now_s: float, why: str) -> None:
         top, base = self.views[self.top], self.views[self.base]
-        if top.in_offboard:
+        # The top may be in OFFBOARD although its last HEARTBEAT (1 Hz) does not say so yet: once
+        # the stream ran, hand it to AUTO.LOITER anyway (harmless if it is in Hold already), so
+        # that it never waits in OFFBOARD for the offboard-loss failsafe.
+        if top.in_offboard or self.streams[self.top].setpoint is not None:
             self._command(
                 None,
                 self.top,

@@ -9,6 +9,8 @@ When it finishes, the pair enters the configuration its outcome leads to.
 
 from __future__ import annotations
 
+from mavlink_dialect import loader
+
 from .core import PairCore
 from .procedures import (
     Command,
@@ -26,6 +28,9 @@ from .state import PairConfig
 
 # Undocking phases before the top Cobot has left the base: a failure there leaves the pair DOCKED.
 UNDOCK_PHASES_STILL_DOCKED = ("upright", "release", "disarm_base", "lift")
+# ... and those after the PEMs were told to release: they are engaged again before it is DOCKED
+# (a released interface holds nothing once the pair rolls the top off its upright).
+UNDOCK_PHASES_PEMS_RELEASED = ("release", "disarm_base", "lift")
 
 
 class ProcedureDriver(PairCore):
@@ -66,6 +71,11 @@ class ProcedureDriver(PairCore):
         elif fin.ok:
             self._enter(PairConfig.SINGLE_FLIGHT, now_s, fin.reason)
         elif proc.phase in UNDOCK_PHASES_STILL_DOCKED:
+            if proc.phase in UNDOCK_PHASES_PEMS_RELEASED:
+                for i in (self.top, self.base):
+                    tag = f"PEMs of Cobot {self.views[i].sysid} engaged again"
+                    self._command(None, i, loader.CMD_PEM, (1.0, 0.0), tag)
+                self.report("undocking: the pair stays latched, PEMs of both Cobots engaged again")
             self._enter(PairConfig.DOCKED, now_s, fin.reason)
         else:
             self._enter(PairConfig.SINGLE_FLIGHT, now_s, fin.reason)
