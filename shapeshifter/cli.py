@@ -23,6 +23,7 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "energy": ("sitl_models.energy.cli", "energy analysis: optimum speed, range, terrain heat map"),
     "replay": ("gcs.recording.replay_cli", "rebuild a rerun recording from a .tlog"),
     "config": ("sitl_models.config.cli", "print the effective configuration (with --set overrides)"),
+    "netem": ("sitl_models.netem.cli", "fault-injection UDP proxy: drop, delay, duplicate, reorder, cut"),
 }
 
 

@@ -22,7 +22,7 @@ import pytest
 from shapeshifter.cli import SUBCOMMANDS, build_parser
 
 SCRIPT = Path(sys.executable).with_name("shapeshifter")
-EXPECTED = ("sitl", "companion", "gcs", "demo", "energy", "replay", "config")
+EXPECTED = ("sitl", "companion", "gcs", "demo", "energy", "replay", "config", "netem")
 
 
 def shapeshifter(*args: str, timeout_s: float = 60.0) -> subprocess.CompletedProcess[str]:
