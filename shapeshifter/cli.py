@@ -24,6 +24,7 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "replay": ("gcs.recording.replay_cli", "rebuild a rerun recording from a .tlog"),
     "config": ("sitl_models.config.cli", "print the effective configuration (with --set overrides)"),
     "netem": ("sitl_models.netem.cli", "fault-injection UDP proxy: drop, delay, duplicate, reorder, cut"),
+    "keygen": ("shapeshifter.keygen", "write a new MAVLink 2 signing key file (for every --key)"),
 }
 
 
