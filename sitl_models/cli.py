@@ -5,7 +5,13 @@ Ports as PX4 SITL (instance N = Cobot N, sysid N+1, compid 1):
 * API/offboard link: binds ``--api-bind-base``+N (14580+N), sends to ``--api-remote-base``+N
   (14540+N) until a client talks, then to whoever sent last (MAVSDK: ``udpin://0.0.0.0:14540``).
 * GCS link: binds ``--gcs-bind-base``+N (18570+N), sends to ``--gcs-remote-port`` (14550);
-  ``--no-gcs-link`` disables it, ``--key FILE`` signs it (MAVLink 2 signing).
+  ``--no-gcs-link`` disables it.
+
+MAVLink 2 signing: ``--key FILE`` signs both links of every Cobot (``--api-key`` / ``--gcs-key``:
+one link kind, another key); link id 0 on the GCS link and 1 on the API link (PX4 SITL's mavlink
+instances). Unsigned frames are rejected and counted, except on a link kind named by
+``--accept-unsigned api|gcs`` (MAVSDK cannot sign). Timestamps and accepted streams persist in
+``--signing-state FILE`` (default: beside the key, ``KEY.sitl.state``).
 
 Explicit per-Cobot lists (``--api-bind-ports 0,0``: 0 lets the OS choose) override the bases. When
 the sockets are bound a JSON line ``{"event": "ready", ...}`` with every port goes to stdout; on exit
@@ -21,10 +27,14 @@ import signal
 import socket
 import sys
 from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
 from types import FrameType
 from typing import Any
 
-from sitl_models.vehicle.mavlink.link import Signing, UdpMavLink, read_key_file
+from mavlink_dialect.signing import LinkSigning, SigningState, default_state_path
+from mavlink_dialect.signing_key import load_key
+from sitl_models.vehicle.mavlink.link import UdpMavLink
 
 from .config.cli import add_config_arguments
 from .config.loader import ConfigError, dump_effective, load_config
@@ -82,8 +92,27 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--lockstep-start-timeout", type=float, default=10.0, help="same, before the first reply"
     )
     parser.add_argument("--seed", type=int, default=0, help="sensor noise seed")
-    parser.add_argument(
-        "--key", metavar="FILE", help="MAVLink 2 signing key for the GCS link (32 bytes or 64 hex)"
+    sg = parser.add_argument_group("MAVLink 2 signing (docs/px4_emulation.md#signing)")
+    sg.add_argument(
+        "--key",
+        type=Path,
+        metavar="FILE",
+        help="key for every link (32 bytes or 64 hex; shapeshifter keygen)",
+    )
+    sg.add_argument("--api-key", type=Path, metavar="FILE", help="key for the API links (overrides --key)")
+    sg.add_argument("--gcs-key", type=Path, metavar="FILE", help="key for the GCS links (overrides --key)")
+    sg.add_argument(
+        "--accept-unsigned",
+        choices=LINK_KINDS,
+        action="append",
+        default=[],
+        help="a signed link kind that also takes unsigned frames (api: for MAVSDK, which cannot sign)",
+    )
+    sg.add_argument(
+        "--signing-state",
+        type=Path,
+        metavar="FILE",
+        help="timestamps kept across restarts (default KEY.sitl.state)",
     )
     parser.add_argument(
         "--duration", type=float, default=None, help="stop after this much simulated time [s]"
@@ -114,6 +143,46 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--log-level", default="WARNING", help="logging level (default WARNING)")
 
 
+LINK_KINDS = ("api", "gcs")
+LINK_IDS = {"gcs": 0, "api": 1}  # as PX4 SITL: mavlink instance 0 serves the GCS, 1 the API/offboard
+
+
+@dataclass
+class SitlSigning:
+    """The keys per link kind and the one signing state of this process."""
+
+    state: SigningState
+    keys: dict[str, bytes]
+    accept_unsigned: frozenset[str]
+
+    def link(self, kind: str, name: str) -> LinkSigning | None:
+        key = self.keys.get(kind)
+        if key is None:
+            return None
+        return LinkSigning(
+            key, LINK_IDS[kind], self.state, accept_unsigned=kind in self.accept_unsigned, name=name
+        )
+
+
+def signing_from_args(args: argparse.Namespace) -> SitlSigning | None:
+    """Keys read and the state loaded and written once (ValueError / OSError with the reason)."""
+    paths = {k: getattr(args, f"{k}_key") or args.key for k in LINK_KINDS}
+    keys = {k: load_key(p) for k, p in paths.items() if p is not None}
+    for kind in args.accept_unsigned:
+        if kind not in keys:
+            raise ValueError(
+                f"--accept-unsigned {kind}: the {kind} links have no key (give --key or --{kind}-key)"
+            )
+    if not keys:
+        if args.signing_state is not None:
+            raise ValueError("--signing-state needs a key (--key, --api-key or --gcs-key)")
+        return None
+    first = next(p for p in (args.key, args.api_key, args.gcs_key) if p is not None)
+    state = SigningState(args.signing_state or default_state_path(first, "sitl"))
+    state.check_writable()
+    return SitlSigning(state.start_autosave(), keys, frozenset(args.accept_unsigned))
+
+
 def _list(explicit: list[int] | None, base: int, n: int, what: str) -> list[int]:
     if explicit is None:
         return [base + i for i in range(n)]
@@ -134,8 +203,10 @@ def _bind(host: str, port: int) -> socket.socket:
     return s
 
 
-def build(args: argparse.Namespace) -> tuple[World, list[Vehicle], SimLoop]:
-    """World, vehicles (with bound sockets) and loop from parsed options."""
+def build(
+    args: argparse.Namespace, signing: SitlSigning | None = None
+) -> tuple[World, list[Vehicle], SimLoop]:
+    """World, vehicles (with bound sockets, signed links with ``signing``) and loop from options."""
     cfg = load_config(args.world, args.overrides)
     n = args.cobots
     if not 1 <= n <= 16:
@@ -151,22 +222,27 @@ def build(args: argparse.Namespace) -> tuple[World, list[Vehicle], SimLoop]:
     api_bind = _list(args.api_bind_ports, args.api_bind_base, n, "--api-bind-ports")
     api_remote = _list(args.api_remote_ports, args.api_remote_base, n, "--api-remote-ports")
     gcs_bind = _list(args.gcs_bind_ports, args.gcs_bind_base, n, "--gcs-bind-ports")
-    key = read_key_file(args.key) if args.key else None
     vehicles = []
     for i in range(n):
+        name = f"cobot{i}-api"
         api = UdpMavLink(
-            _bind(args.host, api_bind[i]), (args.remote_host, api_remote[i]), i + 1, 1, f"cobot{i}-api"
+            _bind(args.host, api_bind[i]),
+            (args.remote_host, api_remote[i]),
+            i + 1,
+            1,
+            name,
+            signing=signing.link("api", name) if signing else None,
         )
         gcs = None
         if not args.no_gcs_link:
-            signing = Signing(key, link_id=i) if key is not None else None
+            name = f"cobot{i}-gcs"
             gcs = UdpMavLink(
                 _bind(args.host, gcs_bind[i]),
                 (args.remote_host, args.gcs_remote_port),
                 i + 1,
                 1,
-                f"cobot{i}-gcs",
-                signing=signing,
+                name,
+                signing=signing.link("gcs", name) if signing else None,
             )
         reversed_spin = n >= 2 and i == world.base_index
         vehicles.append(
@@ -190,6 +266,7 @@ def describe(vehicles: Sequence[Vehicle], args: argparse.Namespace) -> dict[str,
             "base": v.reversed_spin,
             "api_bind": v.api.local_port,
             "api_remote": v.api.default_remote[1] if v.api.default_remote else None,
+            "api_signed": v.api.signing is not None,
         }
         if v.gcs is not None:
             d["gcs_bind"] = v.gcs.local_port
@@ -223,6 +300,7 @@ def counters(
                     "timeouts": v.motors.timeouts,
                 },
                 "links": {lk.name: dict(lk.counters) for lk in v.links},
+                "signing": {lk.name: lk.signing.stats.as_dict() for lk in v.links if lk.signing},
             }
             for v in vehicles
         ],
@@ -238,9 +316,13 @@ def run(args: argparse.Namespace) -> int:
     if args.print_config:
         print(dump_effective(args.world, args.overrides))
         return 0
+    signing = None
     try:
-        world, vehicles, loop = build(args)
-    except (ConfigError, ValueError, OSError) as exc:
+        signing = signing_from_args(args)
+        world, vehicles, loop = build(args, signing)
+    except (ConfigError, ValueError, OSError) as exc:  # SigningError is a ValueError
+        if signing is not None:
+            signing.state.close()
         print(f"shapeshifter sitl: {exc}", file=sys.stderr)
         return 2
 
@@ -263,6 +345,8 @@ def run(args: argparse.Namespace) -> int:
         for v in vehicles:
             for lk in v.links:
                 lk.close()
+        if signing is not None:
+            signing.state.close()
     return 0
 
 

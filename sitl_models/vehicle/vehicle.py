@@ -266,7 +266,7 @@ class Vehicle:
         bad = sum(
             lk.counters[k]
             for lk in self.links
-            for k in ("bad_crc", "bad_signature", "bad_prefix", "bad_length", "malformed", "truncated")
+            for k in ("bad_crc", "signature_rejected", "bad_prefix", "bad_length", "malformed", "truncated")
         )
         drop = int(10000 * bad / (rx + bad)) if rx + bad else 0
         return Snapshot(

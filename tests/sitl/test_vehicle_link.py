@@ -15,11 +15,13 @@ from typing import Any
 import pytest
 
 from mavlink_dialect.generated import shapeshifter as mavlink
+from mavlink_dialect.signing import LinkSigning, SigningState
+from mavlink_dialect.signing_key import load_key
 from sitl_models.config import load_config
 from sitl_models.energy.range_table import range_remaining_m
 from sitl_models.sim_loop import LoopOptions, SimLoop
 from sitl_models.vehicle.fc.quat import Quat, Vec3
-from sitl_models.vehicle.mavlink.link import Signing, UdpMavLink, read_key_file
+from sitl_models.vehicle.mavlink.link import UdpMavLink
 from sitl_models.vehicle.params import INT32, REAL32, decode_bytewise, encode_bytewise
 from sitl_models.vehicle.vehicle import Vehicle
 from sitl_models.world import World
@@ -107,7 +109,7 @@ def make_rig(signing_key: bytes | None = None, **world_kw: Any) -> Rig:
     vehicles = []
     for i in range(2):
         api = UdpMavLink(_udp(), api_c[i].getsockname(), i + 1, 1, f"api{i}")
-        sg = Signing(signing_key, link_id=i) if signing_key else None
+        sg = LinkSigning(signing_key, 0, SigningState(), name=f"gcs{i}") if signing_key else None
         gcs = UdpMavLink(_udp(), gcs_c[i].getsockname(), i + 1, 1, f"gcs{i}", signing=sg)
         vehicles.append(Vehicle(world, i, CFG, api, gcs, reversed_spin=i == world.base_index))
     loop = SimLoop(world, vehicles, LoopOptions(speed=0.0))
@@ -571,7 +573,7 @@ def test_timesync_request_is_answered_with_vehicle_time(rig: Rig) -> None:
 def test_signed_gcs_link_mixes_with_the_unsigned_api_link(tmp_path: Any) -> None:
     key_file = tmp_path / "key"
     key_file.write_text(KEY.hex())
-    r = make_rig(read_key_file(str(key_file)))
+    r = make_rig(load_key(key_file))
     try:
         r.run(1.0)
         r.settle()
@@ -586,7 +588,7 @@ def test_signed_gcs_link_mixes_with_the_unsigned_api_link(tmp_path: Any) -> None
         # a signed command on the GCS link is executed
         ack = r.command(r.gcs[0], mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 1)
         assert ack.result == mavlink.MAV_RESULT_ACCEPTED
-        # an unsigned one is dropped and counted; an unsigned HEARTBEAT is accepted
+        # unsigned frames are dropped and counted, a HEARTBEAT too (it would steer the replies)
         unsigned = mavlink.MAVLink(None, srcSystem=250, srcComponent=190)
         peer = r.gcs[0].peer
         cmd = mavlink.MAVLink_command_long_message(
@@ -598,9 +600,11 @@ def test_signed_gcs_link_mixes_with_the_unsigned_api_link(tmp_path: Any) -> None
         r.settle()
         gcs_link = r.vehicles[0].gcs
         assert gcs_link is not None
-        assert gcs_link.counters["bad_signature"] == 1
+        assert gcs_link.counters["signature_rejected"] == 2
+        assert gcs_link.signing is not None
+        assert gcs_link.signing.stats.unsigned_rejected == 2
         assert r.vehicles[0].commander.armed  # the unsigned disarm did nothing
-        assert r.vehicles[0].counters["ignored_HEARTBEAT"] >= 1
+        assert gcs_link.remote == r.gcs[0].sock.getsockname()  # still sending to the signed GCS
         # the unsigned API link still commands the vehicle (MAVSDK cannot sign)
         assert (
             r.command(r.api[0], mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 0).result == mavlink.MAV_RESULT_ACCEPTED
@@ -614,10 +618,10 @@ def test_signed_gcs_link_mixes_with_the_unsigned_api_link(tmp_path: Any) -> None
 def test_key_file_formats(tmp_path: Any) -> None:
     raw = tmp_path / "raw"
     raw.write_bytes(KEY)
-    assert read_key_file(str(raw)) == KEY
+    assert load_key(raw) == KEY
     bad = tmp_path / "bad"
     bad.write_text("not a key")
     with pytest.raises(ValueError, match="32 raw bytes"):
-        read_key_file(str(bad))
+        load_key(bad)
     with pytest.raises(ValueError, match="32 bytes"):
-        Signing(b"short")
+        LinkSigning(b"short", 0, SigningState())

@@ -6,48 +6,29 @@ cut short at the end of a datagram is counted as truncated and discarded, never 
 next datagram). Everything dropped is counted by reason in ``counters`` and logged (first few of
 each kind, then every 1000th).
 
-MAVLink 2 signing (``Signing``): outgoing frames are signed with the 32-byte key; incoming frames
-must carry a valid signature except the ids in ``accept_unsigned`` (HEARTBEAT and RADIO_STATUS
-by default, as PX4 accepts RADIO_STATUS unsigned: a GCS without the key is seen but cannot
-command). Frames with a bad or missing signature are dropped and counted.
+MAVLink 2 signing (``signing``, a :class:`mavlink_dialect.signing.LinkSigning`): every frame sent
+is signed with the link's key, link id and timestamp; an incoming frame is used only if the
+signing's policy accepts it (a valid, fresh signature; unsigned only on a link that accepts unsigned
+traffic, or RADIO_STATUS / ADSB_VEHICLE / COLLISION as PX4). Rejected frames are counted by reason
+in ``signing.stats`` and in ``counters["signature_rejected"]``. The link sends to whoever sent the
+last frame it accepted, never to the sender of a rejected or exempt frame (an unsigned HEARTBEAT
+cannot steer the vehicle's telemetry away from its GCS).
 """
 
 from __future__ import annotations
 
 import logging
 import socket
-import time
 from collections import Counter
 from collections.abc import Iterable
-from dataclasses import dataclass, field
 from typing import Any
 
 from mavlink_dialect.generated import shapeshifter as mavlink
-from mavlink_dialect.signing_key import load_key, unix_to_mavlink_ts
+from mavlink_dialect.signing import LinkSigning, Verdict
 
 log = logging.getLogger("shapeshifter.sitl.link")
 
 Address = tuple[str, int]
-
-
-@dataclass(frozen=True, slots=True)
-class Signing:
-    key: bytes
-    link_id: int = 0
-    accept_unsigned: frozenset[int] = field(
-        default_factory=lambda: frozenset(
-            {mavlink.MAVLINK_MSG_ID_HEARTBEAT, mavlink.MAVLINK_MSG_ID_RADIO_STATUS}
-        )
-    )
-
-    def __post_init__(self) -> None:
-        if len(self.key) != 32:
-            raise ValueError(f"a MAVLink signing key has 32 bytes, got {len(self.key)}")
-
-
-def read_key_file(path: str) -> bytes:
-    """A key file holds 32 raw bytes, or 64 hexadecimal characters (whitespace ignored)."""
-    return load_key(path)
 
 
 def _reason_kind(reason: str) -> str:
@@ -73,7 +54,7 @@ class UdpMavLink:
         sysid: int,
         compid: int,
         name: str,
-        signing: Signing | None = None,
+        signing: LinkSigning | None = None,
     ) -> None:
         self.sock = sock
         self.sock.setblocking(False)
@@ -84,15 +65,7 @@ class UdpMavLink:
         self.counters: Counter[str] = Counter()
         self.signing = signing
         self._mav = mavlink.MAVLink(None, srcSystem=sysid, srcComponent=compid)
-        self._mav.robust_parsing = True
-        if signing is not None:
-            sg = self._mav.signing
-            sg.secret_key = signing.key
-            sg.link_id = signing.link_id
-            sg.sign_outgoing = True
-            sg.timestamp = unix_to_mavlink_ts(time.time())
-            accept = signing.accept_unsigned
-            sg.allow_unsigned_callback = lambda _mav, msg_id: msg_id in accept
+        self._mav.robust_parsing = True  # no key in the codec: signatures are checked on raw frames
 
     def fileno(self) -> int:
         return self.sock.fileno()
@@ -130,12 +103,31 @@ class UdpMavLink:
                 break
             self.counters["rx_datagrams"] += 1
             msgs = self._parse(data)
-            for m in msgs:
-                out.append(m)
-            if msgs:
+            if self.signing is not None:
+                msgs, peer = self._authenticated(msgs)
+            else:
+                peer = bool(msgs)
+            out += msgs
+            if peer:
                 self.last_sender = addr
                 self.remote = addr
         return out
+
+    def _authenticated(self, msgs: list[Any]) -> tuple[list[Any], bool]:
+        """The messages the signing policy accepts, and whether one of them may make the sender
+        our peer (a valid signature, or an unsigned frame on a link that accepts unsigned)."""
+        assert self.signing is not None
+        check = self.signing.check
+        good = []
+        peer = False
+        for m in msgs:
+            v = check(m.get_msgbuf())
+            if v:
+                good.append(m)
+                peer = peer or v >= Verdict.UNSIGNED
+            else:
+                self.counters["signature_rejected"] += 1
+        return good, peer
 
     def _parse(self, data: bytes) -> list[Any]:
         try:
@@ -166,6 +158,12 @@ class UdpMavLink:
             return
         buf = msg.pack(self._mav)
         self._mav.seq = (self._mav.seq + 1) % 256
+        if self.signing is not None:
+            signed = self.signing.sign(buf)
+            if signed is None:
+                self.counters["tx_unsignable"] += 1
+                return
+            buf = signed
         try:
             self.sock.sendto(buf, self.remote)
             self.counters["tx_messages"] += 1
