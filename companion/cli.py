@@ -3,6 +3,11 @@
 Defaults match the SITL (and PX4 SITL): Cobot sysid 1 on ``udpin:0.0.0.0:14540``, Cobot sysid 2
 on ``udpin:0.0.0.0:14541``, the GCS at ``udpout:127.0.0.1:14550``. On hardware give serial links,
 e.g. ``--cobot0 /dev/ttyAMA0,921600``. The companion's own sysid/compid default to 191/191.
+
+MAVLink 2 signing per link: ``--key FILE`` for all three, ``--cobot-key`` / ``--gcs-key`` to give
+the Cobot side and the GCS side their own key; link ids 0 (cobot0), 1 (cobot1), 2 (gcs).
+``--accept-unsigned LINK`` lets a signed link take unsigned frames too; timestamps and streams
+persist in ``--signing-state`` (default ``KEY.companion.state``). See docs/companion.md#signing.
 """
 
 from __future__ import annotations
@@ -16,10 +21,10 @@ from pathlib import Path
 from types import FrameType
 
 from companion.bridge.links import LinkError, open_link
-from companion.bridge.signing import Signer
 from companion.control.roll_control import RollGains
 from companion.control.safety import WatchdogLimits
 from companion.pair.state import Guards
+from mavlink_dialect.signing import LinkSigning, SigningState, default_state_path
 from mavlink_dialect.signing_key import load_key
 from sitl_models.config.cli import add_config_arguments
 from sitl_models.config.loader import ConfigError, dump_effective, load_config
@@ -48,8 +53,29 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     g.add_argument("--cobot-sysids", default="1,2", help="sysids of Cobot 0 and 1 (default %(default)s)")
     g.add_argument("--sysid", type=int, default=191, help="the companion's own sysid (default 191)")
     g.add_argument("--compid", type=int, default=191, help="the companion's compid (default 191)")
-    g.add_argument(
-        "--key", type=Path, help="MAVLink 2 signing key file (32 bytes or 64 hex) for the GCS link"
+    s = parser.add_argument_group("MAVLink 2 signing (docs/companion.md#signing)")
+    s.add_argument(
+        "--key",
+        type=Path,
+        metavar="FILE",
+        help="key for every link (32 bytes or 64 hex; shapeshifter keygen)",
+    )
+    s.add_argument(
+        "--cobot-key", type=Path, metavar="FILE", help="key for both Cobot links (overrides --key)"
+    )
+    s.add_argument("--gcs-key", type=Path, metavar="FILE", help="key for the GCS link (overrides --key)")
+    s.add_argument(
+        "--accept-unsigned",
+        choices=(*LINK_NAMES, "cobots"),
+        action="append",
+        default=[],
+        help="a signed link that also takes unsigned frames (counted); repeatable",
+    )
+    s.add_argument(
+        "--signing-state",
+        type=Path,
+        metavar="FILE",
+        help="timestamps kept across restarts (default KEY.companion.state)",
     )
     r = parser.add_argument_group("pair")
     r.add_argument("--top", type=int, default=0, help="sysid of the top Cobot (default: Cobot 0's)")
@@ -83,6 +109,38 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     t.add_argument("--duration", type=float, help="exit after this many seconds (wall time)")
     t.add_argument("--stats", type=Path, help="write counters (JSON) here on exit")
     t.add_argument("-v", "--verbose", action="store_true")
+
+
+LINK_NAMES = ("cobot0", "cobot1", "gcs")
+LINK_IDS = {"cobot0": 0, "cobot1": 1, "gcs": 2}  # distinct per link: the streams we sign never collide
+
+
+def signing_from_args(args: argparse.Namespace) -> tuple[SigningState | None, dict[str, LinkSigning]]:
+    """The process's signing state (loaded and written once) and each signed link's signing."""
+    paths = {
+        "cobot0": args.cobot_key or args.key,
+        "cobot1": args.cobot_key or args.key,
+        "gcs": args.gcs_key or args.key,
+    }
+    keys = {name: load_key(p) for name, p in paths.items() if p is not None}
+    accept = {n for a in args.accept_unsigned for n in (("cobot0", "cobot1") if a == "cobots" else (a,))}
+    missing = sorted(accept - keys.keys())
+    if missing:
+        raise ValueError(
+            f"--accept-unsigned {missing[0]}: that link has no key (--key, --cobot-key, --gcs-key)"
+        )
+    if not keys:
+        if args.signing_state is not None:
+            raise ValueError("--signing-state needs a key (--key, --cobot-key or --gcs-key)")
+        return None, {}
+    first = next(p for p in (args.key, args.cobot_key, args.gcs_key) if p is not None)
+    state = SigningState(args.signing_state or default_state_path(first, "companion"))
+    state.check_writable()
+    links = {
+        name: LinkSigning(key, LINK_IDS[name], state, accept_unsigned=name in accept, name=name)
+        for name, key in keys.items()
+    }
+    return state.start_autosave(), links
 
 
 def _sysid_index(sysids: tuple[int, int], sysid: int, default: int) -> int:
@@ -132,21 +190,23 @@ def run(args: argparse.Namespace) -> int:
     try:
         cfg = load_config(args.world, args.overrides)
         settings = settings_from_args(args, cfg.cobot.imu_cobot_index)
-        signer = Signer(load_key(args.key)) if args.key else None
-    except (ConfigError, ValueError, OSError) as exc:
+        state, signing = signing_from_args(args)
+    except (ConfigError, ValueError, OSError) as exc:  # SigningError is a ValueError
         print(f"shapeshifter companion: {exc}", file=sys.stderr)
         return 2
     links = []
     try:
         for name, spec in (("cobot0", args.cobot0), ("cobot1", args.cobot1), ("gcs", args.gcs)):
-            links.append(open_link(spec, name))
+            links.append(open_link(spec, name, signing.get(name)))
     except LinkError as exc:
         for link in links:
             link.close()
+        if state is not None:
+            state.close()
         print(f"shapeshifter companion: {exc}", file=sys.stderr)
         return 2
     clock: Clock = VehicleClock() if args.lockstep else WallClock()
-    companion = Companion(links[:2], links[2], cfg, settings, clock, signer)
+    companion = Companion(links[:2], links[2], cfg, settings, clock)
     stop = {"flag": False}
 
     def _on_signal(signum: int, frame: FrameType | None) -> None:
@@ -156,7 +216,8 @@ def run(args: argparse.Namespace) -> int:
     signal.signal(signal.SIGINT, _on_signal)
     print(
         f"shapeshifter companion: sysid {settings.own_sysid}, Cobots {settings.cobot_sysids} on "
-        f"{args.cobot0} / {args.cobot1}, GCS {args.gcs}{' (signed)' if signer else ''}"
+        f"{args.cobot0} / {args.cobot1}, GCS {args.gcs}"
+        f"{' (signed: ' + ', '.join(signing) + ')' if signing else ''}"
         f"{', lockstep' if args.lockstep else ''}",
         file=sys.stderr,
         flush=True,
@@ -166,6 +227,8 @@ def run(args: argparse.Namespace) -> int:
     finally:
         stats = companion.stats()
         companion.close()
+        if state is not None:
+            state.close()
         if args.stats:
             args.stats.write_text(json.dumps(stats, indent=2))
         print(json.dumps(stats), file=sys.stderr)

@@ -23,7 +23,6 @@ from typing import Any, Protocol
 from companion.bridge.framing import Frame
 from companion.bridge.links import Link
 from companion.bridge.router import Router
-from companion.bridge.signing import Signer
 from companion.pair.controller import PairController
 from mavlink_dialect.generated import shapeshifter as d
 from mavlink_dialect.loader import new_codec
@@ -123,7 +122,6 @@ class Companion:
         cfg: SimConfig,
         settings: CompanionSettings,
         clock: Clock,
-        signer: Signer | None = None,
     ) -> None:
         if len(cobots) != 2:
             raise ValueError("the companion bridges exactly two Cobots")
@@ -131,7 +129,7 @@ class Companion:
         self.gcs = gcs
         self.clock = clock
         self.vehicle_clock = clock if isinstance(clock, VehicleClock) else None
-        self.router = Router(cobots, gcs, settings.own_sysid, settings.cobot_sysids, signer)
+        self.router = Router(cobots, gcs, settings.own_sysid, settings.cobot_sysids)
         self.ctl = PairController(cfg, settings, self)
         self.decoder = new_codec(settings.own_sysid, settings.own_compid)
         self.decode_errors = 0
@@ -244,8 +242,9 @@ class Companion:
             "imu_to_motor_commands_us": self.latency.summary_us(),
             "controller": self.ctl.counters_dict(),
         }
-        if self.router.signer is not None:
-            out["signing"] = self.router.signer.stats.as_dict()
+        signed = {lk.name: lk.signing.stats.as_dict() for lk in (*self.cobots, self.gcs) if lk.signing}
+        if signed:
+            out["signing"] = signed
         return out
 
     def close(self) -> None:

@@ -9,6 +9,13 @@
 Links are opened by :func:`open_link` (the only place a socket or a tty is opened) and handed to
 the companion; their constructors take an open socket or file descriptor. Reads are non-blocking
 and return checked :class:`~companion.bridge.framing.Frame` objects; a link never raises on bad input.
+
+A link with ``signing`` (a :class:`mavlink_dialect.signing.LinkSigning`) signs every frame it
+sends (a forwarded frame is re-signed with this link's key, link id and timestamp) and returns
+only the frames its policy accepts; the others are counted in ``signing.stats`` by reason. A
+``udpin`` link learns its peer only from a datagram holding a frame it accepted (signed, or
+unsigned where unsigned traffic is accepted), so junk or forged datagrams cannot divert the
+motor commands.
 """
 
 from __future__ import annotations
@@ -21,6 +28,8 @@ import termios
 import tty
 from dataclasses import dataclass
 from typing import Protocol
+
+from mavlink_dialect.signing import LinkSigning, Verdict
 
 from .framing import Frame, FrameSplitter
 
@@ -63,6 +72,7 @@ class Link(Protocol):
     spec: str
     stats: LinkStats
     splitter: FrameSplitter
+    signing: LinkSigning | None
 
     def fileno(self) -> int: ...
 
@@ -78,7 +88,14 @@ class Link(Protocol):
 class UdpLink:
     """A UDP endpoint on an open, non-blocking socket. ``remote`` None: learn the peer (udpin)."""
 
-    def __init__(self, sock: socket.socket, name: str, spec: str, remote: tuple[str, int] | None) -> None:
+    def __init__(
+        self,
+        sock: socket.socket,
+        name: str,
+        spec: str,
+        remote: tuple[str, int] | None,
+        signing: LinkSigning | None = None,
+    ) -> None:
         self.sock = sock
         self.name = name
         self.spec = spec
@@ -86,6 +103,7 @@ class UdpLink:
         self.learn_peer = remote is None
         self.stats = LinkStats()
         self.splitter = FrameSplitter()
+        self.signing = signing
 
     def fileno(self) -> int:
         return self.sock.fileno()
@@ -110,9 +128,14 @@ class UdpLink:
                 break
             stats.rx_packets += 1
             stats.rx_bytes += len(data)
-            if self.learn_peer:
+            frames = split(data)
+            if self.signing is not None:
+                frames, peer = authenticated(self.signing, frames)
+            else:
+                peer = bool(frames)
+            if peer and self.learn_peer:
                 self.remote = addr
-            out.extend(split(data))
+            out.extend(frames)
         return out
 
     def send(self, raw: bytes) -> bool:
@@ -120,6 +143,12 @@ class UdpLink:
         if remote is None:
             self.stats.tx_dropped += 1
             return False
+        if self.signing is not None:
+            signed = self.signing.sign(raw)
+            if signed is None:
+                self.stats.tx_dropped += 1
+                return False
+            raw = signed
         try:
             self.sock.sendto(raw, remote)
         except OSError:
@@ -136,12 +165,13 @@ class UdpLink:
 class SerialLink:
     """A byte-stream endpoint (tty or pty) on an open, non-blocking file descriptor."""
 
-    def __init__(self, fd: int, name: str, spec: str) -> None:
+    def __init__(self, fd: int, name: str, spec: str, signing: LinkSigning | None = None) -> None:
         self.fd = fd
         self.name = name
         self.spec = spec
         self.stats = LinkStats()
         self.splitter = FrameSplitter()
+        self.signing = signing
         self._pending = bytearray()
 
     def fileno(self) -> int:
@@ -163,7 +193,10 @@ class SerialLink:
                 break
             self.stats.rx_packets += 1
             self.stats.rx_bytes += len(data)
-            out.extend(self.splitter.feed(data))
+            frames = self.splitter.feed(data)
+            if self.signing is not None:
+                frames = authenticated(self.signing, frames)[0]
+            out.extend(frames)
         self.flush()
         return out
 
@@ -180,6 +213,12 @@ class SerialLink:
             del self._pending[:n]
 
     def send(self, raw: bytes) -> bool:
+        if self.signing is not None:
+            signed = self.signing.sign(raw)
+            if signed is None:
+                self.stats.tx_dropped += 1
+                return False
+            raw = signed
         if len(self._pending) + len(raw) > SERIAL_PENDING_LIMIT:
             self.flush()
             if len(self._pending) + len(raw) > SERIAL_PENDING_LIMIT:
@@ -194,6 +233,20 @@ class SerialLink:
     def close(self) -> None:
         with contextlib.suppress(OSError):
             os.close(self.fd)
+
+
+def authenticated(signing: LinkSigning, frames: list[Frame]) -> tuple[list[Frame], bool]:
+    """The frames ``signing`` accepts, and whether one may make their sender our peer."""
+    check = signing.check
+    good: list[Frame] = []
+    peer = False
+    for f in frames:
+        v = check(f.raw)
+        if v:
+            good.append(f)
+            if v >= Verdict.UNSIGNED:
+                peer = True
+    return good, peer
 
 
 def _host_port(spec: str, rest: str) -> tuple[str, int]:
@@ -225,7 +278,7 @@ def _baud_constant(baud: int) -> int:
     return const
 
 
-def open_serial(path: str, baud: int, name: str, spec: str) -> SerialLink:
+def open_serial(path: str, baud: int, name: str, spec: str, signing: LinkSigning | None = None) -> SerialLink:
     try:
         fd = os.open(path, os.O_RDWR | os.O_NOCTTY | os.O_NONBLOCK)
     except OSError as exc:
@@ -240,10 +293,10 @@ def open_serial(path: str, baud: int, name: str, spec: str) -> SerialLink:
     except (termios.error, LinkError) as exc:
         os.close(fd)
         raise LinkError(f"link {spec!r}: cannot configure {path}: {exc}") from exc
-    return SerialLink(fd, name, spec)
+    return SerialLink(fd, name, spec, signing)
 
 
-def open_link(spec: str, name: str) -> UdpLink | SerialLink:
+def open_link(spec: str, name: str, signing: LinkSigning | None = None) -> UdpLink | SerialLink:
     """Open the endpoint ``spec`` (pymavlink connection-string syntax) for the link ``name``."""
     if spec.startswith(("udpin:", "udp:")):
         addr = _host_port(spec, spec.split(":", 1)[1])
@@ -253,25 +306,25 @@ def open_link(spec: str, name: str) -> UdpLink | SerialLink:
         except OSError as exc:
             sock.close()
             raise LinkError(f"link {name} {spec!r}: cannot bind {addr}: {exc.strerror}") from exc
-        return UdpLink(sock, name, spec, None)
+        return UdpLink(sock, name, spec, None, signing)
     if spec.startswith("udpout:"):
         addr = _host_port(spec, spec.split(":", 1)[1])
         sock = _udp_socket()
         sock.bind(("0.0.0.0", 0))
-        return UdpLink(sock, name, spec, addr)
+        return UdpLink(sock, name, spec, addr, signing)
     if spec.startswith("serial:"):
         path, _, baud = spec[len("serial:") :].rpartition(":")
         if not path:
             path, baud = baud, str(DEFAULT_BAUD)
         if not baud.isdigit():
             raise LinkError(f"link {spec!r}: baud rate must be a number")
-        return open_serial(path, int(baud), name, spec)
+        return open_serial(path, int(baud), name, spec, signing)
     if spec.startswith("/") or spec.startswith("COM"):
         path, _, baud = spec.partition(",")
         baud = baud or str(DEFAULT_BAUD)
         if not baud.isdigit():
             raise LinkError(f"link {spec!r}: baud rate must be a number")
-        return open_serial(path, int(baud), name, spec)
+        return open_serial(path, int(baud), name, spec, signing)
     raise LinkError(
         f"link {name} {spec!r}: unknown scheme; use udpin:HOST:PORT, udpout:HOST:PORT or /dev/tty...,BAUD"
     )

@@ -9,9 +9,10 @@ Rules (targets read from the frame by :mod:`companion.bridge.framing`, payloads 
   that targets the other Cobot also goes to it.
 * From the GCS: ``target_system`` 0 (or no target field) goes to both Cobots and is handled
   locally; the companion's own sysid is handled locally only; a Cobot's sysid goes to that Cobot.
-  An unknown target is dropped and counted (``no_route``). With a signer, unsigned or badly signed
-  GCS frames are dropped and counted (by :class:`~companion.bridge.signing.Signer`), and every frame to
-  the GCS is signed.
+  An unknown target is dropped and counted (``no_route``).
+
+Signing is the links' business (:mod:`companion.bridge.links`): a signed link hands the router only
+the frames its policy accepted and re-signs what the router sends on it.
 
 Which sysids live behind each Cobot link is learnt from the frames that arrive on it, seeded with
 the expected sysid so that commands can go out before the first heartbeat.
@@ -26,7 +27,6 @@ from mavlink_dialect.generated import shapeshifter as _d
 
 from .framing import Frame
 from .links import Link
-from .signing import Signer
 
 MSG_TIMESYNC = _d.MAVLINK_MSG_ID_TIMESYNC
 
@@ -36,7 +36,6 @@ class RouterStats:
     to_gcs: int = 0
     to_cobot: list[int] = field(default_factory=lambda: [0, 0])
     no_route: int = 0
-    unsigned_dropped: int = 0
     local_only: int = 0
 
     def as_dict(self) -> dict[str, object]:
@@ -44,7 +43,6 @@ class RouterStats:
             "to_gcs": self.to_gcs,
             "to_cobot": list(self.to_cobot),
             "no_route": self.no_route,
-            "unsigned_dropped": self.unsigned_dropped,
             "local_only": self.local_only,
         }
 
@@ -58,7 +56,6 @@ class Router:
         gcs: Link,
         own_sysid: int,
         expected_sysids: Sequence[int],
-        signer: Signer | None = None,
         local_msgids_from_cobots: frozenset[int] = frozenset({MSG_TIMESYNC}),
     ) -> None:
         if len(cobots) != len(expected_sysids):
@@ -66,17 +63,11 @@ class Router:
         self.cobots = list(cobots)
         self.gcs = gcs
         self.own_sysid = own_sysid
-        self.signer = signer
         self.local_msgids = local_msgids_from_cobots
         self.sysid_to_cobot: dict[int, int] = {s: i for i, s in enumerate(expected_sysids)}
         self.stats = RouterStats(to_cobot=[0] * len(self.cobots))
 
     def send_to_gcs(self, raw: bytes) -> bool:
-        if self.signer is not None:
-            signed = self.signer.sign(raw)
-            if signed is None:
-                return False
-            raw = signed
         ok = self.gcs.send(raw)
         if ok:
             self.stats.to_gcs += 1
@@ -108,9 +99,6 @@ class Router:
 
     def from_gcs(self, frame: Frame) -> bool:
         """Route a frame from the GCS; True if the companion should handle it too."""
-        if self.signer is not None and not self.signer.verify(frame):
-            self.stats.unsigned_dropped += 1
-            return False
         tsys = frame.target_system
         if tsys == 0:
             for i in range(len(self.cobots)):

@@ -10,9 +10,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from companion.bridge.framing import FrameSplitter
-from companion.bridge.signing import Signer
 from mavlink_dialect.generated import shapeshifter as d
 from mavlink_dialect.loader import new_codec
+from mavlink_dialect.signing import LinkSigning, SigningState, Verdict
 
 GCS = new_codec(255, 190)
 
@@ -83,13 +83,13 @@ def test_mavlink1_frames() -> None:
 
 
 def test_signed_frames_split_with_their_signature() -> None:
-    signer = Signer(os.urandom(32))
-    raw = signer.sign(_cmd(2))
+    key = os.urandom(32)
+    raw = LinkSigning(key, 0, SigningState()).sign(_cmd(2))
     assert raw is not None
     f = FrameSplitter().split(raw)[0]
     assert f.signed
     assert f.raw == raw
-    assert signer.verify(f)
+    assert LinkSigning(key, 1, SigningState()).check(f.raw) is Verdict.SIGNED
 
 
 @settings(max_examples=200, deadline=None)

@@ -12,8 +12,8 @@ import pytest
 from companion.bridge.framing import FrameSplitter
 from companion.bridge.links import LinkError, SerialLink, UdpLink, open_link
 from companion.bridge.router import Router
-from companion.bridge.signing import Signer
 from mavlink_dialect.loader import new_codec
+from mavlink_dialect.signing import LinkSigning, SigningState, Verdict
 
 VEH1 = new_codec(1, 1)
 VEH2 = new_codec(2, 1)
@@ -124,17 +124,17 @@ def test_serial_link_through_a_pty_pair() -> None:
 
 
 def _router_rig(
-    signer: Signer | None = None,
+    gcs_signing: LinkSigning | None = None,
 ) -> tuple[Router, list[UdpLink], UdpLink, list[socket.socket], socket.socket]:
     gcs_sock = _udp_peer()
     c0 = open_link("udpin:127.0.0.1:0", "cobot0")
     c1 = open_link("udpin:127.0.0.1:0", "cobot1")
-    g = open_link(f"udpout:127.0.0.1:{_port(gcs_sock)}", "gcs")
+    g = open_link(f"udpout:127.0.0.1:{_port(gcs_sock)}", "gcs", gcs_signing)
     assert isinstance(c0, UdpLink)
     assert isinstance(c1, UdpLink)
     assert isinstance(g, UdpLink)
     v1, v2 = _udp_peer(), _udp_peer()
-    router = Router([c0, c1], g, 191, (1, 2), signer)
+    router = Router([c0, c1], g, 191, (1, 2))
     # Vehicles announce themselves so that the udpin links learn where they are.
     v1.sendto(_hb(VEH1), c0.local_address)
     v2.sendto(_hb(VEH2), c1.local_address)
@@ -206,30 +206,32 @@ def test_malformed_frames_are_counted_not_forwarded() -> None:
 
 def test_signed_gcs_link() -> None:
     key = os.urandom(32)
-    router, cobots, g, (v1, v2), gcs_sock = _router_rig(Signer(key))
+    signing = LinkSigning(key, 2, SigningState(), name="gcs")
+    router, cobots, g, (v1, v2), gcs_sock = _router_rig(signing)
     gaddr = ("127.0.0.1", g.local_address[1])
-    gcs_signer = Signer(key, link_id=3)
+    gcs_signer = LinkSigning(key, 3, SigningState())
     cmd = bytes(GCS.command_long_encode(2, 1, 400, 0, 1, 0, 0, 0, 0, 0, 0).pack(GCS))
     signed = gcs_signer.sign(cmd)
     assert signed is not None
     gcs_sock.sendto(cmd, gaddr)  # unsigned: dropped
     gcs_sock.sendto(signed, gaddr)  # signed: forwarded
     gcs_sock.sendto(signed, gaddr)  # replayed: dropped
-    forged = Signer(os.urandom(32), link_id=3).sign(cmd)
+    forged = LinkSigning(os.urandom(32), 3, SigningState()).sign(cmd)
     assert forged is not None
     gcs_sock.sendto(forged, gaddr)  # wrong key: dropped
-    _pump_gcs(router, g, 4)
+    _pump_gcs(router, g, 1)
     assert len(_recv_frames(v2, 1)) == 1
     assert _no_more(v2)
-    s = router.signer.stats  # type: ignore[union-attr]
-    assert (s.unsigned_in, s.accepted, s.replayed, s.bad_signature) == (1, 1, 1, 1)
-    # Vehicle frames reach the GCS signed with the key (the two heartbeats of the rig were too).
+    s = signing.stats
+    assert (s.unsigned_rejected, s.accepted, s.replayed, s.bad_signature) == (1, 1, 1, 1)
+    # Vehicle frames reach the GCS signed with the key and the GCS link's id (the rig's heartbeats too).
     v1.sendto(bytes(VEH1.attitude_encode(1, 0, 0, 0, 0, 0, 0).pack(VEH1)), cobots[0].local_address)
     for f in _read_until(cobots[0], 1):
         router.from_cobot(0, f)  # type: ignore[arg-type]
     got = _recv_frames(gcs_sock, 1)[0]
-    assert got.signed  # type: ignore[attr-defined]
-    assert Signer(key, link_id=9).verify(got)  # type: ignore[arg-type]
+    assert got.signed
+    assert got.raw[-13] == 2
+    assert LinkSigning(key, 9, SigningState()).check(got.raw) is Verdict.SIGNED  # type: ignore[attr-defined]
     # pymavlink (what a GCS uses) accepts our signature; and we accept pymavlink's.
     gcs_mav = new_codec(255, 190)
     gcs_mav.signing.secret_key = key
@@ -246,3 +248,34 @@ def test_signed_gcs_link() -> None:
     assert _recv_frames(v2, 1)[0].msgid == 76  # type: ignore[attr-defined]
     for x in (v1, v2, gcs_sock):
         x.close()
+
+
+def test_signed_udpin_link_learns_its_peer_only_from_accepted_frames() -> None:
+    """Junk, unsigned and forged datagrams from another address do not divert the link's sends."""
+    key = os.urandom(32)
+    link = open_link("udpin:127.0.0.1:0", "cobot0", LinkSigning(key, 0, SigningState(), name="cobot0"))
+    assert isinstance(link, UdpLink)
+    vehicle, intruder = _udp_peer(), _udp_peer()
+    veh = LinkSigning(key, 1, SigningState())
+    hb = veh.sign(_hb(VEH1))
+    assert hb is not None
+    vehicle.sendto(hb, link.local_address)
+    assert len(_read_until(link, 1)) == 1
+    assert link.remote == vehicle.getsockname()
+    forged = LinkSigning(os.urandom(32), 1, SigningState()).sign(_hb(VEH1))
+    assert forged is not None
+    for junk in (b"\x00" * 20, _hb(VEH1), forged, hb):  # junk, unsigned, wrong key, replayed
+        intruder.sendto(junk, link.local_address)
+    assert _read_until(link, 1, timeout_s=0.3) == []
+    assert link.remote == vehicle.getsockname()
+    assert link.signing is not None
+    s = link.signing.stats
+    assert (s.unsigned_rejected, s.bad_signature, s.replayed) == (1, 1, 1)
+    # What the link sends is signed with its own link id.
+    assert link.send(_hb(GCS))
+    got = _recv_frames(vehicle, 1)[0]
+    assert got.raw[-13] == 0
+    assert veh.check(got.raw) is Verdict.SIGNED
+    for x in (vehicle, intruder):
+        x.close()
+    link.close()
