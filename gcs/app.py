@@ -23,6 +23,7 @@ from pathlib import Path
 from gcs.fleet.fleet import Fleet
 from gcs.fleet.tracks import GeoOrigin
 from gcs.link.decode import FrameDecoder
+from gcs.link.signing import gcs_signing
 from gcs.link.udp import open_link
 from gcs.recording.tlog import TlogWriter
 from gcs.session.session import GCS_SYSID, GcsSession
@@ -56,6 +57,8 @@ class GcsOptions:
     application_id: str = APPLICATION_ID
     recording_id: str | None = None
     signing_key: bytes | None = None  # MAVLink 2 signing of the link (gcs.link.signing.load_key)
+    signing_state: Path | None = None  # where its timestamps persist (None: in memory only)
+    accept_unsigned: bool = False  # with a key: take unsigned frames too (counted)
 
 
 def terrain_height_fn(name: str, slope_deg: float = 5.0) -> HeightFn:
@@ -113,14 +116,21 @@ def open_gcs(cfg: SimConfig, options: GcsOptions) -> GcsSession:
         viewer = serve_web(options.grpc_port, options.web_port)
     elif options.viewer == "spawn":
         viewer = spawn_native(options.grpc_port)
+    signing = None
     try:
+        if options.signing_key is not None:
+            signing = gcs_signing(
+                options.signing_key, options.signing_state, accept_unsigned=options.accept_unsigned
+            )
         link = open_link(options.connect)
     except Exception:
+        if signing is not None:
+            signing.state.close()
         if viewer is not None:
             viewer.stop()
         raise
     recorder = new_recorder(cfg, options, viewer)
-    decoder = FrameDecoder(options.signing_key)
+    decoder = FrameDecoder(signing)
     recorder.counters = decoder.counters
     tlog = TlogWriter(options.tlog) if options.tlog is not None else None
     session = GcsSession(
@@ -129,7 +139,7 @@ def open_gcs(cfg: SimConfig, options: GcsOptions) -> GcsSession:
         tlog=tlog,
         decoder=decoder,
         gcs_sysid=options.gcs_sysid,
-        signing_key=options.signing_key,
+        signing=signing,
     )
     session.viewer = viewer
     return session.start()

@@ -17,7 +17,7 @@ import threading
 from pathlib import Path
 from typing import Any
 
-from gcs.link.signing import load_key
+from gcs.link.signing import default_gcs_state_path, load_key
 from gcs.link.udp import LinkError
 from gcs.operator.mission_file import MissionError, load_mission, run_mission
 from gcs.viz.viewer import ViewerError, ViewerProcess, serve_web, spawn_native
@@ -92,7 +92,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=Path,
         default=None,
         metavar="FILE",
-        help="MAVLink 2 signing key (32 bytes or 64 hex), as the SITL's and companion's --key",
+        help="MAVLink 2 signing key, 32 bytes or 64 hex (shapeshifter keygen): as sitl and companion --key",
+    )
+    parser.add_argument(
+        "--accept-unsigned",
+        action="store_true",
+        help="with --key: take unsigned frames too (counted); default: rejected and counted",
+    )
+    parser.add_argument(
+        "--signing-state",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="signing timestamps kept across restarts (default KEY.gcs.state)",
     )
     parser.add_argument("--mission", type=Path, default=None, help="run this mission file (TOML), then exit")
     parser.add_argument(
@@ -134,6 +146,9 @@ def run(args: argparse.Namespace) -> int:
         except (OSError, ValueError) as exc:
             print(f"gcs: {exc}", file=sys.stderr)
             return 2
+    elif args.accept_unsigned or args.signing_state is not None:
+        print("gcs: --accept-unsigned and --signing-state need --key", file=sys.stderr)
+        return 2
     options = GcsOptions(
         connect=args.connect,
         save_rrd=args.save,
@@ -145,10 +160,12 @@ def run(args: argparse.Namespace) -> int:
         slope_deg=args.slope_deg,
         cobots=tuple(args.cobots),
         signing_key=key,
+        signing_state=args.signing_state or (default_gcs_state_path(args.key) if args.key else None),
+        accept_unsigned=args.accept_unsigned,
     )
     try:
         session = open_gcs(cfg, options)
-    except (LinkError, ViewerError, ValueError) as exc:
+    except (LinkError, ViewerError, ValueError) as exc:  # SigningError is a ValueError
         print(f"gcs: {exc}", file=sys.stderr)
         return 1
     stop = threading.Event()
@@ -191,4 +208,12 @@ def run(args: argparse.Namespace) -> int:
             f"{c.truncated} truncated, {c.unknown_id} unknown ids, {c.signature_rejected} bad signatures)",
             flush=True,
         )
+        if session.signing is not None:
+            s = session.signing.stats
+            print(
+                f"gcs: signing: {s.signed_out} signed out, {s.accepted} accepted; rejected: "
+                f"{s.unsigned_rejected} unsigned, {s.bad_signature} bad signature, {s.replayed} replayed, "
+                f"{s.stale} stale; {s.unsigned_accepted} unsigned accepted",
+                flush=True,
+            )
     return code

@@ -4,7 +4,9 @@ Each UDP datagram holds whole frames (MAVLink over UDP never splits one across d
 frame cut short at the end of a datagram is counted as ``truncated`` and the parser is reset
 instead of gluing the rest onto the next datagram. Frames whose message id this dialect does not
 know are counted as ``unknown_id`` (by id), frames with a bad CRC or garbage between frames as
-``malformed``.
+``malformed``. With ``signing`` each decoded frame must pass its policy (raw frame checked:
+signature, stream timestamp); a frame it rejects counts as ``signature_rejected`` (the reasons are
+in ``signing.stats``).
 """
 
 from __future__ import annotations
@@ -15,8 +17,7 @@ from typing import Any
 
 from mavlink_dialect.generated import shapeshifter as mavlink
 from mavlink_dialect.loader import new_codec
-
-from .signing import enable_signing
+from mavlink_dialect.signing import LinkSigning
 
 _MAGIC_V2 = mavlink.PROTOCOL_MARKER_V2
 
@@ -30,7 +31,7 @@ class DecodeCounters:
     malformed: int = 0
     truncated: int = 0
     unknown_id: int = 0
-    signature_rejected: int = 0  # unsigned, bad or replayed signature while a key is set
+    signature_rejected: int = 0  # unsigned, bad signature, replayed or stale while a key is set
     unknown_ids: Counter[int] = field(default_factory=Counter)
 
     @property
@@ -41,10 +42,9 @@ class DecodeCounters:
 class FrameDecoder:
     """Turns raw datagrams (or tlog frames) into pymavlink message objects."""
 
-    def __init__(self, signing_key: bytes | None = None) -> None:
-        self._codec: Any = new_codec()
-        if signing_key is not None:
-            enable_signing(self._codec, signing_key, sign_outgoing=False)
+    def __init__(self, signing: LinkSigning | None = None) -> None:
+        self._codec: Any = new_codec()  # no key: signatures are checked on the raw frames
+        self.signing = signing
         self.counters = DecodeCounters()
 
     def decode(self, datagram: bytes) -> list[Any]:
@@ -53,22 +53,21 @@ class FrameDecoder:
         c.datagrams += 1
         codec = self._codec
         n = len(datagram)
-        if codec.signing.secret_key is not None:
-            return self._decode_signed(datagram)
+        check = self.signing.check if self.signing is not None else None
         # Fast path: a datagram that is exactly one MAVLink 2 frame (what PX4 and the SITL send)
         # goes straight to the codec's frame decoder, skipping the byte-wise stream parser.
         if n >= 12 and datagram[0] == _MAGIC_V2 and n == 12 + datagram[1] + (13 if datagram[2] & 1 else 0):
             try:
                 m = codec.decode(bytearray(datagram))
-            except Exception as exc:  # MAVError (CRC, length, signature), or a payload it cannot unpack
-                if "signature" in str(exc):
-                    c.signature_rejected += 1
-                else:
-                    c.malformed += 1
+            except Exception:  # MAVError (CRC, length), or a payload it cannot unpack
+                c.malformed += 1
                 return []
             if isinstance(m, mavlink.MAVLink_unknown):
                 c.unknown_id += 1
                 c.unknown_ids[_frame_msgid(datagram)] += 1
+                return []
+            if check is not None and not check(datagram):
+                c.signature_rejected += 1
                 return []
             c.messages += 1
             return [m]
@@ -85,38 +84,10 @@ class FrameDecoder:
                     c.unknown_ids[_frame_msgid(bytes(m.get_msgbuf()))] += 1
                 elif isinstance(m, mavlink.MAVLink_bad_data):
                     c.malformed += 1
-                else:
-                    out.append(m)
-        if codec.buf_len() > 0:
-            c.truncated += 1
-            codec.buf = bytearray()
-            codec.buf_index = 0
-            codec.expected_length = mavlink.HEADER_LEN_V1 + 2
-        c.messages += len(out)
-        return out
-
-    def _decode_signed(self, datagram: bytes) -> list[Any]:
-        """With a key, every frame goes through the stream parser, which checks the signatures
-        (a frame that fails comes back as bad data with the reason "Invalid signature")."""
-        c = self.counters
-        codec = self._codec
-        try:
-            msgs = codec.parse_buffer(datagram) or []
-        except Exception:
-            msgs = []
-            c.malformed += 1
-        out: list[Any] = []
-        for m in msgs:
-            if isinstance(m, mavlink.MAVLink_unknown):
-                c.unknown_id += 1
-                c.unknown_ids[_frame_msgid(bytes(m.get_msgbuf()))] += 1
-            elif isinstance(m, mavlink.MAVLink_bad_data):
-                if "signature" in str(getattr(m, "reason", "")):
+                elif check is not None and not check(m.get_msgbuf()):
                     c.signature_rejected += 1
                 else:
-                    c.malformed += 1
-            else:
-                out.append(m)
+                    out.append(m)
         if codec.buf_len() > 0:
             c.truncated += 1
             codec.buf = bytearray()

@@ -1,28 +1,36 @@
-"""MAVLink 2 signing of the GCS link (``--key FILE``), with pymavlink's own signing state.
+"""MAVLink 2 signing of the GCS link (``--key FILE``), on raw frames (:mod:`mavlink_dialect.signing`).
 
-The key is 32 bytes (a file of 32 raw bytes or 64 hex digits, as ``shapeshifter sitl --key`` and
-``shapeshifter companion --key`` take it). Outgoing frames are signed (link id 0, timestamp in
-10 us units since 2015-01-01, as pymavlink's ``setup_signing``); incoming frames must carry a valid
-signature with a timestamp newer than the last of their stream, else they are rejected and counted
-(``DecodeCounters.signature_rejected``). A tlog keeps the signed frames as received; replay decodes
-them without the key (pymavlink checks signatures only when it has one).
+The key is 32 bytes (a file of 32 raw bytes or 64 hex digits, ``shapeshifter keygen FILE``), the
+same file as the SITL's and the companion's ``--key``/``--gcs-key``. Every frame the GCS sends is
+signed with link id 0; a received frame is used only with a valid, fresh signature (unsigned ones
+too with ``--accept-unsigned``; RADIO_STATUS, ADSB_VEHICLE and COLLISION always, as PX4), the
+others are counted by reason (``signing.stats``; ``DecodeCounters.signature_rejected`` in all).
+Timestamps and accepted streams persist in ``--signing-state`` (default ``KEY.gcs.state``), so
+after a restart the GCS still refuses frames captured before it. A tlog keeps the frames as
+received (signed); replay decodes them without the key.
 """
 
 from __future__ import annotations
 
-import time
-from typing import Any
+from pathlib import Path
 
-from mavlink_dialect.signing_key import load_key, unix_to_mavlink_ts
+from mavlink_dialect.signing import LinkSigning, SigningState, default_state_path
+from mavlink_dialect.signing_key import load_key
 
-__all__ = ["enable_signing", "load_key"]
+__all__ = ["GCS_LINK_ID", "gcs_signing", "load_key"]
+
+GCS_LINK_ID = 0
 
 
-def enable_signing(codec: Any, key: bytes, *, sign_outgoing: bool) -> None:
-    """Give a pymavlink codec the key: verify every incoming frame, sign outgoing ones if asked."""
-    s = codec.signing
-    s.secret_key = key
-    s.sign_outgoing = sign_outgoing
-    s.link_id = 0
-    s.timestamp = unix_to_mavlink_ts(time.time())
-    s.allow_unsigned_callback = None
+def gcs_signing(
+    key: bytes, state_path: str | Path | None = None, *, accept_unsigned: bool = False
+) -> LinkSigning:
+    """The GCS link's signing; with ``state_path`` its state is loaded, written now (SigningError
+    if impossible) and kept up to date until ``signing.state.close()``."""
+    state = SigningState(state_path)
+    state.check_writable()
+    return LinkSigning(key, GCS_LINK_ID, state.start_autosave(), accept_unsigned=accept_unsigned, name="gcs")
+
+
+def default_gcs_state_path(key_path: str | Path) -> Path:
+    return default_state_path(key_path, "gcs")

@@ -22,13 +22,13 @@ from gcs.fleet.events import Event, Kind, Level
 from gcs.fleet.fleet import Fleet
 from gcs.fleet.names import command_name
 from gcs.link.decode import FrameDecoder
-from gcs.link.signing import enable_signing
 from gcs.link.udp import Address, UdpLink
 from gcs.recording.tlog import TlogWriter, wall_time_us
 from gcs.viz.recorder import TelemetryRecorder
 from gcs.viz.viewer import ViewerProcess
 from mavlink_dialect.generated import shapeshifter as mavlink
 from mavlink_dialect.loader import new_codec
+from mavlink_dialect.signing import LinkSigning
 
 from .command_protocol import run_command
 from .result import LOCAL, NO_ACK, CommandResult, refused
@@ -55,7 +55,7 @@ class GcsSession:
         heartbeat_period_s: float = 1.0,
         ack_timeout_s: float = 0.5,
         retries: int = 3,
-        signing_key: bytes | None = None,
+        signing: LinkSigning | None = None,
     ) -> None:
         self.link = link
         self.recorder = recorder
@@ -70,8 +70,9 @@ class GcsSession:
         self.ack_timeout_s = ack_timeout_s
         self.retries = retries
         self._codec: Any = new_codec(gcs_sysid, gcs_compid)
-        if signing_key is not None:  # sign what we send; the decoder (given the key) checks what comes
-            enable_signing(self._codec, signing_key, sign_outgoing=True)
+        # Signs what we send (the decoder, given the same signing, checks what comes); its state is
+        # closed (written a last time) by close().
+        self.signing = signing
         self._self_decoder = FrameDecoder()
         self._lock = threading.RLock()
         self._cond = threading.Condition(self._lock)
@@ -117,6 +118,8 @@ class GcsSession:
         finally:
             rec.disconnect()
             self.link.close()
+            if self.signing is not None:
+                self.signing.state.close()
             if self.viewer is not None:
                 self.viewer.stop()
 
@@ -193,6 +196,11 @@ class GcsSession:
         traffic. Goes to the peer ``target_sysid`` was heard from (all peers when unknown)."""
         with self._lock:
             frame = bytes(msg.pack(self._codec))
+            if self.signing is not None:
+                signed = self.signing.sign(frame)
+                if signed is None:
+                    return False
+                frame = signed
             peer = self._peer_of.get(target_sysid) if target_sysid else None
             sent = self.link.send(frame, peer) > 0
             now_us = wall_time_us()

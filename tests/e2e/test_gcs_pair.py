@@ -1,15 +1,18 @@
 """The whole chain on free ports: the SITL (lockstep), the companion (lockstep) and the GCS CLI
-with a mission file that takes off, docks, rolls 3 m by distance, undocks and lands. The
-recording shows the pair: configuration transitions, the docked cylinder while docked, the
-pair's body rate in P following the setpoint, the rolled distance, the PEM states."""
+with a mission file that takes off, docks, rolls 3 m by distance, undocks and lands, with MAVLink 2
+signing on every link (one key for the SITL, the companion and the GCS: no frame is rejected on
+the way). The recording shows the pair: configuration transitions, the docked cylinder while
+docked, the pair's body rate in P following the setpoint, the rolled distance, the PEM states."""
 
 from __future__ import annotations
 
+import json
 import signal
 import socket
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -85,10 +88,16 @@ def _ports(n: int) -> list[int]:
 
 
 @pytest.fixture(scope="module")
-def run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
+def run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str, dict[str, Any], dict[str, Any]]:
     d = tmp_path_factory.mktemp("gcs_pair")
     gcs_port, c0, c1, b0, b1 = _ports(5)
     (d / "pair.toml").write_text(MISSION)
+    key = d / "link.key"
+    assert (
+        subprocess.run([sys.executable, "-m", "shapeshifter.cli", "keygen", str(key)], check=False).returncode
+        == 0
+    )
+    signed = ["--key", str(key)]
     py = sys.executable
     sitl = subprocess.Popen(
         [
@@ -105,8 +114,9 @@ def run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
             f"{c0},{c1}",
             "--api-bind-ports",
             f"{b0},{b1}",
+            *signed,
         ],
-        stdout=subprocess.DEVNULL,
+        stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         start_new_session=True,
         cwd=ROOT,
@@ -124,6 +134,9 @@ def run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
             "--gcs",
             f"udpout:127.0.0.1:{gcs_port}",
             "--lockstep",
+            "--stats",
+            str(d / "companion.json"),
+            *signed,
         ],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
@@ -147,6 +160,7 @@ def run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
                 str(d / "pair.toml"),
                 "--wait-cobots",
                 "30",
+                *signed,
             ],
             capture_output=True,
             text=True,
@@ -155,18 +169,37 @@ def run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
             check=False,
         )
     finally:
+        outs = []
         for p in (companion, sitl):
             p.send_signal(signal.SIGTERM)
-            p.communicate(timeout=30)
+            outs.append(p.communicate(timeout=30)[0])
     assert gcs.returncode == 0, gcs.stdout + gcs.stderr
-    return d / "pair.rrd", gcs.stdout
+    stopped = json.loads(outs[1].strip().splitlines()[-1])
+    return d / "pair.rrd", gcs.stdout, json.loads((d / "companion.json").read_text()), stopped
 
 
-def test_the_mission_completed(run: tuple[Path, str]) -> None:
+def test_the_mission_completed(run: tuple[Path, str, dict[str, Any], dict[str, Any]]) -> None:
     assert "mission pair: completed" in run[1]
 
 
-def test_the_pair_is_in_the_recording(run: tuple[Path, str]) -> None:
+def test_every_link_was_signed_and_nothing_was_rejected(
+    run: tuple[Path, str, dict[str, Any], dict[str, Any]],
+) -> None:
+    _, gcs_out, companion, sitl = run
+    line = next(x for x in gcs_out.splitlines() if x.startswith("gcs: signing:"))
+    assert "rejected: 0 unsigned, 0 bad signature, 0 replayed, 0 stale" in line, line
+    for name, s in companion["signing"].items():
+        assert s["accepted"] > 10, (name, s)
+        assert s["signed_out"] > 10, (name, s)
+        assert s["unsigned_rejected"] + s["bad_signature"] + s["replayed"] + s["stale"] == 0, (name, s)
+    for v in sitl["vehicles"]:
+        s = v["signing"][f"cobot{v['sysid'] - 1}-api"]
+        assert s["accepted"] > 100, s
+        assert s["signed_out"] > 100, s
+        assert s["unsigned_rejected"] + s["bad_signature"] + s["replayed"] + s["stale"] == 0, s
+
+
+def test_the_pair_is_in_the_recording(run: tuple[Path, str, dict[str, Any], dict[str, Any]]) -> None:
     rec = read_recording(run[0])
     config = rec.series("/pair/configuration", "Scalars:scalars")
     codes = config.array()[:, 0]
