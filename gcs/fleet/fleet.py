@@ -38,6 +38,10 @@ _MODE_COMMANDS = {
     mavlink.MAV_CMD_DO_REPOSITION,  # with MAV_DO_REPOSITION_FLAGS_CHANGE_MODE: PX4 goes to AUTO.LOITER
 }
 _COMMANDED_WINDOW_S = 5.0
+# A vehicle time past this is not a clock (PX4 counts from boot; even Unix time stays below it):
+# a corrupted frame. It is not taken, so that one frame cannot push the GCS's vehicle time past
+# what a recording's timeline holds (rerun: 2^63 ns, 292 years).
+MAX_VEHICLE_TIME_S = 4.0e9
 
 
 class Fleet:
@@ -49,6 +53,7 @@ class Fleet:
         self.cobots: dict[int, CobotTrack] = {}
         self.companion: CompanionTrack | None = None
         self.t_vehicle_s = 0.0
+        self.bad_vehicle_times = 0  # messages whose vehicle time is past MAX_VEHICLE_TIME_S
         self.t_wall_s = math.nan
         self.acks: deque[AckRecord] = deque(maxlen=256)
         self.ack_count = 0
@@ -140,6 +145,9 @@ class Fleet:
         self.events.append(Event(self.t_vehicle_s, self.t_wall_s, sysid, kind, level, text))
 
     def _vehicle_time(self, track: CobotTrack, t_s: float) -> None:
+        if not 0.0 <= t_s <= MAX_VEHICLE_TIME_S:  # not a clock: a corrupted frame, counted
+            self.bad_vehicle_times += 1
+            return
         track.t_vehicle_s = t_s
         self.t_vehicle_s = max(self.t_vehicle_s, t_s)
 

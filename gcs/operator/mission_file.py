@@ -30,6 +30,7 @@ arguments and conditions are errors naming the step.
 
 from __future__ import annotations
 
+import math
 import time
 import tomllib
 from collections.abc import Callable, Sequence
@@ -97,6 +98,15 @@ class MissionResult:
         return len(self.steps) == len(self.mission.steps) and all(s.ok or s.step.optional for s in self.steps)
 
 
+def _seconds(value: Any, where: str, key: str, *, zero_ok: bool) -> float:
+    """A duration from the file: a finite number > 0 (>= 0 with ``zero_ok``), else a MissionError."""
+    ok = isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+    if not ok or value < 0 or (value == 0 and not zero_ok):
+        bound = ">= 0" if zero_ok else "> 0"
+        raise MissionError(f"{where}: {key} must be {bound} (a number of seconds), got {value!r}")
+    return float(value)
+
+
 def _step(raw: Any, index: int, default_timeout_s: float) -> Step:
     where = f"step {index}"
     if not isinstance(raw, dict):
@@ -112,6 +122,8 @@ def _step(raw: Any, index: int, default_timeout_s: float) -> Step:
     if not isinstance(args, list) or not isinstance(kwargs, dict):
         raise MissionError(f"{where}: args must be an array and kwargs a table")
     if command is not None:
+        if not isinstance(command, str):
+            raise MissionError(f"{where}: command must be a name, got {command!r}")
         cmd = COMMANDS.get(command)
         if cmd is None:
             raise MissionError(f"{where}: unknown command {command!r}; known: {', '.join(sorted(COMMANDS))}")
@@ -126,9 +138,11 @@ def _step(raw: Any, index: int, default_timeout_s: float) -> Step:
         until = parse_condition(str(until_text)) if until_text is not None else None
     except ConditionError as exc:
         raise MissionError(f"{where}: {exc}") from None
-    timeout_s = float(raw.get("timeout_s", default_timeout_s))
-    if not timeout_s > 0:
-        raise MissionError(f"{where}: timeout_s must be > 0")
+    timeout_s = _seconds(raw.get("timeout_s", default_timeout_s), where, "timeout_s", zero_ok=False)
+    retry_s = _seconds(raw.get("retry_s", 0.0), where, "retry_s", zero_ok=True)
+    optional = raw.get("optional", False)
+    if not isinstance(optional, bool):
+        raise MissionError(f"{where}: optional must be true or false, got {optional!r}")
     name = str(
         raw.get("name") or (f"{command} {' '.join(str(a) for a in args)}".strip() if command else "wait")
     )
@@ -140,8 +154,8 @@ def _step(raw: Any, index: int, default_timeout_s: float) -> Step:
         dict(kwargs),
         until,
         timeout_s,
-        float(raw.get("retry_s", 0.0)),
-        bool(raw.get("optional", False)),
+        retry_s,
+        optional,
     )
 
 
@@ -151,10 +165,14 @@ def parse_mission(text: str, source: str = "<mission>") -> Mission:
     except tomllib.TOMLDecodeError as exc:
         raise MissionError(f"{source}: not valid TOML ({exc})") from None
     head = doc.get("mission", {})
+    if not isinstance(head, dict):
+        raise MissionError(f"{source}: [mission] must be a table, got {head!r}")
     steps_raw = doc.get("step", [])
     if not isinstance(steps_raw, list) or not steps_raw:
         raise MissionError(f"{source}: no [[step]] tables")
-    default_timeout = float(head.get("timeout_s", 60.0))
+    default_timeout = _seconds(
+        head.get("timeout_s", 60.0), f"{source}: [mission]", "timeout_s", zero_ok=False
+    )
     steps = tuple(_step(raw, i + 1, default_timeout) for i, raw in enumerate(steps_raw))
     return Mission(str(head.get("name", Path(source).stem)), steps)
 
@@ -165,6 +183,8 @@ def load_mission(path: str | Path) -> Mission:
         text = p.read_text(encoding="utf-8")
     except OSError as exc:
         raise MissionError(f"{p}: {exc.strerror}") from None
+    except UnicodeDecodeError as exc:
+        raise MissionError(f"{p}: not UTF-8 text (byte {exc.start})") from None
     return parse_mission(text, str(p))
 
 

@@ -72,7 +72,7 @@ def _convert(cmd: OperatorCommand, p: Param, value: Any) -> Any:
         if p.kind is int:
             return int(value)
         return str(value)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):  # int(inf): OverflowError
         raise UsageError(
             f"{cmd.name}: {p.name} must be {p.kind.__name__}, got {value!r}; usage: {cmd.usage}"
         ) from None
@@ -93,7 +93,7 @@ def bind(
         else:
             try:
                 targets = [int(tgt)]
-            except ValueError:
+            except (TypeError, ValueError, OverflowError):
                 raise UsageError(f"{cmd.name}: target must be a sysid or 'all', got {tgt!r}") from None
     names = [p.name for p in cmd.params]
     unknown = set(kwargs) - set(names) - {"target"}

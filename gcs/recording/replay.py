@@ -2,7 +2,9 @@
 
 Each record's timestamp is the wall time the live GCS received (or sent) the frame, so the
 recorder sees the same messages at the same times as it did live and logs the same series.
-Frames that do not decode are counted, as live.
+Frames that do not decode are counted, as live; so are records whose timestamp cannot be a wall
+time (a corrupted tlog: at the epoch or past ``MAX_WALL_US``, year 2255, where a recording's
+nanosecond timestamps end), which are skipped.
 """
 
 from __future__ import annotations
@@ -15,6 +17,8 @@ from gcs.viz.recorder import TelemetryRecorder
 
 from .tlog import read_tlog
 
+MAX_WALL_US = 9 * 10**15  # 9e9 s after the epoch: rerun's timestamps are int64 nanoseconds
+
 
 @dataclass(frozen=True, slots=True)
 class ReplayStats:
@@ -23,6 +27,7 @@ class ReplayStats:
     counters: DecodeCounters
     first_wall_s: float
     last_wall_s: float
+    bad_time: int = 0  # records skipped: their timestamp is not a wall time
 
 
 def replay_tlog(path: str | Path, recorder: TelemetryRecorder) -> ReplayStats:
@@ -31,7 +36,11 @@ def replay_tlog(path: str | Path, recorder: TelemetryRecorder) -> ReplayStats:
     records = 0
     messages = 0
     first = last = float("nan")
+    bad_time = 0
     for rec in read_tlog(path):
+        if not 0 < rec.t_us < MAX_WALL_US:
+            bad_time += 1
+            continue
         if records == 0:
             first = rec.t_wall_s
         last = rec.t_wall_s
@@ -41,4 +50,4 @@ def replay_tlog(path: str | Path, recorder: TelemetryRecorder) -> ReplayStats:
             messages += 1
         recorder.tick(rec.t_wall_s)
     recorder.flush()
-    return ReplayStats(records, messages, decoder.counters, first, last)
+    return ReplayStats(records, messages, decoder.counters, first, last, bad_time)

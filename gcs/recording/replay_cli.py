@@ -56,7 +56,13 @@ def run(args: argparse.Namespace) -> int:
     c = stats.counters
     print(
         f"replayed {stats.records} records ({stats.messages} messages, {c.rejected} rejected: "
-        f"{c.malformed} malformed, {c.truncated} truncated, {c.unknown_id} unknown ids) "
+        f"{c.malformed} malformed, {c.truncated} truncated, {c.unknown_id} unknown ids"
+        + (
+            f"; {stats.bad_time} records with a timestamp that is not a time skipped"
+            if stats.bad_time
+            else ""
+        )
+        + ") "
         f"spanning {stats.last_wall_s - stats.first_wall_s:.1f} s"
         + (f" into {args.save}" if args.save else "")
     )
