@@ -1,0 +1,289 @@
+"""A pair on free ports for end-to-end fault tests: the real SITL and companion as subprocesses,
+optional fault-injection proxies (``NetemProxy``, in this process) on the Cobot links, and a
+pymavlink GCS in the test that talks to the companion.
+
+Waits are on vehicle time (the newest time stamp any Cobot sent) or on conditions, each with a
+wall cap that only bounds a hang. The companion can be SIGKILLed and started again on the same
+ports without touching the SITL.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import IO, Any
+
+from companion.pair.state import PairConfig
+from gcs.fleet.statustext import TextJoiner
+from mavlink_dialect import loader
+from mavlink_dialect.generated import shapeshifter as d
+from sitl_models.netem import Direction, NetemProxy, NetemSettings
+
+ROOT = Path(__file__).resolve().parents[2]
+COMPANION = 191
+ZERO_TORQUE = d.SHAPESHIFTER_MOTOR_FLAG_ZERO_TORQUE
+
+
+def free_ports(n: int) -> list[int]:
+    socks = []
+    for _ in range(n):
+        s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        s.bind(("127.0.0.1", 0))
+        socks.append(s)
+    ports = [int(s.getsockname()[1]) for s in socks]
+    for s in socks:
+        s.close()
+    return ports
+
+
+def vehicle_time_s(m: Any) -> float | None:
+    """The vehicle time a message carries (s), if it carries one."""
+    t = m.get_type()
+    if t in ("HIGHRES_IMU", "SHAPESHIFTER_MOTOR_COMMAND", "ACTUATOR_OUTPUT_STATUS"):
+        return float(m.time_usec) * 1e-6
+    if t in ("ATTITUDE", "LOCAL_POSITION_NED", "ATTITUDE_QUATERNION", "GLOBAL_POSITION_INT"):
+        return float(m.time_boot_ms) * 1e-3
+    return None
+
+
+class PairRig:
+    """SITL (lockstep) + companion (lockstep), netem proxies on the Cobot links named in ``netem``."""
+
+    def __init__(
+        self,
+        tmp: Path,
+        *,
+        netem: dict[int, NetemSettings] | None = None,
+        trace_limit: int = 50_000,
+        sitl_args: Sequence[str] = (),
+        companion_args: Sequence[str] = (),
+        watch_sitl_gcs: bool = False,
+    ) -> None:
+        self.tmp = tmp
+        self._files = contextlib.ExitStack()
+        self.cobot_ports = free_ports(2)
+        (self.gcs_port,) = free_ports(1)
+        self.companion_args = [*companion_args]
+        self.companion: subprocess.Popen[bytes] | None = None
+        self.companion_runs = 0
+        self.gcs = loader.mavlink_connection(
+            f"udpin:127.0.0.1:{self.gcs_port}", source_system=255, source_component=190
+        )
+        self.gcs.port.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 8 << 20)
+        self.start_companion()
+        self.proxies: dict[int, NetemProxy] = {}
+        remote = list(self.cobot_ports)
+        for i, settings in (netem or {}).items():
+            p = NetemProxy(("127.0.0.1", self.cobot_ports[i]), settings, trace_limit=trace_limit)
+            self.proxies[i] = p.start()
+            remote[i] = p.address[1]
+        self.watch: socket.socket | None = None
+        gcs_args = ["--no-gcs-link"]
+        if watch_sitl_gcs:
+            self.watch = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+            self.watch.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 8 << 20)
+            self.watch.bind(("127.0.0.1", 0))
+            self.watch.setblocking(False)
+            gcs_args = ["--gcs-remote-port", str(self.watch.getsockname()[1]), "--gcs-bind-ports", "0,0"]
+        self.watch_codec = loader.new_codec(0, 0)
+        self.sitl = subprocess.Popen(
+            [sys.executable, "-m", "sitl_models.cli", "--api-remote-ports", f"{remote[0]},{remote[1]}",
+             "--api-bind-ports", "0,0", "--lockstep", "--speed", "0", "--seed", "3", "--duration", "3600",
+             *gcs_args, *sitl_args],
+            cwd=ROOT, stdout=self._log("sitl.out"), stderr=self._log("sitl.err"), start_new_session=True,
+        )  # fmt: skip
+        self.last: dict[tuple[int, str], Any] = {}
+        self.texts: list[tuple[int, str, float]] = []  # (sysid, text, vehicle time when heard)
+        self._joiner = TextJoiner()  # MAVLink 2 STATUSTEXT chunks joined
+        self.t_vehicle_s = 0.0
+        self.hooks: list[Callable[[Any], None]] = []
+        self.watch_hooks: list[Callable[[Any], None]] = []
+        # What each proxied vehicle sent (up), decoded from the proxy's trace once tapping starts:
+        # (arrival on the proxy's clock, message).
+        self.tapped: dict[int, list[tuple[float, Any]]] = {i: [] for i in self.proxies}
+        self._tap_seen: dict[int, int] | None = None  # deliveries of each proxy read so far
+        self._tap_since_s = 0.0
+        self._next_side_s = 0.0  # wall time of the next look at the tap and the watch socket
+        self._tap_codec = {i: loader.new_codec(0, 0) for i in self.proxies}
+
+    # ---- processes -----------------------------------------------------------------------
+    def _log(self, name: str) -> IO[bytes]:
+        return self._files.enter_context(open(self.tmp / name, "ab"))
+
+    def start_companion(self) -> None:
+        p0, p1 = self.cobot_ports
+        self.companion_runs += 1
+        run = self.companion_runs
+        self.companion = subprocess.Popen(
+            [sys.executable, "-m", "shapeshifter.cli", "companion", "--cobot0", f"udpin:127.0.0.1:{p0}",
+             "--cobot1", f"udpin:127.0.0.1:{p1}", "--gcs", f"udpout:127.0.0.1:{self.gcs_port}", "--lockstep",
+             "--stats", str(self.tmp / f"companion_stats_{run}.json"), *self.companion_args],
+            cwd=ROOT, stdout=subprocess.DEVNULL, stderr=self._log(f"companion_{run}.err"),
+            start_new_session=True,
+        )  # fmt: skip
+        log, end = self.tmp / f"companion_{run}.err", time.monotonic() + 60.0
+        while b"shapeshifter companion: sysid" not in log.read_bytes():  # its links are open
+            assert self.companion.poll() is None, log.read_text()
+            assert time.monotonic() < end, f"the companion did not start: {log.read_text()}"
+            time.sleep(0.05)
+
+    def kill_companion(self) -> None:
+        assert self.companion is not None
+        os.killpg(self.companion.pid, signal.SIGKILL)
+        self.companion.wait(10)
+
+    def close(self) -> None:
+        for p in (self.sitl, self.companion):
+            if p is not None and p.poll() is None:
+                p.send_signal(signal.SIGTERM)
+        for p in (self.sitl, self.companion):
+            if p is None:
+                continue
+            try:
+                p.wait(15)
+            except subprocess.TimeoutExpired:
+                os.killpg(p.pid, signal.SIGKILL)
+                p.wait(5)
+        for proxy in self.proxies.values():
+            proxy.stop()
+        self.gcs.close()
+        if self.watch is not None:
+            self.watch.close()
+        self._files.close()
+
+    # ---- the GCS in the test -------------------------------------------------------------
+    def pump(self, seconds: float = 0.05) -> None:
+        end = time.monotonic() + seconds
+        while True:
+            if time.monotonic() >= self._next_side_s:
+                self._next_side_s = time.monotonic() + 0.05
+                self.pump_watch()
+            m = self.gcs.recv_match(blocking=True, timeout=max(0.0, min(0.02, end - time.monotonic())))
+            if m is None:
+                if time.monotonic() >= end:
+                    return
+                continue
+            self.on_message(m)
+
+    def on_message(self, m: Any) -> None:
+        t, s = m.get_type(), m.get_srcSystem()
+        if t == "BAD_DATA":
+            return
+        self.last[(s, t)] = m
+        vt = vehicle_time_s(m)
+        if vt is not None and s in (1, 2):
+            self.t_vehicle_s = max(self.t_vehicle_s, vt)
+        if t == "STATUSTEXT":
+            text = self._joiner.add(s, m)
+            if text is not None:
+                self.texts.append((s, text, self.t_vehicle_s))
+        for hook in self.hooks:
+            hook(m)
+
+    def start_tap(self, since_s: float) -> None:
+        """Decode what the vehicles send through their proxies from ``since_s`` (proxy clock) on."""
+        self._tap_seen = dict.fromkeys(self.proxies, 0)
+        self._tap_since_s = since_s
+        self.tap()
+
+    def tap(self) -> None:
+        if self._tap_seen is None:
+            return
+        for i, proxy in self.proxies.items():
+            self._tap_seen[i], new = proxy.deliveries_since(self._tap_seen[i])
+            for dv in new:
+                if dv.direction is Direction.UP and dv.sent_s >= self._tap_since_s:
+                    for m in self._tap_codec[i].parse_buffer(dv.release.data) or []:
+                        self.tapped[i].append((dv.release.arrived_s, m))
+
+    def pump_watch(self) -> None:
+        self.tap()
+        if self.watch is None:
+            return
+        for _ in range(2000):
+            try:
+                data = self.watch.recv(65535)
+            except BlockingIOError:
+                return
+            for m in self.watch_codec.parse_buffer(data) or []:
+                vt = vehicle_time_s(m)
+                if vt is not None:
+                    self.t_vehicle_s = max(self.t_vehicle_s, vt)
+                for hook in self.watch_hooks:
+                    hook(m)
+
+    def wait(self, cond: Callable[[], bool], sim_s: float, what: str, wall_s: float = 180.0) -> None:
+        t0, w0 = self.t_vehicle_s, time.monotonic()
+        while not cond():
+            self.pump(0.02)
+            if self.t_vehicle_s - t0 > sim_s or time.monotonic() - w0 > wall_s:
+                said = "\n".join(f"{s} @{t:.2f}: {x}" for s, x, t in self.texts[-25:])
+                raise AssertionError(f"timed out waiting for {what}; last STATUSTEXTs:\n{said}")
+
+    def command(self, sysid: int, compid: int, cmd: int, *params: float) -> None:
+        p = [*params, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0][:7]
+        self.gcs.mav.command_long_send(sysid, compid, cmd, 0, *p)
+
+    def ack(self, sysid: int, cmd: int) -> int | None:
+        m = self.last.get((sysid, "COMMAND_ACK"))
+        return int(m.result) if m is not None and m.command == cmd else None
+
+    def command_acked(self, sysid: int, cmd: int, *params: float, sim_s: float = 5.0) -> int:
+        """Send a command and wait (vehicle time) for its ack; the result."""
+        self.last.pop((sysid, "COMMAND_ACK"), None)
+        self.command(sysid, sysid if sysid == COMPANION else 1, cmd, *params)
+        self.wait(lambda: self.ack(sysid, cmd) is not None, sim_s, f"the ack of command {cmd}")
+        result = self.ack(sysid, cmd)
+        assert result is not None
+        return result
+
+    def config(self) -> int | None:
+        m = self.last.get((COMPANION, "SHAPESHIFTER_CONFIGURATION"))
+        return None if m is None else int(m.configuration)
+
+    def alt_m(self, sysid: int) -> float:
+        m = self.last.get((sysid, "LOCAL_POSITION_NED"))
+        return -m.z if m is not None else -math.inf
+
+    def xy(self, sysid: int) -> tuple[float, float]:
+        m = self.last[(sysid, "LOCAL_POSITION_NED")]
+        return (m.x, m.y)
+
+    def axis_xy(self) -> tuple[float, float]:
+        (x1, y1), (x2, y2) = self.xy(1), self.xy(2)
+        return (0.5 * (x1 + x2), 0.5 * (y1 + y2))
+
+    def armed(self, sysid: int) -> bool:
+        m = self.last.get((sysid, "HEARTBEAT"))
+        return bool(m is not None and m.base_mode & d.MAV_MODE_FLAG_SAFETY_ARMED)
+
+    def said(self, sysid: int, fragment: str, since: int = 0) -> bool:
+        return any(s == sysid and fragment in t for s, t, _ in self.texts[since:])
+
+    # ---- a docked pair -------------------------------------------------------------------
+    def wait_ready(self) -> None:
+        self.wait(lambda: (1, "HEARTBEAT") in self.last and (2, "HEARTBEAT") in self.last
+                  and self.config() is not None, 60, "both Cobots and the companion", wall_s=90)  # fmt: skip
+
+    def dock(self) -> None:
+        """The top (sysid 1) takes off, the base (2) stays on the ground; dock, leading IMU 1."""
+        self.command(1, 1, d.MAV_CMD_COMPONENT_ARM_DISARM, 1)
+        self.command(1, 1, d.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, math.nan, math.nan, math.nan, math.nan)
+        self.wait(lambda: self.alt_m(1) > 2.0, 30, "top airborne")
+        result = self.command_acked(COMPANION, loader.CMD_SET_CONFIGURATION, PairConfig.DOCKED, 2, 1, 1)
+        assert result == d.MAV_RESULT_ACCEPTED, self.texts[-5:]
+        self.wait(lambda: self.config() == PairConfig.DOCKED, 90, "DOCKED")
+        self.pump(0.3)
+
+    def roll(self, distance_m: float, rate_rad_s: float) -> None:
+        result = self.command_acked(COMPANION, loader.CMD_ROLL_DISTANCE, distance_m, rate_rad_s)
+        assert result == d.MAV_RESULT_ACCEPTED, self.texts[-5:]
+        self.wait(lambda: self.config() == PairConfig.ROLLING, 5, "ROLLING")
