@@ -87,6 +87,19 @@ class Impairment:
             raise NetemSettingsError(f"netem: a cut lasts a finite time > 0 s, got {seconds!r}")
         self._cuts.append((now_s, now_s + seconds, directions_of(which)))
 
+    def restore(self, now_s: float, which: str = "both") -> int:
+        """End now every cut in force in ``which``; returns how many were ended (a cut in both
+        directions ended in one keeps going in the other)."""
+        dirs = directions_of(which)
+        ended = 0
+        for k, (a, b, cut_dirs) in enumerate(list(self._cuts)):
+            if a <= now_s < b and cut_dirs & dirs:
+                self._cuts[k] = (a, now_s, cut_dirs)
+                if cut_dirs - dirs:
+                    self._cuts.append((now_s, b, cut_dirs - dirs))
+                ended += 1
+        return ended
+
     def cutting(self, direction: Direction, t_s: float) -> bool:
         return any(a <= t_s < b and direction in dirs for a, b, dirs in self._cuts)
 

@@ -145,6 +145,11 @@ class ProxyLoop:
         with self.lock:
             self.model.cut(self.clock(), seconds, which)
 
+    def restore(self, which: str = "both") -> int:
+        """End the cuts in force in ``which`` now (from another thread)."""
+        with self.lock:
+            return self.model.restore(self.clock(), which)
+
     def request_cut(self, seconds: float, which: str = "both") -> None:
         """Cut from the loop's own thread (a signal handler): applied at the start of the next pass."""
         self._cut_requests.append((seconds, which))
@@ -260,8 +265,9 @@ class NetemProxy:
     """A fault-injection link in a thread: ``with NetemProxy(target, settings) as p: ...``.
 
     ``p.address`` is where clients send (``listen``, port 0: a free one); ``p.cut(seconds, which)``
-    cuts now; ``p.counters`` are the counters per direction (a snapshot); ``p.deliveries()`` the
-    last ``trace_limit`` datagrams sent, with their times on ``p.now_s()``'s clock.
+    cuts now, ``p.restore(which)`` ends the cuts in force; ``p.counters`` are the counters per
+    direction (a snapshot); ``p.deliveries()`` the last ``trace_limit`` datagrams sent, with their
+    times on ``p.now_s()``'s clock.
     """
 
     def __init__(
@@ -340,6 +346,10 @@ class NetemProxy:
     def cut(self, seconds: float, which: str = "both") -> None:
         """Cut ``which`` (up, down, both) for ``seconds`` of the proxy's clock, from now."""
         self.loop.cut(seconds, which)
+
+    def restore(self, which: str = "both") -> int:
+        """End now the cuts in force in ``which``; how many were ended."""
+        return self.loop.restore(which)
 
     def now_s(self) -> float:
         return self.clock()

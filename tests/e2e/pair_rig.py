@@ -55,13 +55,15 @@ def vehicle_time_s(m: Any) -> float | None:
 
 
 class PairRig:
-    """SITL (lockstep) + companion (lockstep), netem proxies on the Cobot links named in ``netem``."""
+    """SITL (lockstep) + companion (lockstep), netem proxies on the Cobot links named in ``netem``
+    (index -> settings) and, with ``gcs_netem``, on the companion's GCS link (up: companion -> GCS)."""
 
     def __init__(
         self,
         tmp: Path,
         *,
         netem: dict[int, NetemSettings] | None = None,
+        gcs_netem: NetemSettings | None = None,
         trace_limit: int = 50_000,
         sitl_args: Sequence[str] = (),
         companion_args: Sequence[str] = (),
@@ -78,6 +80,11 @@ class PairRig:
             f"udpin:127.0.0.1:{self.gcs_port}", source_system=255, source_component=190
         )
         self.gcs.port.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 8 << 20)
+        self.gcs_proxy: NetemProxy | None = None  # between the companion's GCS link and the test
+        self.gcs_target_port = self.gcs_port
+        if gcs_netem is not None:
+            self.gcs_proxy = NetemProxy(("127.0.0.1", self.gcs_port), gcs_netem).start()
+            self.gcs_target_port = self.gcs_proxy.address[1]
         self.start_companion()
         self.proxies: dict[int, NetemProxy] = {}
         remote = list(self.cobot_ports)
@@ -122,9 +129,10 @@ class PairRig:
         p0, p1 = self.cobot_ports
         self.companion_runs += 1
         run = self.companion_runs
+        gcs = f"udpout:127.0.0.1:{self.gcs_target_port}"
         self.companion = subprocess.Popen(
             [sys.executable, "-m", "shapeshifter.cli", "companion", "--cobot0", f"udpin:127.0.0.1:{p0}",
-             "--cobot1", f"udpin:127.0.0.1:{p1}", "--gcs", f"udpout:127.0.0.1:{self.gcs_port}", "--lockstep",
+             "--cobot1", f"udpin:127.0.0.1:{p1}", "--gcs", gcs, "--lockstep",
              "--stats", str(self.tmp / f"companion_stats_{run}.json"), *self.companion_args],
             cwd=ROOT, stdout=subprocess.DEVNULL, stderr=self._log(f"companion_{run}.err"),
             start_new_session=True,
@@ -152,7 +160,7 @@ class PairRig:
             except subprocess.TimeoutExpired:
                 os.killpg(p.pid, signal.SIGKILL)
                 p.wait(5)
-        for proxy in self.proxies.values():
+        for proxy in [*self.proxies.values(), *([self.gcs_proxy] if self.gcs_proxy else [])]:
             proxy.stop()
         self.gcs.close()
         if self.watch is not None:

@@ -155,6 +155,19 @@ def test_a_cut_on_command_and_its_bounds() -> None:
         m.cut(0.0, 1.0, "sideways")
 
 
+def test_a_cut_ended_on_command_in_one_direction_goes_on_in_the_other() -> None:
+    m = Impairment(NetemSettings())
+    m.cut(1.0, 10.0, "both")
+    assert m.restore(2.0, "up") == 1
+    assert not m.cutting(UP, 2.0)
+    assert m.cutting(UP, 1.5)  # the past stays as it was
+    assert m.cutting(DOWN, 2.0)
+    assert m.cutting(DOWN, 10.9)
+    assert m.restore(3.0) == 1
+    assert not m.cutting(DOWN, 3.0)
+    assert m.restore(4.0) == 0
+
+
 def test_impairments_apply_only_to_the_directions_named() -> None:
     m = Impairment(NetemSettings(drop_pct=100, impair_dir="down"))
     m.admit(UP, b"u", 0.0)

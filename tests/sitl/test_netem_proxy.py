@@ -222,6 +222,19 @@ def test_a_cut_ends_on_the_proxy_clock_and_both_directions_pass_again(peers: tup
     assert (up.cut, down.cut, down.forwarded) == (0, 1, 1)
 
 
+def test_a_cut_ended_on_command_lets_both_directions_pass(peers: tuple[Peer, Peer]) -> None:
+    client, target = peers
+    with NetemProxy(target.address, NetemSettings()) as p:
+        p.cut(600.0, "both")
+        _send_up(p, client, target, range(5))
+        assert p.restore() == 1
+        _send_up(p, client, target, range(5, 10))
+        target.send(9, p.target_side_address)
+        _wait(lambda: len(target.got) == 5 and client.got == [9], "after the restore", (client, target))
+        assert p.counters[UP].cut == 5
+    assert target.got == list(range(5, 10))
+
+
 def test_down_before_any_client_is_counted_not_sent(peers: tuple[Peer, Peer]) -> None:
     _, target = peers
     with NetemProxy(target.address, NetemSettings()) as p:
