@@ -130,7 +130,8 @@ class Companion:
         self.clock = clock
         self.vehicle_clock = clock if isinstance(clock, VehicleClock) else None
         self.router = Router(cobots, gcs, settings.own_sysid, settings.cobot_sysids)
-        self.ctl = PairController(cfg, settings, self)
+        self.cobot_sysids = settings.cobot_sysids
+        self.pair = PairController(cfg, settings, self.router)
         self.decoder = new_codec(settings.own_sysid, settings.own_compid)
         self.decode_errors = 0
         self.throttled = 0
@@ -139,13 +140,6 @@ class Companion:
         self.latency = LatencyLog()
         self._selector: selectors.BaseSelector | None = None
 
-    # Outbox for the controller
-    def to_cobot(self, index: int, raw: bytes) -> None:
-        self.router.send_to_cobot(index, raw)
-
-    def to_gcs(self, raw: bytes) -> None:
-        self.router.send_to_gcs(raw)
-
     def _decode(self, frame: Frame) -> Any | None:
         try:
             return self.decoder.decode(bytearray(frame.raw))
@@ -153,42 +147,46 @@ class Companion:
             self.decode_errors += 1
             return None
 
+    def _throttled(self, index: int, msgid: int, now: float) -> bool:
+        """Telemetry the views only need the latest of: decoded at most every THROTTLE_S."""
+        if msgid not in THROTTLED_MSGIDS:
+            return False
+        key = (index, msgid)
+        if now < self._decode_after.get(key, -1.0):
+            self.throttled += 1
+            return True
+        self._decode_after[key] = now + THROTTLE_S
+        return False
+
     def handle_cobot_frame(self, index: int, frame: Frame) -> None:
-        ctl = self.ctl
-        if frame.msgid == d.MAVLINK_MSG_ID_HIGHRES_IMU and self.vehicle_clock is not None:
+        """One frame from Cobot link ``index``: to the pair (if it is that Cobot's) and routed on."""
+        msgid = frame.msgid
+        if msgid == d.MAVLINK_MSG_ID_HIGHRES_IMU and self.vehicle_clock is not None:
             payload = frame.payload
             if len(payload) >= 8:
                 self.vehicle_clock.advance(int.from_bytes(payload[:8], "little") * 1e-6)
+        if frame.sysid != self.cobot_sysids[index]:
+            self.router.from_cobot(index, frame)  # another system behind that link: only forwarded
+            return
         now = self.clock.now_s()
-        if frame.sysid == ctl.views[index].sysid:
-            ctl.note_rx(index, now, frame.sysid, frame.compid, frame.seq)
-            if frame.msgid == d.MAVLINK_MSG_ID_HIGHRES_IMU:
-                # The rolling loop's input: motor commands go out before the GCS copy does.
-                msg = self._decode(frame)
-                if msg is not None:
-                    ctl.on_cobot_message(index, msg, now)
-                self.router.from_cobot(index, frame)
-                return
-        if not self.router.from_cobot(index, frame) or frame.msgid not in COBOT_MSGIDS:
+        msg = None
+        if msgid in COBOT_MSGIDS and not self._throttled(index, msgid, now):
+            msg = self._decode(frame)
+        if msgid == d.MAVLINK_MSG_ID_HIGHRES_IMU:
+            # The rolling loop's input: the motor commands go out before the GCS copy does.
+            self.pair.on_cobot_frame(index, frame.compid, frame.seq, msg, now)
+            self.router.from_cobot(index, frame)
             return
-        if frame.sysid != ctl.views[index].sysid:
-            return
-        if frame.msgid in THROTTLED_MSGIDS:
-            key = (index, frame.msgid)
-            if now < self._decode_after.get(key, -1.0):
-                self.throttled += 1
-                return
-            self._decode_after[key] = now + THROTTLE_S
-        msg = self._decode(frame)
-        if msg is not None and not ctl.on_cobot_message(index, msg, now):
-            self.router.send_to_gcs(frame.raw)  # a vehicle's TIMESYNC reply to the GCS
+        self.router.from_cobot(index, frame)
+        if not self.pair.on_cobot_frame(index, frame.compid, frame.seq, msg, now):
+            self.router.send_to_gcs(frame.raw)  # a vehicle's TIMESYNC reply to the GCS's request
 
     def handle_gcs_frame(self, frame: Frame) -> None:
         if not self.router.from_gcs(frame) or frame.msgid not in GCS_MSGIDS:
             return
         msg = self._decode(frame)
         if msg is not None:
-            self.ctl.on_gcs_message(msg, self.clock.now_s())
+            self.pair.on_gcs_message(msg, self.clock.now_s())
 
     def _selector_for_links(self) -> selectors.BaseSelector:
         if self._selector is None:
@@ -212,7 +210,7 @@ class Companion:
                 link = self.cobots[index]
                 frames = link.read_frames(READ_BATCH)
                 t_rx = time.perf_counter()
-                lead = index == self.ctl.imu
+                lead = index == self.pair.imu
                 for frame in frames:
                     self.handle_cobot_frame(index, frame)
                     if lead and frame.msgid == d.MAVLINK_MSG_ID_HIGHRES_IMU:
@@ -221,7 +219,7 @@ class Companion:
         now = self.clock.now_s()
         if now >= self._next_tick_s or now < self._next_tick_s - 1.0:
             self._next_tick_s = now + TICK_PERIOD_S
-            self.ctl.tick(now)
+            self.pair.tick(now)
         return n
 
     def run(self, should_stop: Callable[[], bool], duration_s: float | None = None) -> None:
@@ -240,7 +238,7 @@ class Companion:
             "decode_errors": self.decode_errors,
             "decodes_throttled": self.throttled,
             "imu_to_motor_commands_us": self.latency.summary_us(),
-            "controller": self.ctl.counters_dict(),
+            "controller": self.pair.counters_dict(),
         }
         signed = {lk.name: lk.signing.stats.as_dict() for lk in (*self.cobots, self.gcs) if lk.signing}
         if signed:

@@ -8,6 +8,7 @@ from companion.control.roll_control import RollGains
 from companion.control.roll_supervisor import RollLimits
 from companion.control.safety import WatchdogLimits
 from companion.pair.procedures import DockingParams
+from companion.pair.rate_loop import LoopLimits
 from companion.pair.state import Guards
 
 MOTOR_MSG_DIALECT = "dialect"  # SHAPESHIFTER_MOTOR_COMMAND (PX4 >= 1.14 has no MAVLink message for it)
@@ -36,6 +37,7 @@ class CompanionSettings:
     watchdog: WatchdogLimits = field(default_factory=WatchdogLimits)
     docking: DockingParams = field(default_factory=DockingParams)
     roll: RollLimits = field(default_factory=RollLimits)
+    loop: LoopLimits = field(default_factory=LoopLimits)
 
     def __post_init__(self) -> None:
         if self.motor_message not in (MOTOR_MSG_DIALECT, MOTOR_MSG_LEGACY):

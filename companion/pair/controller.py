@@ -1,16 +1,21 @@
-"""The companion's logic for the pair: state machine, procedures, rolling control, safety.
+"""The pair: the one object that owns its state, and carries out what its parts decide.
 
-No sockets and no clock: :class:`PairController` is handed decoded messages with the time they
-arrived (``now_s``, companion clock) and an :class:`~companion.pair.core.Outbox` to send frames
-through. The event loop (``companion.mainloop``) does the I/O.
+:class:`PairController` holds the configuration (SINGLE_FLIGHT .. UNDOCKING), the roles (base,
+top, leading IMU), what the companion holds of the rotors, the safety stop, the views of both
+Cobots, and the frames it sends. Its parts are objects that decide on values and own only their
+own dynamics:
 
-The controller is put together from one part per idea, each in its own file on top of
-:class:`~companion.pair.core.PairCore` (the shared state, reports, transitions, commands to the
-Cobots): :class:`~companion.pair.rate_loop.RateLoop` (the rolling loop on each leading HIGHRES_IMU,
-the motor commands, the safety stop), :class:`~companion.pair.driver.ProcedureDriver`
-(docking and undocking carried out) and :class:`~companion.pair.gcs_requests.GcsRequests` (the
-operator's commands and setpoints). This file adds the Cobots' messages in, the periodic work
-and the counters.
+* :class:`~companion.pair.rate_loop.RateLoop`: the rolling loop, one step per leading HIGHRES_IMU
+  (snapshot in, rotor speeds and events out);
+* :class:`~companion.pair.gcs_requests.GcsRequests`: the operator's requests, judged against a
+  :class:`~companion.pair.gcs_requests.PairStatus` (actions out);
+* the docking / undocking sequencers (``procedures.py``, ``undocking.py``: actions out);
+* :class:`~companion.px4.motor_output.MotorOutput` (motor command frames, GCS copies) and
+  :class:`~companion.px4.timesync.Timesync`.
+
+No sockets and no clock: every input comes with the time it arrived (``now_s``, companion clock)
+and frames leave through the :class:`~companion.px4.motor_output.Outbox` it was handed (the
+router). The event loop (``companion.mainloop``) does the I/O.
 """
 
 from __future__ import annotations
@@ -18,39 +23,264 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from companion.control.allocation import ZERO_SPEEDS
+from companion.pair import gcs_requests as g
+from companion.pair.gcs_requests import GcsRequests, PairStatus
+from companion.pair.procedures import (
+    Action,
+    Command,
+    DirectSpeeds,
+    Docking,
+    Finished,
+    MotorHold,
+    Offboard,
+    PairSense,
+    RateControl,
+    Report,
+    Sequencer,
+    set_mode_params,
+)
+from companion.pair.rate_loop import Demand, ImuSample, LoopInput, MotorSpeeds, RateLoop, RollFinished
+from companion.pair.safety_stop import SafetyStop
+from companion.pair.state import PairConfig, PairFacts
+from companion.pair.undocking import Undocking
+from companion.px4.commands import CommandSender
+from companion.px4.messages import Encoder
+from companion.px4.motor_output import MotorOutput, Outbox
+from companion.px4.offboard import OffboardStream
+from companion.px4.timesync import Timesync
+from companion.px4.vehicle_view import PX4_MAIN_AUTO, PX4_SUB_AUTO_LOITER, CobotView
+from companion.settings import CompanionSettings
+from mavlink_dialect import loader
 from mavlink_dialect.generated import shapeshifter as d
-
-from .core import Outbox
-from .driver import ProcedureDriver
-from .gcs_requests import GcsRequests
-from .rate_loop import RateLoop
-from .state import PairConfig
+from sitl_models.config.params import SimConfig
 
 __all__ = ["IMU_INTERVAL_US", "Outbox", "PairController"]
 
+Vec3 = tuple[float, float, float]
+Speeds4 = tuple[float, float, float, float]
+
 IMU_INTERVAL_US = 4000.0  # HIGHRES_IMU every 4 ms (250 Hz) on each Cobot link
+# Undocking phases before the top Cobot has left the base: a failure there leaves the pair DOCKED.
+UNDOCK_PHASES_STILL_DOCKED = ("upright", "release", "disarm_base", "lift")
+# ... and those after the PEMs were told to release: they are engaged again before it is DOCKED
+# (a released interface holds nothing once the pair rolls the top off its upright).
+UNDOCK_PHASES_PEMS_RELEASED = ("release", "disarm_base", "lift")
+NO_DIRECT = (ZERO_SPEEDS, ZERO_SPEEDS)
 
 
-class PairController(GcsRequests, ProcedureDriver, RateLoop):
+class PairController:
+    def __init__(self, cfg: SimConfig, settings: CompanionSettings, outbox: Outbox) -> None:
+        self.cfg = cfg
+        self.s = settings
+        self.out = outbox
+        self.enc = Encoder(settings.own_sysid, settings.own_compid)
+        self.views = [CobotView(i, sysid) for i, sysid in enumerate(settings.cobot_sysids)]
+        self.config = PairConfig.SINGLE_FLIGHT
+        self.entered_s = 0.0
+        self.base, self.top, self.imu = settings.base_index, settings.top_index, settings.imu_index
+        # What the companion holds of the rotors, and what the running procedure asks of them.
+        self.motor_hold = [False, False]
+        self.rate_procedure: Vec3 | None = None  # a procedure's rate request (uprighting)
+        self.direct_speeds: dict[int, Speeds4] = {}  # a procedure's lift
+        self.procedure: Sequencer | None = None
+        self.safety = SafetyStop(settings.watchdog)
+        # Why the last roll stopped without the operator asking (a safety stop, a setpoint stream
+        # gone quiet): until the operator asks to roll again by command, setpoints do not restart it.
+        self.roll_latched: str | None = None
+        self.loop = RateLoop(cfg, settings.gains, settings.roll, settings.loop)
+        self.roll = self.loop.roll  # the roll asked and the distance rolled (the loop's supervisor)
+        self.requests = GcsRequests(settings.own_sysid, settings.guards, self.roll)
+        self.motors = MotorOutput(
+            self.enc,
+            settings.motor_message,
+            settings.motor_echo_hz,
+            cfg.cobot.max_rotor_speed_rad_s(cfg.world),
+        )
+        self.timesync = Timesync(self.enc, settings.timesync_period_s)
+        self.streams = [
+            OffboardStream(settings.offboard_rate_hz, settings.docking.prestream_s) for _ in self.views
+        ]
+        self.commands = CommandSender()
+        self._tokens: dict[int, tuple[Sequencer | None, str]] = {}
+        cob = cfg.cobot
+        lift_N = settings.docking.lift_thrust_factor * cob.mass_kg * cfg.world.gravity_m_s2 / cob.rotor_count
+        self.lift_speed_rad_s = math.sqrt(lift_N / cob.k_t(cfg.world))
+        self._next = {"heartbeat": 0.0, "configuration": 0.0, "procedure": 0.0, "hold": 0.0}
+        self.counters = dict.fromkeys(("bad_imu", "bad_setpoints", "refusals", "zero_setpoints_ignored"), 0)
+        self.transitions: list[tuple[float, str]] = []
+        self.reports: list[str] = []
+
+    # ----------------------------------------------------------------- reporting
+    def report(self, text: str, severity: int = d.MAV_SEVERITY_INFO) -> None:
+        self.reports.append(text)
+        del self.reports[:-50]
+        for raw in self.enc.statustext(text, severity):
+            self.out.send_to_gcs(raw)
+
+    def link_ok_bits(self, now_s: float) -> int:
+        bits = 0
+        for i, v in enumerate(self.views):
+            if v.link_ok(now_s, self.s.link_health_timeout_s):
+                bits |= 1 << i
+        return bits
+
+    def send_configuration(self, now_s: float) -> None:
+        lead = self.views[self.imu]
+        raw = self.enc.configuration(
+            lead.imu_time_us or 0,
+            int(self.config),
+            lead.sysid,
+            self.views[self.base].sysid,
+            self.views[self.top].sysid,
+            self.link_ok_bits(now_s),
+            self.safety_stop,
+            self.roll.distance_m,
+        )
+        self._to_all(raw)
+
+    def _to_all(self, raw: bytes) -> None:
+        self.out.send_to_gcs(raw)
+        for i in range(len(self.views)):
+            self.out.send_to_cobot(i, raw)
+
+    def facts(self, now_s: float) -> PairFacts:
+        omega = self.loop.omega_P
+        return PairFacts(
+            tuple(v.facts(now_s, self.s.link_health_timeout_s) for v in self.views),
+            self.base,
+            self.top,
+            None if omega is None else max(abs(w) for w in omega),
+        )
+
+    def status(self, now_s: float) -> PairStatus:
+        return PairStatus(
+            self.config,
+            self.base,
+            self.top,
+            self.imu,
+            tuple(v.sysid for v in self.views),
+            self.facts(now_s),
+            self.roll.mode,
+            self.roll_latched,
+        )
+
+    # ----------------------------------------------------------------- transitions
+    def _enter(self, new: PairConfig, now_s: float, why: str) -> None:
+        old = self.config
+        if new == old:
+            return
+        self.config = new
+        self.entered_s = now_s
+        if new != PairConfig.DOCKED:
+            self.roll_latched = None  # rolling (asked), docking, undocking, flying: a new start
+        self.transitions.append((now_s, new.name))
+        self.report(f"configuration {old.name} -> {new.name}: {why}")
+        if new == PairConfig.DOCKING:
+            self.procedure = Docking(self.base, self.top, self.s.docking, self.cfg.world.body_radius_m)
+        elif new == PairConfig.UNDOCKING:
+            self.procedure = Undocking(
+                self.base, self.top, self.s.docking, self.cfg.world.body_radius_m, self.lift_speed_rad_s
+            )
+            self.rate_procedure = None
+            self.loop.reset_pi()
+            self.safety.clear()
+        elif new == PairConfig.ROLLING:
+            self.loop.reset_pi()
+            self.safety.clear()
+            self.roll.idle()
+            for i, v in enumerate(self.views):
+                self.motor_hold[i] = True
+                if not v.armed:
+                    self._command(None, i, d.MAV_CMD_COMPONENT_ARM_DISARM, (1.0,), f"arm {v.sysid}")
+        elif new == PairConfig.DOCKED:
+            self.procedure = None
+            self.rate_procedure = None
+            self.direct_speeds.clear()
+            self.motor_hold = [True, True]
+            if old == PairConfig.DOCKING:
+                self.roll.reset()
+        elif new == PairConfig.SINGLE_FLIGHT:
+            self.procedure = None
+            self.rate_procedure = None
+            self.direct_speeds.clear()
+            self.motor_hold = [False, False]
+            self.safety.clear()
+        self.send_configuration(now_s)
+
+    def _abort_docking(self, now_s: float, why: str) -> None:
+        top, base = self.views[self.top], self.views[self.base]
+        # The top may be in OFFBOARD although its last HEARTBEAT (1 Hz) does not say so yet: once
+        # the stream ran, hand it to AUTO.LOITER anyway (harmless if it is in Hold already), so
+        # that it never waits in OFFBOARD for the offboard-loss failsafe.
+        if top.in_offboard or self.streams[self.top].setpoint is not None:
+            self._command(
+                None,
+                self.top,
+                d.MAV_CMD_DO_SET_MODE,
+                set_mode_params(PX4_MAIN_AUTO, PX4_SUB_AUTO_LOITER),
+                "loiter after abort",
+            )
+        self.streams[self.top].stop()
+        if base.dock_pose and not top.docked:
+            self._command(None, self.base, loader.CMD_DOCK_PREPARE, (0.0,), "base back on its feet")
+        self._enter(PairConfig.SINGLE_FLIGHT, now_s, why)
+
+    # ----------------------------------------------------------------- commands to Cobots
+    def _command(
+        self, proc: Sequencer | None, index: int, command: int, params: tuple[float, ...], tag: str
+    ) -> None:
+        v = self.views[index]
+        token = self.commands.send(index, v.sysid, v.compid, command, params)
+        self._tokens[token] = (proc, tag)
+
+    def _flush_commands(self, now_s: float) -> None:
+        for pc in self.commands.due(now_s):
+            raw = self.enc.command_long(
+                pc.target_system, pc.target_component, pc.command, pc.confirmation, pc.params
+            )
+            self.out.send_to_cobot(pc.index, raw)
+        for token in list(self._tokens):
+            result = self.commands.outcome(token)
+            if result is None:
+                continue
+            proc, tag = self._tokens.pop(token)
+            if proc is not None:
+                proc.on_result(tag, result)
+            elif result != d.MAV_RESULT_ACCEPTED:
+                self.report(f"{tag}: refused (result {result})", d.MAV_SEVERITY_WARNING)
+
     # ----------------------------------------------------------------- inputs from the Cobots
-    def on_cobot_message(self, index: int, msg: Any, now_s: float) -> bool:
-        """A decoded message from Cobot ``index``. Returns False for a TIMESYNC reply not ours."""
+    def on_cobot_frame(self, index: int, compid: int, seq: int, msg: Any | None, now_s: float) -> bool:
+        """A frame from Cobot ``index``'s own system (``msg`` decoded, or None: only forwarded).
+
+        Returns False for a TIMESYNC reply that answers someone else (the caller forwards it).
+        """
         view = self.views[index]
-        t = msg.get_type()
-        if t == "TIMESYNC":
-            return self._on_timesync(index, msg, now_s)
-        if t == "COMMAND_ACK":
-            if msg.target_system in (0, self.s.own_sysid):
-                self.commands.on_ack(msg.get_srcSystem(), msg.command, msg.result, now_s)
+        view.last_rx_s = now_s
+        view.health.on_seq(view.sysid, compid, seq)
+        if msg is None:
             return True
+        t = msg.get_type()
         if t == "HIGHRES_IMU":
             gyro = (msg.xgyro, msg.ygyro, msg.zgyro)
-            if not all(math.isfinite(g) and abs(g) < 1e3 for g in gyro):
+            if not all(math.isfinite(x) and abs(x) < 1e3 for x in gyro):
                 self.counters["bad_imu"] += 1
                 return True
             view.update(msg, now_s)
             if index == self.imu:
-                self._on_leading_imu(msg.time_usec, gyro, now_s)
+                self._on_leading_imu(ImuSample(msg.time_usec, gyro, now_s))
+            return True
+        if t == "TIMESYNC":
+            reply = self.timesync.answer(msg, now_s)
+            if reply is not None:
+                # Answered after everything before it was handled (the lockstep contract).
+                self.out.send_to_cobot(index, reply)
+                return True
+            return self.timesync.on_reply(index, msg, now_s, view.health)
+        if t == "COMMAND_ACK":
+            if msg.target_system in (0, self.s.own_sysid):
+                self.commands.on_ack(msg.get_srcSystem(), msg.command, msg.result, now_s)
             return True
         if t == "HEARTBEAT" and msg.type not in (d.MAV_TYPE_GCS, d.MAV_TYPE_ONBOARD_CONTROLLER):
             last = view.last_heartbeat_s
@@ -66,24 +296,175 @@ class PairController(GcsRequests, ProcedureDriver, RateLoop):
         view.update(msg, now_s)
         return True
 
-    def _on_timesync(self, index: int, msg: Any, now_s: float) -> bool:
-        if msg.tc1 == 0:
-            # Answer as PX4 does (tc1 = our time in ns), after everything before it was handled.
-            self.out.to_cobot(index, self.enc.timesync(max(1, int(now_s * 1e9)), msg.ts1))
-            self.counters["timesync_answered"] += 1
-            return True
-        sent = self._timesync_sent.get(index)
-        if sent is not None and msg.ts1 == sent[0]:
-            self.views[index].health.rtt_s = now_s - sent[1]
-            self.views[index].health.rtt_max_s = max(self.views[index].health.rtt_max_s, now_s - sent[1])
-            del self._timesync_sent[index]
-            return True
-        return False  # a reply to the GCS's request: the caller forwards it
+    # ----------------------------------------------------------------- the rolling loop
+    def holding(self) -> bool:
+        """DOCKED with both Cobots armed: the rate loop holds omega = 0 (a brake, e.g. on a slope)."""
+        return self.config == PairConfig.DOCKED and all(v.armed for v in self.views)
 
-    def note_rx(self, index: int, now_s: float, sysid: int, compid: int, seq: int) -> None:
-        v = self.views[index]
-        v.last_rx_s = now_s
-        v.health.on_seq(sysid, compid, seq)
+    def controlling(self) -> bool:
+        return not self.safety_stop and (
+            self.config == PairConfig.ROLLING
+            or (self.config == PairConfig.UNDOCKING and self.rate_procedure is not None)
+            or self.holding()
+        )
+
+    def _demand(self) -> Demand:
+        """What the pair asks of the rotors now (the rolling loop's ``demand``)."""
+        if not (self.motor_hold[0] or self.motor_hold[1]):
+            return Demand.NONE
+        if self.controlling():
+            if not (self.views[0].armed and self.views[1].armed):
+                # Both Cobots' rotors are needed for a pure torque (f_cmd = 0): with one side
+                # still disarmed the other would lift the pair. Hold zero until both are armed.
+                return Demand.WAIT_ARMED
+            if self.config == PairConfig.ROLLING:
+                return Demand.ROLL
+            return Demand.RATE if self.config == PairConfig.UNDOCKING else Demand.HOLD
+        return Demand.ZERO_TORQUE if self.safety_stop else Demand.DIRECT
+
+    def _on_leading_imu(self, imu: ImuSample) -> None:
+        now_s = imu.received_s
+        demand = self._demand()
+        learn_bias = (
+            demand == Demand.DIRECT
+            and self.config == PairConfig.DOCKED
+            and now_s - self.entered_s >= self.s.loop.bias_settle_s
+        )
+        direct = self.direct_speeds
+        out = self.loop.step(
+            LoopInput(
+                imu,
+                demand,
+                self.config,
+                self.top,
+                self.imu == self.top,
+                learn_bias,
+                self.rate_procedure,
+                (direct.get(0, ZERO_SPEEDS), direct.get(1, ZERO_SPEEDS)) if direct else NO_DIRECT,
+            )
+        )
+        for event in out.events:
+            if not isinstance(event, RollFinished):
+                self.roll_latched = event.reason  # the setpoint stream went quiet mid-roll
+        if out.motors is not None:
+            self._send_motors(out.motors, imu.time_us, now_s)
+        for event in out.events:
+            if isinstance(event, RollFinished):
+                self._enter(PairConfig.DOCKED, now_s, event.reason)
+
+    def _send_motors(self, m: MotorSpeeds, time_us: int, now_s: float) -> None:
+        order = (self.top, self.base)
+        self.motors.send(
+            self.out, m.speeds_rad_s, m.zero_torque, time_us, now_s, order, self.motor_hold, self.views
+        )
+
+    def _hold_without_imu(self, now_s: float) -> None:
+        """The leading IMU clocks the motor commands; without it, hold zero speeds ourselves."""
+        lead = self.views[self.imu]
+        if self.safety.imu_stale(now_s, lead):
+            t_us = (self.loop.last_time_us or 0) + int((now_s - (lead.last_imu_s or now_s)) * 1e6)
+            self._send_motors(MotorSpeeds((ZERO_SPEEDS, ZERO_SPEEDS), zero_torque=True), t_us, now_s)
+
+    # ----------------------------------------------------------------- safety
+    @property
+    def safety_stop(self) -> bool:
+        return self.safety.active
+
+    @property
+    def safety_reason(self) -> str:
+        return self.safety.reason
+
+    def _watchdog(self, now_s: float) -> None:
+        why = self.safety.fault(now_s, self.views, self.imu)
+        if why is None:
+            return
+        self.safety.trigger(why)
+        self.roll_latched = why
+        self.motor_hold = [True, True]
+        zero = MotorSpeeds((ZERO_SPEEDS, ZERO_SPEEDS), zero_torque=True)
+        self._send_motors(zero, self.loop.last_time_us or 0, now_s)
+        self.report(why + ": zero torque to both", d.MAV_SEVERITY_CRITICAL)
+        self.roll.idle()
+        self._enter(PairConfig.DOCKED, now_s, why)
+
+    # ----------------------------------------------------------------- the operator's requests
+    def on_gcs_message(self, msg: Any, now_s: float) -> None:
+        for action in self.requests.handle(msg, self.status(now_s), now_s):
+            self._do_request(action, now_s)
+
+    def _do_request(self, a: g.GcsAction, now_s: float) -> None:
+        if isinstance(a, g.Ack):
+            self.out.send_to_gcs(
+                self.enc.command_ack(a.command, a.result, a.target_system, a.target_component)
+            )
+        elif isinstance(a, Report):
+            self.report(a.text, a.severity)
+        elif isinstance(a, g.Count):
+            self.counters[a.name] += 1
+        elif isinstance(a, g.SetRoles):
+            self.base, self.top, self.imu = a.base, a.top, a.imu
+        elif isinstance(a, g.Enter):
+            self._enter(a.config, now_s, a.why)
+        elif isinstance(a, g.AbortDocking):
+            self._abort_docking(now_s, a.why)
+        elif isinstance(a, g.StopRoll):
+            self.roll.stop(now_s, a.why)
+        elif isinstance(a, g.RollRate):
+            self.roll.set_rate(a.omega_P_rad_s, now_s)
+        elif isinstance(a, g.RollDistance):
+            self.roll.roll_distance(a.distance_m, a.rate_rad_s, now_s)
+        elif isinstance(a, g.ClearLatch):
+            self.roll_latched = None
+
+    # ----------------------------------------------------------------- docking and undocking
+    def _run_procedure(self, now_s: float) -> None:
+        proc = self.procedure
+        assert proc is not None
+        sense = PairSense(self.roll.angle_rad, self.loop.omega_P)
+        for action in proc.step(now_s, self.views, sense):
+            self._do_procedure(proc, action, now_s)
+
+    def _do_procedure(self, proc: Sequencer, action: Action, now_s: float) -> None:
+        if isinstance(action, Command):
+            self._command(proc, action.index, action.command, action.params, action.tag)
+        elif isinstance(action, Offboard):
+            if action.setpoint is None:
+                self.streams[action.index].stop()
+            else:
+                self.streams[action.index].set(action.setpoint, now_s)
+        elif isinstance(action, MotorHold):
+            self.motor_hold[action.index] = action.hold
+        elif isinstance(action, RateControl):
+            self.rate_procedure = action.omega_des_P_rad_s
+        elif isinstance(action, DirectSpeeds):
+            if action.speeds_rad_s is None:
+                self.direct_speeds.pop(action.index, None)
+            else:
+                self.direct_speeds[action.index] = action.speeds_rad_s
+        elif isinstance(action, Report):
+            self.report(action.text, action.severity)
+        elif isinstance(action, Finished):
+            self._procedure_finished(proc, action, now_s)
+
+    def _procedure_finished(self, proc: Sequencer, fin: Finished, now_s: float) -> None:
+        self.procedure = None
+        self.rate_procedure = None
+        if isinstance(proc, Docking):
+            if fin.ok:
+                self._enter(PairConfig.DOCKED, now_s, fin.reason)
+            else:
+                self._abort_docking(now_s, fin.reason)
+        elif fin.ok:
+            self._enter(PairConfig.SINGLE_FLIGHT, now_s, fin.reason)
+        elif proc.phase in UNDOCK_PHASES_STILL_DOCKED:
+            if proc.phase in UNDOCK_PHASES_PEMS_RELEASED:
+                for i in (self.top, self.base):
+                    tag = f"PEMs of Cobot {self.views[i].sysid} engaged again"
+                    self._command(None, i, loader.CMD_PEM, (1.0, 0.0), tag)
+                self.report("undocking: the pair stays latched, PEMs of both Cobots engaged again")
+            self._enter(PairConfig.DOCKED, now_s, fin.reason)
+        else:
+            self._enter(PairConfig.SINGLE_FLIGHT, now_s, fin.reason)
 
     # ----------------------------------------------------------------- periodic work
     def _found_docked(self, now_s: float) -> None:
@@ -110,15 +491,17 @@ class PairController(GcsRequests, ProcedureDriver, RateLoop):
             self._found_docked(now_s)
         if self.controlling():
             self._watchdog(now_s)
-        elif self.safety_stop:
-            self._watch_recovery(now_s)
+        elif self.safety.active:
+            recovered = self.safety.recovery(now_s, self.views, self.imu)
+            if recovered is not None:
+                self.report(recovered, d.MAV_SEVERITY_NOTICE)
         if any(self.motor_hold) and now_s >= nx["hold"]:
             nx["hold"] = now_s + self.s.hold_period_s
             self._hold_without_imu(now_s)
         for i, stream in enumerate(self.streams):
             if stream.due(now_s) and stream.setpoint is not None:
                 v = self.views[i]
-                self.out.to_cobot(
+                self.out.send_to_cobot(
                     i, self.enc.position_target(stream.setpoint, int(now_s * 1000), v.sysid, v.compid)
                 )
                 stream.sent(now_s)
@@ -128,26 +511,28 @@ class PairController(GcsRequests, ProcedureDriver, RateLoop):
         self._flush_commands(now_s)
         if now_s >= nx["heartbeat"]:
             nx["heartbeat"] = now_s + self.s.heartbeat_period_s
-            hb = self.enc.heartbeat(d.MAV_STATE_CRITICAL if self.safety_stop else d.MAV_STATE_ACTIVE)
-            self.out.to_gcs(hb)
-            for i in range(len(self.views)):
-                self.out.to_cobot(i, hb)
+            self._to_all(self.enc.heartbeat(d.MAV_STATE_CRITICAL if self.safety_stop else d.MAV_STATE_ACTIVE))
         if now_s >= nx["configuration"]:
             nx["configuration"] = now_s + self.s.configuration_period_s
             self.send_configuration(now_s)
-        if now_s >= nx["timesync"]:
-            nx["timesync"] = now_s + self.s.timesync_period_s
-            for i in range(len(self.views)):
-                ts1 = int(now_s * 1e9) + i + 1
-                self._timesync_sent[i] = (ts1, now_s)
-                self.out.to_cobot(i, self.enc.timesync(0, ts1))
+        for i, raw in enumerate(self.timesync.probes(now_s, len(self.views))):
+            self.out.send_to_cobot(i, raw)
 
     def counters_dict(self) -> dict[str, object]:
+        c = self.counters
         return {
-            **self.counters,
+            "imu_steps": self.loop.steps,
+            "bad_imu": c["bad_imu"] + self.loop.bad_samples,
+            "bad_setpoints": c["bad_setpoints"],
+            "refusals": c["refusals"],
+            "safety_stops": self.safety.count,
+            "timesync_answered": self.timesync.answered,
+            "motor_commands": self.motors.sent,
+            "motor_echoes": self.motors.echoes,
+            "zero_setpoints_ignored": c["zero_setpoints_ignored"],
             "configuration": self.config.name,
             "rolled_distance_m": self.roll.distance_m,
-            "gyro_bias_P_rad_s": list(self.bias.bias_P_rad_s),
+            "gyro_bias_P_rad_s": list(self.loop.bias.bias_P_rad_s),
             "command_timeouts": self.commands.timeouts,
             "links": [
                 {

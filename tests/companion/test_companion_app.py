@@ -8,7 +8,6 @@ companion runs in-process (its ``poll`` is called by the test), on vehicle time.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import socket
 import time
@@ -176,7 +175,7 @@ def _docked_rig(rig: Rig) -> None:
 
 def state(rig: Rig) -> PairConfig:
     """The companion's configuration (a call, so that mypy does not narrow it across steps)."""
-    return rig.companion.ctl.config
+    return rig.companion.pair.config
 
 
 def _gcs_command(rig: Rig, command: int, *params: float) -> None:
@@ -267,7 +266,7 @@ def test_roll_distance_closed_loop_and_refusals(rig: Rig) -> None:
             break
     assert state(rig) == PairConfig.DOCKED
     assert travelled == pytest.approx(1.0, rel=0.01)
-    assert rig.companion.ctl.roll.distance_m == pytest.approx(travelled, rel=0.01)
+    assert rig.companion.pair.roll.distance_m == pytest.approx(travelled, rel=0.01)
     cruise = rates[len(rates) // 3 : len(rates) // 2]
     assert cruise
     assert all(abs(w - 2.0) < 0.02 for w in cruise)
@@ -296,7 +295,7 @@ def test_quiet_link_while_rolling_commands_zero_torque_to_both(rig: Rig) -> None
         rig.imu(0)
         rig.pump(1)
     assert state(rig) == PairConfig.DOCKED
-    assert rig.companion.ctl.safety_stop
+    assert rig.companion.pair.safety_stop
     for v in rig.v:
         v.drain()
         last = v.of_type("SHAPESHIFTER_MOTOR_COMMAND")[-1]
@@ -321,7 +320,7 @@ def test_stale_imu_on_wall_time_stops_the_roll() -> None:
             rig.status(1)
             rig.companion.poll(0.01)
         assert state(rig) == PairConfig.DOCKED
-        assert "IMU of leading Cobot 1 stale" in rig.companion.ctl.safety_reason
+        assert "IMU of leading Cobot 1 stale" in rig.companion.pair.safety_reason
     finally:
         rig.close()
 
@@ -353,10 +352,8 @@ def test_set_configuration_refusals_reach_the_gcs(rig: Rig) -> None:
 
 def test_legacy_actuator_message_for_px4_1_13() -> None:
     """--motor-message legacy: SET_ACTUATOR_CONTROL_TARGET group 0, controls[0..3] = n / n_max."""
-    clock = VehicleClock()
-    rig = Rig(clock)
+    rig = Rig(VehicleClock(), CompanionSettings(motor_message="legacy"))
     try:
-        rig.companion.ctl.s = dataclasses.replace(rig.companion.ctl.s, motor_message="legacy")
         _docked_rig(rig)
         rig.gcs.send("shapeshifter_roll_setpoint", 191, 191, 0, 0.0, 1.0, 0.0)
         rig.pump()

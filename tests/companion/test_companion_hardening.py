@@ -80,12 +80,12 @@ def _last_commands(rig: Rig) -> list[Any]:
 
 def test_nan_and_inf_roll_inputs_are_refused_and_the_roll_goes_on(rig: Rig) -> None:
     run = Run(rig)
-    ctl = rig.companion.ctl
+    pair = rig.companion.pair
     # From DOCKED a NaN setpoint starts nothing.
     rig.gcs.send("shapeshifter_roll_setpoint", 191, 191, 0, 0.0, math.nan, 0.0)
     run.step(5)
     assert state(rig) == PairConfig.DOCKED
-    assert ctl.counters["bad_setpoints"] == 1
+    assert pair.counters["bad_setpoints"] == 1
     run.step(100, setpoint=1.0)
     assert state(rig) == PairConfig.ROLLING
     assert rig.omega_y > 0.3
@@ -95,13 +95,13 @@ def test_nan_and_inf_roll_inputs_are_refused_and_the_roll_goes_on(rig: Rig) -> N
     _gcs_command(rig, loader.CMD_ROLL_DISTANCE, math.inf, 1.0)
     _gcs_command(rig, loader.CMD_ROLL_DISTANCE, 2.0, math.nan)
     run.step(5)
-    assert ctl.counters["bad_setpoints"] == 1 + 5
+    assert pair.counters["bad_setpoints"] == 1 + 5
     assert run.acks() == [d.MAV_RESULT_DENIED, d.MAV_RESULT_DENIED]
     assert sum("roll distance refused: distance and rate must be finite" in t for t in run.said) == 2
     assert any(t.startswith("roll setpoint refused: not finite") for t in run.said)
     # Nothing lost: the roll keeps its last good setpoint and the pair keeps turning at it.
     assert state(rig) == PairConfig.ROLLING
-    assert (ctl.roll.mode, ctl.roll.omega_target) == ("setpoint", (0.0, 1.0, 0.0))
+    assert (pair.roll.mode, pair.roll.omega_target) == ("setpoint", (0.0, 1.0, 0.0))
     run.step(200, setpoint=1.0)
     assert rig.omega_y == pytest.approx(1.0, abs=0.05)
 
@@ -117,7 +117,7 @@ def test_set_configuration_with_an_unknown_value_is_denied(rig: Rig, value: floa
     assert len(said) == 2
     assert "0 SINGLE_FLIGHT, 1 DOCKING, 2 DOCKED, 3 ROLLING, 4 UNDOCKING" in said[0]
     assert state(rig) == PairConfig.DOCKED  # neither undocking (-0.5) nor rolling (3.7)
-    assert rig.companion.ctl.transitions[-1][1] == "DOCKED"
+    assert rig.companion.pair.transitions[-1][1] == "DOCKED"
 
 
 def test_set_configuration_with_a_sysid_that_is_not_one_is_denied(rig: Rig) -> None:
@@ -133,19 +133,19 @@ def test_set_configuration_with_a_sysid_that_is_not_one_is_denied(rig: Rig) -> N
 
 def test_a_link_that_drops_mid_roll_stops_both_and_stays_stopped_when_it_returns(rig: Rig) -> None:
     run = Run(rig)
-    ctl = rig.companion.ctl
+    pair = rig.companion.pair
     run.step(100, setpoint=1.0)
     assert state(rig) == PairConfig.ROLLING
     assert rig.omega_y > 0.3
     # Cobot 2 falls silent for 0.4 s; the GCS keeps streaming.
     run.step(100, setpoint=1.0, live=(0,))
     assert state(rig) == PairConfig.DOCKED
-    assert ctl.safety_stop
+    assert pair.safety_stop
     assert any("link to Cobot 2 quiet" in t and t.endswith("zero torque to both") for t in run.said)
     # It comes back; the GCS still streams 1 rad/s: the pair stays stopped, zero torque to both.
     run.step(250, setpoint=1.0)
     assert state(rig) == PairConfig.DOCKED
-    assert ctl.safety_stop
+    assert pair.safety_stop
     for cmd in _last_commands(rig):
         assert cmd.flags & ZERO_TORQUE
         assert list(cmd.rotor_speed) == [0.0, 0.0, 0.0, 0.0]
@@ -153,7 +153,7 @@ def test_a_link_that_drops_mid_roll_stops_both_and_stays_stopped_when_it_returns
     assert any("links and leading IMU back; the pair stays stopped" in t for t in run.said)
     refused = [t for t in run.said if t.startswith("roll setpoint refused: the roll stopped (safety stop")]
     assert 1 <= len(refused) <= 2  # a stream's refusal (1.2 s of it): reported at most once a second
-    assert ctl.counters["refusals"] >= 10  # and every one counted
+    assert pair.counters["refusals"] >= 10  # and every one counted
     assert [m for m in run.gcs if m.get_type() == "SHAPESHIFTER_CONFIGURATION"][-1].safety_stop == 1
     hb = [m for m in run.gcs if m.get_type() == "HEARTBEAT" and m.get_srcSystem() == 191][-1]
     assert hb.system_status == d.MAV_STATE_CRITICAL
@@ -162,22 +162,22 @@ def test_a_link_that_drops_mid_roll_stops_both_and_stays_stopped_when_it_returns
     run.step(200, setpoint=1.0)
     assert run.acks()[-1] == d.MAV_RESULT_ACCEPTED
     assert state(rig) == PairConfig.ROLLING
-    assert not ctl.safety_stop
+    assert not pair.safety_stop
     assert not any(c.flags & ZERO_TORQUE for c in _last_commands(rig))
     assert rig.omega_y == pytest.approx(1.0, abs=0.1)
 
 
 def test_a_gcs_that_disappears_stops_a_roll_by_rate_and_it_stays_stopped(rig: Rig) -> None:
     run = Run(rig)
-    ctl = rig.companion.ctl
+    pair = rig.companion.pair
     run.step(150, setpoint=1.0)
     assert state(rig) == PairConfig.ROLLING
-    last_sp_s = ctl.roll.last_setpoint_s
+    last_sp_s = pair.roll.last_setpoint_s
     # The GCS goes quiet: the last setpoint holds 1 s, then the ramp stops the pair.
     stop_s = None
     while state(rig) == PairConfig.ROLLING and run.k < 2000:
         run.step(1)
-        if stop_s is None and ctl.roll.mode == "stopping":
+        if stop_s is None and pair.roll.mode == "stopping":
             stop_s = rig.t_us * 1e-6
     assert stop_s is not None
     assert stop_s - last_sp_s == pytest.approx(1.0, abs=0.01)
@@ -200,10 +200,10 @@ def test_a_gcs_that_disappears_stops_a_roll_by_rate_and_it_stays_stopped(rig: Ri
 
 def test_zero_setpoints_neither_start_a_roll_nor_delay_the_operators_stop(rig: Rig) -> None:
     run = Run(rig)
-    ctl = rig.companion.ctl
+    pair = rig.companion.pair
     run.step(100, setpoint=0.0)
     assert state(rig) == PairConfig.DOCKED
-    assert ctl.counters["zero_setpoints_ignored"] == 4
+    assert pair.counters["zero_setpoints_ignored"] == 4
     run.step(150, setpoint=1.0)
     assert state(rig) == PairConfig.ROLLING
     # The GCS's stop: SET_CONFIGURATION DOCKED and a zero-rate stream (1.5 s).

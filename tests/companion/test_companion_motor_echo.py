@@ -24,7 +24,7 @@ def _roll(rig: Rig, seconds: float) -> int:
     for p in (*rig.v, rig.gcs):
         p.drain()
         p.inbox.clear()
-    before = rig.companion.ctl.counters["motor_echoes"]
+    before = rig.companion.pair.motors.echoes
     for step in range(int(seconds / 0.004)):
         rig.t_us += 4000
         if step % 25 == 0:
@@ -64,9 +64,7 @@ def test_gcs_gets_each_cobots_motor_commands_at_the_stated_rate(hz: float) -> No
             for m in echoes:
                 assert bytes(m.get_msgbuf()) in got  # the very frame the Cobot got (seq, speeds, time)
             assert max(max(m.rotor_speed) for m in echoes) > 0.0  # a real roll, not zeros
-        assert rig.companion.ctl.counters["motor_echoes"] - before == len(_echoes(rig, 1)) + len(
-            _echoes(rig, 2)
-        )
+        assert rig.companion.pair.motors.echoes - before == len(_echoes(rig, 1)) + len(_echoes(rig, 2))
     finally:
         rig.close()
 
