@@ -14,6 +14,7 @@ import contextlib
 import json
 import socket
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -38,9 +39,17 @@ def _config_args(args: argparse.Namespace) -> list[str]:
 
 
 def start_children(
-    children: ChildProcesses, args: argparse.Namespace, gcs_port: int, out: Path, sim_limit_s: float
+    children: ChildProcesses,
+    args: argparse.Namespace,
+    gcs_port: int,
+    out: Path,
+    sim_limit_s: float,
+    via: Callable[[list[int]], list[int]] | None = None,
 ) -> None:
-    """The companion (on two free ports, retried if another process takes one first), then the SITL."""
+    """The companion (on two free ports, retried if another process takes one first), then the SITL.
+
+    ``via`` maps the companion's two Cobot ports to the ports the SITL's API links send to
+    (default: the same): a test puts fault-injection proxies (``sitl_models.netem``) between."""
     py = sys.executable
     for attempt in range(3):
         p0, p1 = free_udp_port(), free_udp_port()
@@ -59,11 +68,12 @@ def start_children(
             children.children.clear()
             if attempt == 2:
                 raise
+    sitl_ports = via([p0, p1]) if via is not None else [p0, p1]
     argv = [
         py, "-m", "sitl_models.cli", *_config_args(args), "--cobots", "2", "--terrain", TERRAIN,
         "--seed", str(args.seed), "--lockstep", "--speed", "1", "--no-gcs-link",
         "--host", "127.0.0.1", "--remote-host", "127.0.0.1",
-        "--api-bind-ports", "0,0", "--api-remote-ports", f"{p0},{p1}",
+        "--api-bind-ports", "0,0", "--api-remote-ports", ",".join(str(p) for p in sitl_ports),
         "--duration", f"{sim_limit_s:.0f}",
     ]  # fmt: skip
     # The first run after a change of the physics compiles it with numba (10-40 s).
