@@ -30,6 +30,7 @@ from gcs.session.session import GCS_SYSID, GcsSession
 from gcs.viz.viewer import ViewerProcess, open_recording, serve_web, spawn_native
 from sitl_models.config import SimConfig
 
+from .viz.batching import Batching, batching_for
 from .viz.blueprint import build_blueprint
 from .viz.geometry import HeightFn, flat_terrain
 from .viz.recorder import TelemetryRecorder
@@ -59,6 +60,7 @@ class GcsOptions:
     signing_key: bytes | None = None  # MAVLink 2 signing of the link (gcs.link.signing.load_key)
     signing_state: Path | None = None  # where its timestamps persist (None: in memory only)
     accept_unsigned: bool = False  # with a key: take unsigned frames too (counted)
+    batching: Batching | None = None  # None: chosen from the sinks (gcs.viz.batching.batching_for)
 
 
 def terrain_height_fn(name: str, slope_deg: float = 5.0) -> HeightFn:
@@ -80,12 +82,14 @@ def new_recorder(
 ) -> TelemetryRecorder:
     """The rerun recording (sinks from ``options``) with its static scene, and its recorder."""
     blueprint = build_blueprint(options.cobots)
+    batching = options.batching or batching_for(options.save_rrd, viewer is not None)
     rec = open_recording(
         options.application_id,
         blueprint,
         save=options.save_rrd,
         viewer=viewer,
         recording_id=options.recording_id,
+        batcher_config=batching.batcher_config(),
     )
     fleet = Fleet(options.gcs_sysid, geo_origin(cfg))
     recorder = TelemetryRecorder(
@@ -94,6 +98,8 @@ def new_recorder(
         fleet,
         terrain=terrain_height_fn(options.terrain, options.slope_deg),
         terrain_half_extent_m=options.terrain_half_extent_m,
+        batching=batching,
+        save_path=options.save_rrd,
     )
     known = set(options.cobots)
 

@@ -9,6 +9,7 @@ from pathlib import Path
 
 from gcs.app import GcsOptions, new_recorder
 from gcs.cli import add_view_arguments, viewer_from_args
+from gcs.viz.batching import FILE
 from gcs.viz.viewer import ViewerError
 from sitl_models.config import ConfigError, load_config
 from sitl_models.config.cli import add_config_arguments
@@ -44,6 +45,7 @@ def run(args: argparse.Namespace) -> int:
         slope_deg=args.slope_deg,
         cobots=tuple(args.cobots),
         gcs_sysid=args.gcs_sysid,
+        batching=FILE,  # offline: large chunks whatever the sinks (the viewer is not watching live)
     )
     recorder = new_recorder(cfg, options, viewer)
     try:
@@ -75,8 +77,8 @@ def run(args: argparse.Namespace) -> int:
         except KeyboardInterrupt:
             pass
         finally:
-            recorder.rec.disconnect()
+            recorder.close()
             viewer.stop()
     else:
-        recorder.rec.disconnect()
+        recorder.close()
     return 0

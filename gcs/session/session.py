@@ -112,11 +112,9 @@ class GcsSession:
             self.recorder.flush()
             if self.tlog is not None:
                 self.tlog.close()
-        rec = self.recorder.rec
         try:
-            rec.flush(timeout_sec=10.0)
+            self.recorder.close(timeout_s=10.0)
         finally:
-            rec.disconnect()
             self.link.close()
             if self.signing is not None:
                 self.signing.state.close()

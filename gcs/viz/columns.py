@@ -1,7 +1,8 @@
 """Row buffers that leave for rerun in columns (``rr.send_columns``): the lean hot path.
 
 A message appends one row (two times and a few floats) to Python lists; ``flush()`` turns every
-non-empty buffer into numpy columns and sends them in one call per entity. Each row carries both
+non-empty buffer into numpy columns and sends them in one call per entity: one chunk of the
+recording each, so how often it runs (``batching.py``) sets the chunks' size. Each row carries both
 timelines: ``vehicle_time`` (duration, s since the vehicle booted) and ``wall_time`` (timestamp,
 s since the Unix epoch, the reception time written in the tlog).
 """
@@ -102,13 +103,11 @@ class ArrowSeries(_Buffer):
 
 
 class ColumnBatcher:
-    """All buffers of one recording. ``due()`` says when a flush is needed."""
+    """All buffers of one recording. ``flush(min_rows)`` sends the buffers that hold that many rows."""
 
-    def __init__(self, rec: rr.RecordingStream, max_rows: int = 512) -> None:
+    def __init__(self, rec: rr.RecordingStream) -> None:
         self.rec = rec
-        self.max_rows = max_rows
         self._buffers: list[_Buffer] = []
-        self.rows_pending = 0
         self.rows_sent = 0
         self.sends = 0
 
@@ -133,11 +132,11 @@ class ColumnBatcher:
         self._buffers.append(buf)
         return buf
 
-    def flush(self) -> None:
+    def flush(self, min_rows: int = 1) -> None:
+        """Send every buffer holding at least ``min_rows`` rows: one chunk per buffer."""
         for buf in self._buffers:
-            if buf.rows:
-                n = len(buf.rows)
+            n = len(buf.rows)
+            if n and n >= min_rows:
                 buf.send(self.rec)  # type: ignore[attr-defined]
                 self.rows_sent += n
                 self.sends += 1
-        self.rows_pending = 0

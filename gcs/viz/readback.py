@@ -53,6 +53,39 @@ class Recording:
         return set(self.temporal) | set(self.static)
 
 
+@dataclass(frozen=True, slots=True)
+class ChunkStats:
+    """How a recording's store is cut: chunks and rows per entity (temporal chunks only)."""
+
+    chunks: dict[str, int]
+    rows: dict[str, int]
+    static_chunks: int
+    blueprints: int  # blueprint stores in the file (the layout travels with the data)
+
+    @property
+    def total_chunks(self) -> int:
+        return sum(self.chunks.values())
+
+    @property
+    def rows_per_chunk(self) -> float:
+        return sum(self.rows.values()) / max(1, self.total_chunks)
+
+
+def chunk_stats(path: str | Path) -> ChunkStats:
+    """The recording store's chunks per entity, as ``rerun rrd stats`` counts them."""
+    reader = RrdReader(path)
+    chunks: dict[str, int] = defaultdict(int)
+    rows: dict[str, int] = defaultdict(int)
+    static = 0
+    for chunk in reader.stream():
+        if chunk.is_static:
+            static += 1
+            continue
+        chunks[chunk.entity_path] += 1
+        rows[chunk.entity_path] += chunk.num_rows
+    return ChunkStats(dict(chunks), dict(rows), static, len(reader.blueprints()))
+
+
 def read_recording(path: str | Path) -> Recording:
     rows: dict[str, dict[str, list[tuple[int, int, Any]]]] = defaultdict(lambda: defaultdict(list))
     static: dict[str, dict[str, Any]] = defaultdict(dict)

@@ -2,7 +2,7 @@
 live GCS and ``shapeshifter replay`` share.
 
 ``handle(msg, t_wall_s)`` updates ``Fleet`` and appends rows to column buffers (no rerun call on
-the hot path); ``tick(t_wall_s)`` flushes every ``flush_interval_s`` of wall time and samples link
+the hot path); ``tick(t_wall_s)`` flushes the buffers as ``batching.py`` says and samples link
 health; events (mode changes, acks, refusals, failsafes) go to the ``events`` TextLog at once.
 Replay drives it with the tlog's timestamps, so both produce the same series. Here: which message
 feeds which series; each Cobot's buffers and static entities are in ``cobot_views.py``, the
@@ -13,7 +13,9 @@ estimate in ``gcs/fleet/energy_estimate.py``.
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 import rerun as rr
@@ -30,9 +32,11 @@ from sitl_models.config.geometry import base_to_pair_rate, top_to_pair_rate
 
 from . import entities as ent
 from . import geometry, scene
+from .batching import LIVE, Batching, CompactError, compact_rrd
 from .cobot_views import COBOT_COLOURS, CobotViz, log_cobot_static
 from .columns import ColumnBatcher
 from .event_log import log_events, log_health
+from .viewer import ViewerError, rerun_executable
 
 _DOCKED = (2, 3)  # SHAPESHIFTER_CONFIG_DOCKED, _ROLLING
 _ROLLING = 3
@@ -50,8 +54,8 @@ class TelemetryRecorder:
         terrain: geometry.HeightFn = geometry.flat_terrain,
         terrain_half_extent_m: float = 60.0,
         counters: DecodeCounters | None = None,
-        flush_interval_s: float = 0.1,
-        max_rows: int = 2048,
+        batching: Batching = LIVE,
+        save_path: Path | None = None,
         trail_period_s: float = 0.25,
         health_period_s: float = 0.5,
     ) -> None:
@@ -62,12 +66,13 @@ class TelemetryRecorder:
         self.batcher = ColumnBatcher(rec)
         self._terrain = terrain
         self._terrain_half_extent_m = terrain_half_extent_m
-        self._flush_interval_s = flush_interval_s
-        self._max_rows = max_rows
+        self.batching = batching
+        self.save_path = save_path  # the .rrd file sink, compacted by close() if batching says so
         self._trail_period_s = trail_period_s
         self._health_period_s = health_period_s
-        self._pending = 0
         self._last_flush_wall = -math.inf
+        self._next_full_check_wall = -math.inf
+        self._closed = False
         self._next_health_wall = -math.inf
         self._viz: dict[int, CobotViz] = {}
         self._pair_omega = self.batcher.scalars(ent.PAIR_OMEGA, 3)
@@ -122,7 +127,6 @@ class TelemetryRecorder:
             handler = self._handlers.get(mid)
             if handler is not None:
                 handler(msg, track, t_wall_s)
-                self._pending += 1
         elif mid == mavlink.MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION:
             self._configuration(msg, t_wall_s)
         elif mid == mavlink.MAVLINK_MSG_ID_SHAPESHIFTER_MOTOR_COMMAND:
@@ -131,7 +135,6 @@ class TelemetryRecorder:
                 self._cobot_viz(target.sysid).motors_cmd.add(
                     target.t_vehicle_s, t_wall_s, target.rotor_cmd_rad_s
                 )
-                self._pending += 1
         elif mid == mavlink.MAVLINK_MSG_ID_SHAPESHIFTER_ROLL_SETPOINT:
             self._pair_sp.add(fleet.t_vehicle_s, t_wall_s, fleet.roll_setpoint_P_rad_s)
         elif (
@@ -146,21 +149,42 @@ class TelemetryRecorder:
             self._pair_sp.add(fleet.t_vehicle_s, t_wall_s, (0.0, rate, 0.0))
         if fleet.events:
             self._log_events(fleet.drain_events())
-        if self._pending >= self._max_rows:
-            self.flush()
 
     def tick(self, t_wall_s: float) -> None:
-        """Periodic work: flush the buffers, sample link health (live: the loop; replay: records)."""
+        """Periodic work: flush the buffers, sample link health (live: the loop; replay: records).
+        Every buffer leaves each ``batching.flush_interval_s``; one that holds ``max_rows`` rows
+        leaves at the next tick (checked every 0.1 s)."""
         if t_wall_s >= self._next_health_wall:
             self._next_health_wall = t_wall_s + self._health_period_s
             self._log_health(t_wall_s)
-        if t_wall_s - self._last_flush_wall >= self._flush_interval_s:
-            self._last_flush_wall = t_wall_s
+        if self._last_flush_wall == -math.inf:  # the first tick starts the interval
+            self._last_flush_wall = self._next_full_check_wall = t_wall_s
+        if t_wall_s - self._last_flush_wall >= self.batching.flush_interval_s:
+            self._last_flush_wall = self._next_full_check_wall = t_wall_s
             self.flush()
+        elif t_wall_s - self._next_full_check_wall >= 0.1:
+            self._next_full_check_wall = t_wall_s
+            self.batcher.flush(min_rows=self.batching.max_rows)
 
     def flush(self) -> None:
         self.batcher.flush()
-        self._pending = 0
+
+    def close(self, timeout_s: float = 30.0) -> None:
+        """End the recording: send what is buffered, flush and disconnect the sinks, then compact
+        the ``.rrd`` if the batching asks for it (``batching.compact_rrd``). Idempotent."""
+        if self._closed:
+            return
+        self._closed = True
+        self.flush()
+        try:
+            self.rec.flush(timeout_sec=timeout_s)
+        finally:
+            self.rec.disconnect()
+        if self.batching.compact_on_close and self.save_path is not None and self.save_path.is_file():
+            try:
+                compact_rrd(self.save_path, rerun_executable())
+            except (CompactError, ViewerError) as exc:
+                print(f"gcs: {exc}; {self.save_path} is left as recorded", file=sys.stderr)
 
     def log_operator_event(self, event: Event) -> None:
         """An event that the operator code decided (a timeout, a local refusal): live only."""

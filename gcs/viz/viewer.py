@@ -145,10 +145,13 @@ def open_recording(
     save: Path | None = None,
     viewer: ViewerProcess | None = None,
     recording_id: str | None = None,
+    batcher_config: rr.ChunkBatcherConfig | None = None,
 ) -> rr.RecordingStream:
     """A recording stream with its sinks: the ``.rrd`` file and/or the viewer (neither: in memory
-    only, dropped). The default timelines log_time/log_tick are off: only vehicle and wall time."""
-    rec = rr.RecordingStream(application_id, recording_id=recording_id)
+    only, dropped). The default timelines log_time/log_tick are off: only vehicle and wall time.
+    ``batcher_config``: rerun's batcher for ``rr.log`` rows (None: rerun's default; see
+    ``batching.py``)."""
+    rec = rr.RecordingStream(application_id, recording_id=recording_id, batcher_config=batcher_config)
     rec.set_log_time_enabled(False)
     rec.set_log_tick_enabled(False)
     sinks: list[rr.FileSink | rr.GrpcSink] = []

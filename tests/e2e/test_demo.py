@@ -22,6 +22,8 @@ from pathlib import Path
 import pytest
 from rerun.chunk import RrdReader
 
+from gcs.app import GcsOptions, new_recorder
+from gcs.demo.launch import SYSIDS, TERRAIN
 from gcs.demo.mission import (
     PHASES,
     estimate_vehicle_s,
@@ -33,7 +35,10 @@ from gcs.demo.mission import (
 )
 from gcs.demo.processes import ChildError, ChildProcesses
 from gcs.operator.mission_file import MissionError, parse_mission
-from gcs.viz.readback import read_recording
+from gcs.recording.replay import replay_tlog
+from gcs.viz.batching import LIVE
+from gcs.viz.readback import chunk_stats, read_recording
+from sitl_models.config import load_config
 
 ROOT = Path(__file__).resolve().parents[2]
 VENV_BIN = Path(sys.executable).parent
@@ -319,6 +324,45 @@ def test_demo_recording_reads_back_with_rrd_reader(finished: DemoRun) -> None:
         used_model, used_measured = model[-1] - model[0], measured[-1] - measured[0]
         assert 0.5 < used_model / used_measured < 1.1  # no take-off transients, climbs or turns in it
         assert abs(used_model - used_measured) > 5.0
+
+
+@pytest.mark.slow
+@pytest.mark.sitl
+@pytest.mark.timeout(300)
+def test_demo_recording_is_five_times_lighter_than_flushed_every_0_1_s(
+    finished: DemoRun, tmp_path: Path
+) -> None:
+    """The demo records without a viewer: large chunks (``gcs.viz.batching.FILE``). Its tlog
+    replayed with the live viewer's 0.1 s flushes (how every recording was cut before) gives the
+    same series in a file at least 5 times heavier and ~50 times as many chunks."""
+    rrd = finished.out / "mission.rrd"
+    lean = chunk_stats(rrd)
+    assert lean.blueprints == 1
+    assert lean.rows_per_chunk > 100, lean.rows_per_chunk  # ~5 rows a chunk with 0.1 s flushes
+    heavy_rrd = tmp_path / "flushed_every_0_1_s.rrd"
+    recorder = new_recorder(
+        load_config("titan"),
+        GcsOptions(save_rrd=heavy_rrd, batching=LIVE, terrain=TERRAIN, cobots=SYSIDS),
+    )
+    replay_tlog(finished.out / "mission.tlog", recorder)
+    recorder.close()
+    heavy = chunk_stats(heavy_rrd)
+    ratio = heavy_rrd.stat().st_size / rrd.stat().st_size
+    print(
+        f"demo .rrd {rrd.stat().st_size / 1e6:.1f} MB in {lean.total_chunks} chunks "
+        f"({lean.rows_per_chunk:.0f} rows each); flushed every 0.1 s: "
+        f"{heavy_rrd.stat().st_size / 1e6:.1f} MB in {heavy.total_chunks} chunks ({ratio:.1f}x)"
+    )
+    assert ratio >= 5.0
+    assert heavy.total_chunks > 20 * lean.total_chunks
+    mine, theirs = read_recording(rrd), read_recording(heavy_rrd)
+    series = {e for e in mine.temporal if not e.startswith(("/link", "/events", "/status"))}
+    assert series == {e for e in theirs.temporal if not e.startswith(("/link", "/events", "/status"))}
+    for entity in series:
+        for comp, a in mine.temporal[entity].items():
+            b = theirs.temporal[entity][comp]
+            assert list(a.t_vehicle_s) == list(b.t_vehicle_s), (entity, comp)
+            assert a.values == b.values, (entity, comp)
 
 
 @pytest.mark.slow

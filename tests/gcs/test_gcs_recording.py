@@ -19,7 +19,8 @@ from gcs.app import GcsOptions, new_recorder, open_gcs
 from gcs.recording.replay import replay_tlog
 from gcs.session.session import GcsSession
 from gcs.synthetic import TrafficSource
-from gcs.viz.readback import Recording, read_recording
+from gcs.viz.batching import FILE, LIVE, LIVE_AND_FILE, Batching
+from gcs.viz.readback import Recording, chunk_stats, read_recording
 from mavlink_dialect.loader import mavlink_connection, new_codec
 from sitl_models.config import load_config
 from sitl_models.energy.model import build_model, fly_power_W
@@ -241,3 +242,46 @@ def test_replay_reproduces_the_series(run: Run, tmp_path: Path) -> None:
     live_events = list(read_recording(run.rrd).series("/events", "TextLog:text").values)
     replay_events = list(read_recording(out).series("/events", "TextLog:text").values)
     assert [e for e in live_events if "operator:" not in e[0]] == replay_events
+
+
+def _replay(tlog: Path, out: Path, batching: Batching) -> Path:
+    recorder = new_recorder(CFG, GcsOptions(save_rrd=out, batching=batching))
+    replay_tlog(tlog, recorder)
+    recorder.close()
+    return out
+
+
+def test_a_file_recording_is_cut_in_large_chunks(run: Run) -> None:
+    """No viewer: buffers leave every 10 s of wall time, so 2 s of 250 Hz state is one chunk per
+    series (not one per 0.1 s flush), and the blueprint travels with the data."""
+    stats = chunk_stats(run.rrd)
+    assert stats.blueprints == 1
+    for s in (1, 2):
+        for entity in (f"/cobot/{s}/rates", f"/world/cobot/{s}", f"/cobot/{s}/motors/measured"):
+            assert stats.chunks[entity] == 1, (entity, stats.chunks[entity])
+        assert stats.rows[f"/cobot/{s}/rates"] == TICKS
+    assert max(stats.chunks.values()) <= 2, stats.chunks
+
+
+def test_live_batching_is_compacted_when_the_recording_closes(run: Run, tmp_path: Path) -> None:
+    """A viewer wants rows every 0.1 s: small chunks on the way, one rewrite at the end. The rows
+    are the same as the file batching's, in a file the same size, in far fewer chunks than were
+    sent."""
+    file_rrd = _replay(run.tlog, tmp_path / "file.rrd", FILE)
+    live_rrd = _replay(run.tlog, tmp_path / "live.rrd", LIVE)  # as sent to a viewer: not compacted
+    compacted = _replay(run.tlog, tmp_path / "compacted.rrd", LIVE_AND_FILE)
+    sent, compact, filed = chunk_stats(live_rrd), chunk_stats(compacted), chunk_stats(file_rrd)
+    assert sent.chunks["/cobot/1/rates"] >= 5  # the traffic spans ~1 s of wall time, flushed every 0.1 s
+    assert compact.chunks["/cobot/1/rates"] == 1
+    assert compact.blueprints == 1
+    assert compact.total_chunks <= filed.total_chunks
+    assert compacted.stat().st_size < 1.2 * file_rrd.stat().st_size
+    print(f"chunks sent {sent.total_chunks}, filed {filed.total_chunks}, compacted {compact.total_chunks}")
+    assert sent.total_chunks > 5 * filed.total_chunks, (sent.total_chunks, filed.total_chunks)
+    assert live_rrd.stat().st_size > 1.5 * file_rrd.stat().st_size  # 2 s: mostly the static scene
+    reference = _comparable(read_recording(file_rrd))
+    for path in (live_rrd, compacted):
+        again = _comparable(read_recording(path))
+        assert again.keys() == reference.keys()
+        for key in reference:
+            assert again[key] == reference[key], (path.name, key)
