@@ -220,7 +220,9 @@ def run_all(args: argparse.Namespace) -> int:
             "--seconds", f"{seconds[name]:.1f}", "--engine", args.engine, "--seed", str(args.seed),
             "--input-timeout", str(args.input_timeout), "--artifacts", str(artifacts), "--out", str(out),
         ]  # fmt: skip
-        limit_s = seconds[name] + 120.0  # start-up (the SITL's physics compiles once) and the check
+        # Start-up (instrumenting the imports, the SITL's physics compiling once: a minute or more
+        # on a loaded machine) and the check come on top of the fuzzing time.
+        limit_s = 1.2 * seconds[name] + 300.0
         w0 = time.monotonic()
         try:
             proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=limit_s, check=False)

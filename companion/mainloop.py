@@ -102,15 +102,25 @@ class WallClock:
 
 
 class VehicleClock:
-    """Simulated time: the latest vehicle timestamp seen (it never runs backwards)."""
+    """Simulated time: the latest vehicle timestamp seen (it never runs backwards).
+
+    A timestamp past ``MAX_S`` is not a vehicle clock (31 years since boot) but a corrupted frame:
+    taken, it would stop this clock for good (and with it every timeout: the safety stop's too),
+    so it is ignored and counted (``rejected``)."""
+
+    MAX_S = 1e9
 
     def __init__(self) -> None:
         self.t_s = 0.0
+        self.rejected = 0
 
     def now_s(self) -> float:
         return self.t_s
 
     def advance(self, t_s: float) -> None:
+        if not 0.0 <= t_s <= self.MAX_S:
+            self.rejected += 1
+            return
         self.t_s = max(self.t_s, t_s)
 
 
@@ -240,6 +250,8 @@ class Companion:
             "imu_to_motor_commands_us": self.latency.summary_us(),
             "controller": self.pair.counters_dict(),
         }
+        if self.vehicle_clock is not None:
+            out["vehicle_clock_rejected"] = self.vehicle_clock.rejected
         signed = {lk.name: lk.signing.stats.as_dict() for lk in (*self.cobots, self.gcs) if lk.signing}
         if signed:
             out["signing"] = signed
