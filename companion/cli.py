@@ -26,6 +26,7 @@ from companion.control.safety import WatchdogLimits
 from companion.pair.state import Guards
 from mavlink_dialect.signing import LinkSigning, SigningState, default_state_path
 from mavlink_dialect.signing_key import load_key
+from shapeshifter.parent_watch import watch_parent
 from sitl_models.config.cli import add_config_arguments
 from sitl_models.config.loader import ConfigError, dump_effective, load_config
 
@@ -108,6 +109,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     t.add_argument("--duration", type=float, help="exit after this many seconds (wall time)")
     t.add_argument("--stats", type=Path, help="write counters (JSON) here on exit")
+    t.add_argument(
+        "--parent-fd",
+        type=int,
+        metavar="FD",
+        help="stop within 2 s once this pipe's write end closes (the launcher's parent pipe; "
+        "default $SHAPESHIFTER_PARENT_FD, set by shapeshifter.children)",
+    )
     t.add_argument("-v", "--verbose", action="store_true")
 
 
@@ -214,6 +222,7 @@ def run(args: argparse.Namespace) -> int:
 
     signal.signal(signal.SIGTERM, _on_signal)
     signal.signal(signal.SIGINT, _on_signal)
+    watch_parent(args.parent_fd, program="shapeshifter companion")  # after the handlers: a clean stop
     print(
         f"shapeshifter companion: sysid {settings.own_sysid}, Cobots {settings.cobot_sysids} on "
         f"{args.cobot0} / {args.cobot1}, GCS {args.gcs}"

@@ -5,22 +5,31 @@ shapeshifter gcs --save run.rrd --tlog run.tlog   # headless: records, console o
 shapeshifter gcs --serve-web                      # web viewer on 127.0.0.1 (URL printed)
 shapeshifter gcs --mission hop.toml --save run.rrd  # run a mission file, exit 0 if it completed
 shapeshifter gcs --duration 60 --save run.rrd     # record for 60 s, no console
+
+SIGINT (Ctrl-C), SIGTERM or SIGHUP stop it: the first ends the console, the recording or the
+mission; any later one is only recorded while it closes the tlog and the ``.rrd`` and stops its
+viewer. Exit code 0 for a recording or console session stopped so (stopping is how it ends), 128 +
+the first signal for an interrupted ``--mission``, 1 for a failed mission or start. Its viewer is
+SIGKILLed by the kernel if the GCS dies (Linux; :mod:`gcs.viz.viewer`).
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import datetime as dt
-import signal
 import sys
-import threading
+import time
+import traceback
 from pathlib import Path
-from typing import Any
 
 from gcs.link.signing import default_gcs_state_path, load_key
 from gcs.link.udp import LinkError
 from gcs.operator.mission_file import MissionError, load_mission, run_mission
+from gcs.session.session import GcsSession
 from gcs.viz.viewer import ViewerError, ViewerProcess, serve_web, spawn_native
+from shapeshifter import children as launcher
+from shapeshifter.stop_signals import StopSignals
 from sitl_models.config import ConfigError, load_config
 from sitl_models.config.cli import add_config_arguments
 
@@ -126,6 +135,12 @@ def _tlog_path(text: str) -> Path | None:
     return Path(text)
 
 
+def _say(text: str, *, err: bool = False) -> None:
+    """A line on stdout (stderr) that never raises: after SIGHUP the terminal may be gone."""
+    with contextlib.suppress(OSError, ValueError):
+        print(text, file=sys.stderr if err else sys.stdout, flush=True)
+
+
 def run(args: argparse.Namespace) -> int:
     try:
         cfg = load_config(args.world, args.overrides)
@@ -163,57 +178,66 @@ def run(args: argparse.Namespace) -> int:
         signing_state=args.signing_state or (default_gcs_state_path(args.key) if args.key else None),
         accept_unsigned=args.accept_unsigned,
     )
-    try:
-        session = open_gcs(cfg, options)
-    except (LinkError, ViewerError, ValueError) as exc:  # SigningError is a ValueError
-        print(f"gcs: {exc}", file=sys.stderr)
-        return 1
-    stop = threading.Event()
-
-    def on_signal(_signum: int, _frame: Any) -> None:
-        stop.set()
-        raise KeyboardInterrupt
-
-    old = signal.signal(signal.SIGTERM, on_signal)
+    # Installed for good: once the clean-up began, every signal is only recorded (never raised).
+    stops = StopSignals().install()
+    session: GcsSession | None = None
+    outcome: BaseException | None = None
     code = 0
     try:
-        print(
+        session = open_gcs(cfg, options)
+        _say(
             f"gcs: listening on {options.connect} (local {session.link.local_address[0]}:"
-            f"{session.link.local_address[1]})",
-            flush=True,
+            f"{session.link.local_address[1]})"
         )
         if options.tlog is not None:
-            print(f"gcs: tlog {options.tlog}", flush=True)
+            _say(f"gcs: tlog {options.tlog}")
         if session.viewer is not None and session.viewer.web_url:
-            print(f"gcs: web viewer {session.viewer.web_url}", flush=True)
+            _say(f"gcs: web viewer {session.viewer.web_url}")
         if mission is not None:
+            code = 1  # until it has run to its end
             session.wait_for_cobots(tuple(args.cobots), args.wait_cobots)
-            result = run_mission(session, mission, on_step=lambda r: print(r.line(), flush=True))
-            print(f"mission {mission.name}: {'completed' if result.ok else 'FAILED'}", flush=True)
+            result = run_mission(session, mission, on_step=lambda r: _say(r.line()))
+            _say(f"mission {mission.name}: {'completed' if result.ok else 'FAILED'}")
             code = 0 if result.ok else 1
         elif args.duration is not None:
-            stop.wait(args.duration)
+            time.sleep(args.duration)
         else:
             from gcs.operator.console import run_console
 
             run_console(session)
-    except KeyboardInterrupt:
-        print("\ngcs: stopping", flush=True)
+    except BaseException as exc:  # classified below, where no signal can raise any more
+        outcome = exc
     finally:
-        signal.signal(signal.SIGTERM, old)
-        session.close()
+        stops.shielded = True  # first: a plain store, no call before it where a handler could raise
+    if isinstance(outcome, KeyboardInterrupt) or stops.received:
+        how = f" ({', '.join(stops.names())})" if stops.received else ""
+        _say(f"\ngcs: stopping{how}")
+        if mission is not None and stops.received:  # an interrupted mission: 130, 143, 129
+            code = 128 + stops.received[0]
+    elif isinstance(outcome, LinkError | ViewerError | ValueError) and session is None:  # SigningError too
+        _say(f"gcs: {outcome}", err=True)
+        code = 1
+    elif outcome is not None:
+        _say("".join(traceback.format_exception(outcome)), err=True)
+        code = 1
+    if session is not None:
+        try:
+            session.close()
+        except Exception as exc:
+            _say(f"gcs: closing the session: {type(exc).__name__}: {exc}", err=True)
+            code = code or 1
         c = session.decoder.counters
-        print(
+        _say(
             f"gcs: {c.messages} messages received, {c.rejected} rejected ({c.malformed} malformed, "
-            f"{c.truncated} truncated, {c.unknown_id} unknown ids, {c.signature_rejected} bad signatures)",
-            flush=True,
+            f"{c.truncated} truncated, {c.unknown_id} unknown ids, {c.signature_rejected} bad signatures)"
         )
         if session.signing is not None:
             s = session.signing.stats
-            print(
+            _say(
                 f"gcs: signing: {s.signed_out} signed out, {s.accepted} accepted; rejected: "
                 f"{s.unsigned_rejected} unsigned, {s.bad_signature} bad signature, {s.replayed} replayed, "
-                f"{s.stale} stale; {s.unsigned_accepted} unsigned accepted",
-                flush=True,
+                f"{s.stale} stale; {s.unsigned_accepted} unsigned accepted"
             )
+    launcher.stop_all()  # a viewer started before a signal ended open_gcs
+    stops.ignore()  # all done: a signal while the interpreter exits must not turn `code` into -15
     return code

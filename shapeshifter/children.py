@@ -11,7 +11,8 @@ whatever the child started in turn. Two guards end a child whose parent died wit
   forks on one long-lived launcher thread of this module (a daemon thread that lives as long as
   the process), whichever thread calls it.
 * Everywhere: a pipe. The child inherits its read end (the descriptor number in
-  ``$SHAPESHIFTER_PARENT_FD``), the parent keeps the write end, and the kernel closes that when the
+  ``$SHAPESHIFTER_PARENT_FD``, this process's pid in ``$SHAPESHIFTER_PARENT_PID``), the parent
+  keeps the write end, and the kernel closes that when the
   parent dies. Our own programs (``sitl``, ``companion``) watch it with
   :func:`shapeshifter.parent_watch.watch_parent` and are gone within 2 s; other programs (the rerun
   viewer) ignore it and rely on the first guard.
@@ -43,6 +44,7 @@ from pathlib import Path
 from typing import IO, Any
 
 from .parent_watch import ENV as PARENT_FD_ENV
+from .parent_watch import PID_ENV as PARENT_PID_ENV
 
 __all__ = ["PARENT_FD_ENV", "Child", "SpawnError", "group_alive", "spawn", "stop_all"]
 
@@ -231,7 +233,14 @@ class _Launcher:
         box: dict[str, Any] = {}
         done = threading.Event()
         self._jobs.put((fn, box, done))
-        done.wait()
+        try:
+            done.wait()
+        except BaseException:  # interrupted (a stop signal): do not fork after the caller gave up
+            with self._guard:
+                box.setdefault("cancelled", True)
+            if not box["cancelled"]:
+                done.wait(10.0)  # the fork is under way: let on_start record the child
+            raise
         if "error" in box:
             raise box["error"]
         return box["value"]
@@ -239,8 +248,11 @@ class _Launcher:
     def _serve(self) -> None:
         while True:
             fn, box, done = self._jobs.get()
+            with self._guard:
+                cancelled = box.setdefault("cancelled", False)
             try:
-                box["value"] = fn()
+                if not cancelled:
+                    box["value"] = fn()
             except BaseException as exc:  # handed back to the caller
                 box["error"] = exc
             finally:
@@ -276,6 +288,7 @@ def spawn(
     label = name or Path(argv[0]).name
     child_env = dict(os.environ if env is None else env)
     child_env.pop(PARENT_FD_ENV, None)
+    child_env.pop(PARENT_PID_ENV, None)
 
     def start() -> Child:
         read_fd = write_fd = -1
@@ -283,6 +296,7 @@ def spawn(
         if parent_pipe:
             read_fd, write_fd = os.pipe()  # both non-inheritable; the read end goes through pass_fds
             child_env[PARENT_FD_ENV] = str(read_fd)
+            child_env[PARENT_PID_ENV] = str(os.getpid())
             pass_fds = (read_fd,)
         try:
             proc = subprocess.Popen(

@@ -19,6 +19,7 @@ with pymavlink and numpy alone, imports it, and so does the SITL.
 from __future__ import annotations
 
 import contextlib
+import fcntl
 import os
 import signal
 import stat
@@ -28,22 +29,40 @@ import time
 from collections.abc import Callable, MutableMapping
 
 ENV = "SHAPESHIFTER_PARENT_FD"
+PID_ENV = "SHAPESHIFTER_PARENT_PID"  # the launcher's pid, to tell an inherited variable apart
 EXIT_PARENT_GONE = 128 + signal.SIGTERM  # as if the SIGTERM it sent itself had ended it
 GRACE_S = 1.5
 
 
 def fd_from_env(environ: MutableMapping[str, str] | None = None) -> int | None:
-    """The parent pipe's descriptor from ``$SHAPESHIFTER_PARENT_FD`` (removed from the environment,
-    so that a grandchild does not take some other descriptor of that number for it)."""
+    """The parent pipe's descriptor from ``$SHAPESHIFTER_PARENT_FD``. Both variables are removed
+    from the environment, so that a grandchild does not take some other descriptor of that number
+    for it; and one that inherited them anyway is told apart by ``$SHAPESHIFTER_PARENT_PID``: if
+    that process is alive but not our parent, the pipe is not ours (None)."""
     env = os.environ if environ is None else environ
     text = env.pop(ENV, None)
+    pid_text = env.pop(PID_ENV, None)
     if text is None or not text.strip():
         return None
     try:
-        return int(text)
+        fd = int(text)
+        pid = int(pid_text) if pid_text else None
     except ValueError:
-        _say(f"ignoring {ENV}={text!r}: not a file descriptor number")
+        _say(f"ignoring {ENV}={text!r} {PID_ENV}={pid_text!r}: not numbers")
         return None
+    if pid is not None and os.getppid() != pid and _alive(pid):
+        return None  # inherited from an ancestor, not handed to us by our parent
+    return fd
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
 
 
 def _say(text: str) -> None:
@@ -60,8 +79,9 @@ def _watch(fd: int, program: str, grace_s: float, on_gone: Callable[[], None]) -
     while True:
         try:
             data = os.read(fd, 64)
-        except OSError:
-            data = b""
+        except OSError as exc:  # not a sign of the parent's death: stop watching, say so
+            _say(f"{program}: reading the parent pipe (fd {fd}): {exc}; no longer watching it")
+            return
         if not data:
             break  # end-of-file: no writer left (bytes written by mistake are ignored)
     with contextlib.suppress(OSError):
@@ -88,8 +108,11 @@ def watch_parent(
     if fd is None:
         return None
     try:
-        if not stat.S_ISFIFO(os.fstat(fd).st_mode):
-            _say(f"{program}: parent fd {fd} is not a pipe; not watching it")
+        if (
+            not stat.S_ISFIFO(os.fstat(fd).st_mode)
+            or fcntl.fcntl(fd, fcntl.F_GETFL) & os.O_ACCMODE != os.O_RDONLY
+        ):
+            _say(f"{program}: parent fd {fd} is not the read end of a pipe; not watching it")
             return None
         os.set_inheritable(fd, False)  # our own children must not hold it open
     except OSError as exc:

@@ -4,11 +4,15 @@ later one is recorded, never raised, so the clean-up runs to its end.
 ``with StopSignals() as stops:`` installs handlers for SIGINT, SIGTERM and SIGHUP in the main
 thread. The first of them raises :class:`Stopped` there (a ``KeyboardInterrupt``, so code that
 handles Ctrl-C handles it, and ``except Exception`` does not swallow it). Every later signal, and
-every signal after :meth:`StopSignals.shield` (call it as the first line of the clean-up), is only
-appended to ``received``: a second (or third) signal 0-0.3 s after the first can no longer raise
+every signal once ``shielded`` is set (the first statement of the clean-up), is only appended
+to ``received``: a second (or third) signal 0-0.3 s after the first can no longer raise
 inside a ``finally``, a thread join or a child's stop, which is how a program loses its report and
 orphans its children. :meth:`StopSignals.interrupt` lets another thread (a watchdog) stop the main
 thread the same way, with a reason instead of a signal.
+
+Once everything is stopped and written, :meth:`StopSignals.ignore` ignores the stop signals for
+the last milliseconds: while the interpreter shuts down, Python puts the default action back for its
+own handlers, and a signal then would end the process with -15 instead of its exit code.
 
 Exit codes follow the shell's convention, 128 + the first signal: 130 for SIGINT, 143 for SIGTERM,
 129 for SIGHUP (:meth:`StopSignals.exit_code`).
@@ -55,8 +59,9 @@ class StopSignals:
         self.signals = tuple(signals)
         self.received: list[int] = []  # every stop signal, in order of arrival
         self.raised: Stopped | None = None
-        self._shielded = False
+        self.shielded = False  # a plain attribute: `stops.shielded = True` takes effect at once
         self._pending_reason: str | None = None
+        self._watchdog_reason = ""
         self._old: dict[int, Any] = {}
 
     # -- life cycle ------------------------------------------------------------------------------
@@ -67,6 +72,13 @@ class StopSignals:
         for s in self.signals:
             self._old[s] = signal.signal(s, self._handle)
         return self
+
+    def ignore(self) -> None:
+        """Ignore the stop signals from now on: call it last, once everything is stopped and written.
+        Python puts the default action back for its own handlers while the interpreter shuts down,
+        and a SIGTERM in that window would end the process with -15 instead of its exit code."""
+        for s in self.signals:
+            signal.signal(s, signal.SIG_IGN)
 
     def restore(self) -> None:
         """Put the previous handlers back (after the clean-up; a signal from here on acts as before)."""
@@ -85,12 +97,10 @@ class StopSignals:
     # -- what the program asks -------------------------------------------------------------------
 
     def shield(self) -> None:
-        """From now on signals are recorded and never raised (the clean-up has begun)."""
-        self._shielded = True
-
-    @property
-    def shielded(self) -> bool:
-        return self._shielded
+        """From now on signals are recorded and never raised (the clean-up has begun). As the first
+        statement of a ``finally``, write ``stops.shielded = True`` instead: a method call is a point
+        where a pending signal's handler can still run (and raise) before the flag is set."""
+        self.shielded = True
 
     @property
     def first(self) -> int | None:
@@ -108,7 +118,7 @@ class StopSignals:
     def interrupt(self, reason: str) -> None:
         """From any thread: raise ``Stopped(None, reason)`` in the main thread (unless it is already
         stopping or shielded). SIGINT must be one of ``signals``: it is the way in."""
-        if self._shielded or self.raised is not None:
+        if self.shielded or self.raised is not None:
             return
         self._pending_reason = reason
         _thread.interrupt_main(signal.SIGINT)
@@ -116,13 +126,16 @@ class StopSignals:
     # -- the handler -----------------------------------------------------------------------------
 
     def _handle(self, signum: int, _frame: FrameType | None) -> None:
+        # Handlers can nest (a second signal's handler runs at any call inside this one), so what
+        # is raised is decided by the first signal recorded, never by the one being handled: a
+        # nested handler that raises first raises the same stop, and aborts this one.
         reason, self._pending_reason = self._pending_reason, None
-        if reason is None or signum != signal.SIGINT:
-            self.received.append(signum)
-            stop = Stopped(signum)
+        if reason is not None and signum == signal.SIGINT:
+            self._watchdog_reason = self._watchdog_reason or reason  # interrupt(): not a signal
         else:
-            stop = Stopped(None, reason)  # interrupt(): not a signal from outside
-        if self._shielded or self.raised is not None:
+            self.received.append(signum)
+        if self.shielded or self.raised is not None:
             return
+        stop = Stopped(self.received[0]) if self.received else Stopped(None, self._watchdog_reason)
         self.raised = stop
         raise stop

@@ -15,7 +15,8 @@ instances). Unsigned frames are rejected and counted, except on a link kind name
 
 Explicit per-Cobot lists (``--api-bind-ports 0,0``: 0 lets the OS choose) override the bases. When
 the sockets are bound a JSON line ``{"event": "ready", ...}`` with every port goes to stdout; on exit
-a JSON line ``{"event": "stopped", ...}`` with the counters.
+a JSON line ``{"event": "stopped", ...}`` with the counters. SIGINT or SIGTERM stops it cleanly; so
+does the end of its launcher's parent pipe (``--parent-fd``, :mod:`shapeshifter.parent_watch`).
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ from typing import Any
 
 from mavlink_dialect.signing import LinkSigning, SigningState, default_state_path
 from mavlink_dialect.signing_key import load_key
+from shapeshifter.parent_watch import watch_parent
 from sitl_models.vehicle.mavlink.link import UdpMavLink
 
 from .config.cli import add_config_arguments
@@ -141,6 +143,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="set a vehicle parameter of every Cobot at boot (as PX4 SITL's startup script), repeatable",
     )
     parser.add_argument("--log-level", default="WARNING", help="logging level (default WARNING)")
+    parser.add_argument(
+        "--parent-fd",
+        type=int,
+        default=None,
+        metavar="FD",
+        help="stop within 2 s once this pipe's write end closes (the launcher's parent pipe; "
+        "default $SHAPESHIFTER_PARENT_FD, set by shapeshifter.children)",
+    )
 
 
 LINK_KINDS = ("api", "gcs")
@@ -331,6 +341,7 @@ def run(args: argparse.Namespace) -> int:
 
     signal.signal(signal.SIGINT, _stop)
     signal.signal(signal.SIGTERM, _stop)
+    watch_parent(args.parent_fd, program="shapeshifter sitl")  # after the handlers: SIGTERM stops cleanly
     print(json.dumps(describe(vehicles, args)), flush=True)
     periodic = None
     if args.stats_interval > 0.0:

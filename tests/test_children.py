@@ -22,7 +22,7 @@ import pytest
 
 from shapeshifter import children
 from shapeshifter.children import Child, spawn, stop_all
-from shapeshifter.parent_watch import ENV, fd_from_env
+from shapeshifter.parent_watch import ENV, PID_ENV, fd_from_env, watch_parent
 
 ROOT = Path(__file__).resolve().parents[1]
 PY = sys.executable
@@ -145,15 +145,28 @@ def test_the_parent_pipe_is_passed_and_the_environment_cleaned() -> None:
         assert stat.S_ISFIFO(mode)
     finally:
         child.stop()
-    env = {ENV: "7"}
+    env = {ENV: "7", PID_ENV: str(os.getppid())}
     assert fd_from_env(env) == 7
-    assert ENV not in env  # a grandchild does not inherit a descriptor number that is not its own
+    assert env == {}  # a grandchild does not inherit a descriptor number that is not its own
+    # inherited from an ancestor that is alive but not our parent: not ours
+    assert fd_from_env({ENV: "7", PID_ENV: str(os.getpid())}) is None
     none = spawn([PY, "-c", f"import os; print(os.environ.get('{ENV}'))"], parent_pipe=False,
                  stdout=subprocess.PIPE, text=True)  # fmt: skip
     try:
         assert read_line(none.proc) == "None\n"
     finally:
         none.stop()
+
+
+def test_only_the_read_end_of_a_pipe_is_watched(tmp_path: Path) -> None:
+    read_fd, write_fd = os.pipe()
+    with (tmp_path / "file").open("w") as f:
+        try:
+            assert watch_parent(f.fileno(), program="test") is None  # a file
+            assert watch_parent(write_fd, program="test") is None  # the write end
+        finally:
+            os.close(read_fd)
+            os.close(write_fd)
 
 
 # -- the parent dies: a middle process spawns the child, the test SIGKILLs the middle one --------
@@ -196,9 +209,12 @@ def _kill_middle_and_wait(middle: subprocess.Popen[str], grand: int) -> bool:
     try:
         time.sleep(0.5)  # the thread that called spawn() is long gone by now
         assert alive(grand), "the child died with the thread that spawned it"
+        t0 = time.monotonic()
         middle.send_signal(signal.SIGKILL)
         middle.wait(10)
-        return wait_for(lambda: not alive(grand), cap_s=20.0)
+        gone = wait_for(lambda: not alive(grand), cap_s=20.0)
+        print(f"\nchild gone {time.monotonic() - t0:.2f} s after its parent's SIGKILL")
+        return gone
     finally:
         if alive(grand):
             os.kill(grand, signal.SIGKILL)

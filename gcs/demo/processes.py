@@ -1,19 +1,19 @@
-"""The demo's child processes: each in its own process group, all stopped together.
+"""The demo's child processes: started by the one launcher, logged, waited for, stopped together.
 
-``ChildProcesses.start(name, argv, ready)`` runs ``argv`` with ``start_new_session=True`` (its own
-session and process group, so a terminal's Ctrl-C reaches only the demo, which then stops the
-children in order), merges its stdout and stderr into ``<log_dir>/<name>.log`` through a reader
-thread, and waits until a line satisfies ``ready`` (or the process exits, or the timeout passes:
-:class:`ChildError` with the log's tail). ``stop_all()`` -- call it in a ``finally`` -- sends
-SIGTERM to every group (last started first), waits, then SIGKILLs what is left of each group,
-including grandchildren; it is idempotent and never raises for a process that is already gone.
+``ChildProcesses.start(name, argv, ready)`` starts ``argv`` with :func:`shapeshifter.children.spawn`
+(its own session and process group, so a terminal's Ctrl-C reaches only the demo, which then stops
+the children in order; gone within 2 s if the demo itself dies), merges its stdout and stderr into
+``<log_dir>/<name>.log`` through a reader thread, and waits until a line satisfies ``ready`` (or
+the process exits, or the timeout passes: :class:`ChildError` with the log's tail). A child is in
+``children`` from the moment it is forked, also when ``start`` is interrupted while it waits.
+``stop_all()`` -- call it in a ``finally`` -- stops every group on one grace period (SIGTERM, last
+started first; SIGKILL for what is left, grandchildren included); it is idempotent and never raises
+for a process that is already gone.
 """
 
 from __future__ import annotations
 
-import contextlib
 import os
-import signal
 import subprocess
 import threading
 import time
@@ -23,6 +23,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO
 
+from shapeshifter import children as launcher
+
 
 class ChildError(RuntimeError):
     """A child did not start or died early; the message carries the tail of its output."""
@@ -31,23 +33,34 @@ class ChildError(RuntimeError):
 @dataclass(slots=True)
 class Child:
     name: str
-    argv: list[str]
-    proc: subprocess.Popen[str]
+    process: launcher.Child
     log_path: Path | None
     lines: deque[str] = field(default_factory=lambda: deque(maxlen=400))
     ready_line: str = ""
-    exit_code: int | None = None
-    killed: bool = False  # needed SIGKILL after the grace period
+    exit_code: int | None = None  # set by stop_all
+
+    @property
+    def argv(self) -> list[str]:
+        return self.process.argv
 
     @property
     def pid(self) -> int:
-        return self.proc.pid
+        return self.process.pid
+
+    @property
+    def killed(self) -> bool:
+        """It needed SIGKILL after the grace period."""
+        return self.process.killed
 
     def tail(self, n: int = 15) -> str:
         return "".join(list(self.lines)[-n:])
 
     def running(self) -> bool:
-        return self.proc.poll() is None
+        return self.process.running()
+
+    def returncode(self) -> int | None:
+        """Its exit code once it exited (negative: the signal), read without reaping it."""
+        return self.process.exit_code()
 
 
 def _pump(child: Child, stream: IO[str], log: IO[str] | None, cond: threading.Condition) -> None:
@@ -66,16 +79,6 @@ def _pump(child: Child, stream: IO[str], log: IO[str] | None, cond: threading.Co
             cond.notify_all()
         if log is not None:
             log.close()
-
-
-def _group_alive(pgid: int) -> bool:
-    try:
-        os.killpg(pgid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
 
 
 class ChildProcesses:
@@ -102,28 +105,37 @@ class ChildProcesses:
             self.log_dir.mkdir(parents=True, exist_ok=True)
             log_path = self.log_dir / f"{name}.log"
             log = log_path.open("w", encoding="utf-8")
+        started: list[Child] = []
+
+        def on_start(process: launcher.Child) -> None:  # on the launcher thread, right after fork
+            child = Child(name, process, log_path)
+            self.children.append(child)
+            started.append(child)
+            assert process.proc.stdout is not None
+            threading.Thread(
+                target=_pump,
+                args=(child, process.proc.stdout, log, self._cond),
+                name=f"{name}-out",
+                daemon=True,
+            ).start()
+
         try:
-            proc = subprocess.Popen(
-                list(argv),
+            launcher.spawn(
+                argv,
+                name=name,
                 cwd=self.cwd,
-                stdin=subprocess.DEVNULL,
+                env={**os.environ, "PYTHONUNBUFFERED": "1", **(env or {})},
                 stdout=subprocess.PIPE,
                 stderr=subprocess.STDOUT,
                 text=True,
                 bufsize=1,
-                start_new_session=True,
-                env={**os.environ, "PYTHONUNBUFFERED": "1", **(env or {})},
+                on_start=on_start,
             )
-        except OSError as exc:
+        except launcher.SpawnError as exc:
             if log is not None:
                 log.close()
-            raise ChildError(f"{name}: cannot start {argv[0]}: {exc}") from exc
-        child = Child(name, list(argv), proc, log_path)
-        self.children.append(child)
-        assert proc.stdout is not None
-        threading.Thread(
-            target=_pump, args=(child, proc.stdout, log, self._cond), name=f"{name}-out", daemon=True
-        ).start()
+            raise ChildError(str(exc)) from exc
+        child = started[0]
         deadline = time.monotonic() + timeout_s
         seen = 0
         with self._cond:
@@ -134,11 +146,10 @@ class ChildProcesses:
                         child.ready_line = line
                         return child
                 seen = len(lines)
-                if proc.poll() is not None:
+                code = child.returncode()
+                if code is not None:
                     self._cond.wait(0.2)  # let the reader drain the last lines
-                    raise ChildError(
-                        f"{name} exited with code {proc.returncode} before it was ready:\n{child.tail()}"
-                    )
+                    raise ChildError(f"{name} exited with code {code} before it was ready:\n{child.tail()}")
                 remaining = deadline - time.monotonic()
                 if remaining <= 0:
                     raise ChildError(f"{name} not ready after {timeout_s:.0f} s:\n{child.tail()}")
@@ -153,28 +164,9 @@ class ChildProcesses:
 
     def stop_all(self, grace_s: float = 8.0) -> None:
         """SIGTERM each group (newest first), wait up to ``grace_s``, SIGKILL the rest; reap all."""
-        for child in reversed(self.children):
-            if child.exit_code is not None:
-                continue
-            if child.running():
-                with contextlib.suppress(ProcessLookupError):
-                    os.killpg(child.pid, signal.SIGTERM)
-        deadline = time.monotonic() + grace_s
-        for child in reversed(self.children):
-            if child.exit_code is not None:
-                continue
-            try:
-                child.proc.wait(timeout=max(0.0, deadline - time.monotonic()))
-            except subprocess.TimeoutExpired:
-                child.killed = True
-                with contextlib.suppress(ProcessLookupError):
-                    os.killpg(child.pid, signal.SIGKILL)
-                child.proc.wait(timeout=5.0)
-            # Whatever the leader left behind in its group goes too.
-            if _group_alive(child.pid):
-                with contextlib.suppress(ProcessLookupError):
-                    os.killpg(child.pid, signal.SIGKILL)
-            child.exit_code = child.proc.returncode
+        launcher.stop_all([c.process for c in self.children], grace_s=grace_s)
+        for child in self.children:
+            child.exit_code = child.process.proc.returncode
 
     def __enter__(self) -> ChildProcesses:
         return self

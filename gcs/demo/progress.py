@@ -3,9 +3,10 @@
 :class:`Progress` keeps one tqdm bar on vehicle time (the SITL runs faster than real time, so the
 bar's rate is the real-time factor) with the current phase as its postfix, and prints one line per
 phase above the bar (``line``). Its thread also watches the run: when a child process exits or the
-wall-time limit passes it records why (``abort_reason``) and interrupts the main thread
-(``_thread.interrupt_main``: a KeyboardInterrupt there), so a mission never waits out its step
-timeouts against a dead SITL.
+wall-time limit passes it records why (``abort_reason``) and calls ``on_abort(reason)`` (the demo's
+:meth:`shapeshifter.stop_signals.StopSignals.interrupt`: a ``Stopped`` raised in the main thread;
+default ``_thread.interrupt_main``), so a mission never waits out its step timeouts against a dead
+SITL.
 """
 
 from __future__ import annotations
@@ -32,9 +33,11 @@ class Progress:
         check: Callable[[], str | None] | None = None,
         wall_limit_s: float | None = None,
         period_s: float = 0.25,
+        on_abort: Callable[[str], None] | None = None,
     ) -> None:
         self.session = session
         self.check = check
+        self.on_abort = on_abort or (lambda _reason: _thread.interrupt_main())
         self.wall_limit_s = wall_limit_s
         self.period_s = period_s
         self.phase = "starting"
@@ -77,7 +80,7 @@ class Progress:
                 reason = f"wall-time limit of {self.wall_limit_s:.0f} s reached"
             if reason is not None:
                 self.abort_reason = reason
-                _thread.interrupt_main()
+                self.on_abort(reason)
                 return
             self._update(elapsed)
 

@@ -86,7 +86,11 @@ class MissionMeta:
     vehicle_s: float
     outputs: Mapping[str, str] = field(default_factory=dict)
     processes: Mapping[str, Any] = field(default_factory=dict)  # exit codes, SITL loop counters
-    interrupted: bool = False
+    interrupted: bool = False  # a stop signal (or the watchdog) ended it before its end
+    stop_reason: str = ""  # why it stopped before its end: the first signal, the watchdog, a failure
+    signals: tuple[str, ...] = ()  # every stop signal received, in order (later ones: in the clean-up)
+    exit_code: int = 0  # the demo's exit code (docs/demo.md)
+    cleanup_errors: tuple[str, ...] = ()  # clean-up steps that raised (the rest still ran)
 
 
 def _dist(a: Vec3, b: Vec3) -> float:
@@ -222,6 +226,18 @@ def _yes(flag: Any) -> str:
     return "yes" if flag else "**no**"
 
 
+def _stopped(meta: Mapping[str, Any]) -> str:
+    """' **Interrupted**: why (signals ...; exit code N).' or ''."""
+    if not meta.get("interrupted"):
+        return ""
+    why = meta.get("stop_reason") or ""
+    signals = meta.get("signals") or ()
+    extra = [f"signals received: {', '.join(signals)}"] if signals else []
+    if "exit_code" in meta:
+        extra.append(f"exit code {meta['exit_code']}")
+    return f" **Interrupted**{': ' + why if why else ''}{' (' + '; '.join(extra) + ')' if extra else ''}."
+
+
 def render_markdown(report: Mapping[str, Any]) -> str:
     meta, s, model = report["meta"], report["summary"], report.get("model") or {}
     lines = [
@@ -229,7 +245,7 @@ def render_markdown(report: Mapping[str, Any]) -> str:
         "",
         f"{meta['world'].capitalize()}, terrain `{meta['terrain']}`, seed {meta['seed']}, started "
         f"{meta['started_utc']}. Wall time {_f(meta['wall_s'])} s for {_f(meta['vehicle_s'])} s of "
-        f"vehicle time.{' **Interrupted.**' if meta.get('interrupted') else ''}",
+        f"vehicle time.{_stopped(meta)}",
         "",
         f"**{'Completed' if s['ok'] else 'FAILED'}**: {s['phases_ok']} of {s['phases']} phases ok.",
         "",

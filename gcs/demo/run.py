@@ -7,34 +7,36 @@ free UDP ports, each in its own process group, plus a headless GCS in this proce
 mission file ``gcs/missions/titan_demo.toml`` phase by phase (survey, dock, roll, undock, return),
 measures each phase (:mod:`gcs.demo.meter`) and writes ``mission_report.json`` and
 ``mission_report.md`` (:mod:`gcs.demo.report`) into ``--out``, with the children's output in
-``--out/logs``. Every process it started is stopped at the end: on success, on a failed phase, on
-Ctrl-C (SIGINT), SIGTERM or SIGHUP. Exit code 0 when every phase passed, 1 when one failed, 2 for
-bad options or a start-up failure, 130 when interrupted.
+``--out/logs``. Every process it started is stopped at the end and the report written: on success,
+on a failed phase, on SIGINT (Ctrl-C), SIGTERM or SIGHUP at any moment once it has started a
+process -- also a second or third signal during the clean-up, which is recorded, never raised
+(:mod:`shapeshifter.stop_signals`, :mod:`gcs.demo.ending`). If the demo itself is SIGKILLed, its
+children end on their own within 2 s (:mod:`shapeshifter.children`). Exit code 0 when every phase
+passed, 1 when one failed (or the watchdog stopped it), 2 for bad options or a start-up failure,
+128 + the first stop signal when one arrived: 130 SIGINT, 143 SIGTERM, 129 SIGHUP.
 """
 
 from __future__ import annotations
 
 import argparse
-import contextlib
 import datetime as dt
 import math
-import signal
 import sys
 import time
-import traceback
 from pathlib import Path
-from types import FrameType
 from typing import Any
 
 from gcs.app import GcsOptions, open_gcs
 from gcs.fleet.events import Kind, Level
 from gcs.fleet.fleet import Fleet
-from gcs.link.udp import LinkError
-from gcs.operator.mission_file import MissionError, StepResult, run_mission
+from gcs.operator.mission_file import Mission, MissionError, Step, StepResult, run_mission
 from gcs.session.session import GcsSession
+from shapeshifter.stop_signals import StopSignals, signal_name
+from sitl_models.config import SimConfig
 from sitl_models.config.cli import add_config_arguments
 from sitl_models.config.loader import ConfigError, load_config
 
+from .ending import RunState, clean_up, outcome_of
 from .energy import model_figures
 from .launch import ROOT, SYSIDS, TERRAIN, process_info, start_children
 from .meter import PhaseMeter
@@ -42,10 +44,6 @@ from .mission import estimate_vehicle_s, fit_mission, load_demo_mission, phase_i
 from .processes import ChildError, ChildProcesses
 from .progress import Progress
 from .report import MissionMeta, PhaseRecord, build_report, summarise, write_report
-
-
-class _TerminatedError(Exception):
-    """SIGTERM or SIGHUP: stop like on Ctrl-C."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -96,126 +94,38 @@ def run(args: argparse.Namespace) -> int:
         return 2
     plan = phases(mission)
     total_s = estimate_vehicle_s(args.roll_distance_m, args.roll_rate_rad_s, cfg.pair.cylinder_radius_m)
-    children = ChildProcesses(log_dir=out / "logs", cwd=ROOT)
-    session: GcsSession | None = None
-    meter: PhaseMeter | None = None
-    progress: Progress | None = None
-    records: list[PhaseRecord] = []
-    current: tuple[str, float] | None = None  # (phase key, wall time it began) while a phase runs
-    code = 0
-    interrupted = False
-    setup_error = ""
-
-    def _on_signal(signum: int, _frame: FrameType | None) -> None:
-        raise _TerminatedError(signal.Signals(signum).name)
-
-    old = {s: signal.signal(s, _on_signal) for s in (signal.SIGTERM, signal.SIGHUP)}
-    old[signal.SIGINT] = signal.getsignal(signal.SIGINT)
-    say = print
+    # Installed for good: after the clean-up began, every signal is recorded, also once the report
+    # is written (a handler put back then would turn a late SIGTERM into exit code -15).
+    stops = StopSignals().install()
+    st = RunState(out, ChildProcesses(log_dir=out / "logs", cwd=ROOT), stops)
+    outcome: BaseException | None = None
     try:
-        session = open_gcs(
-            cfg,
-            GcsOptions(
-                connect="udpin:127.0.0.1:0",
-                save_rrd=out / "mission.rrd",
-                tlog=out / "mission.tlog",
-                viewer="none",
-                terrain=TERRAIN,
-                cobots=SYSIDS,
-            ),
-        )
-        say(f"demo: GCS on udp 127.0.0.1:{session.link.local_address[1]}, recording into {out}/", flush=True)
-        start_children(children, args, session.link.local_address[1], out, sim_limit_s=4.0 * total_s + 300.0)
-        for child in children.children:
-            say(f"demo: started {child.name} (pid {child.pid}, own process group)", flush=True)
-        if not session.wait_for_cobots(SYSIDS, timeout_s=60.0):
-            raise ChildError("no heartbeat from both Cobots within 60 s (see logs/sitl.log)")
-        # Heartbeats come before the first tick; with a cold numba cache the first tick compiles
-        # the physics (10-40 s on this machine), and commands sent meanwhile would time out.
-        say("demo: waiting for the SITL's clock to run (the first run after a physics change "
-            "compiles it with numba: 10-40 s)", flush=True)  # fmt: skip
-        if not session.wait_until(lambda f: f.t_vehicle_s > 0.5, math.inf, wall_timeout_s=240.0):
-            raise ChildError("the SITL's clock did not start within 240 s (see logs/sitl.log)")
-        say(f"demo: SITL clock running {time.monotonic() - wall0:.1f} s after the start", flush=True)
-        if not session.wait_until(_energy_known, 5.0, wall_timeout_s=20.0):
-            say("demo: no SHAPESHIFTER_ENERGY_STATUS yet; energy from BATTERY_STATUS", file=sys.stderr)
-
-        def check() -> str | None:
-            dead = children.check_alive()
-            if dead is not None:
-                return f"{dead.name} exited with code {dead.proc.returncode}:\n{dead.tail(8)}"
-            return None
-
-        progress = Progress(session, total_s, not args.no_progress, check, args.wall_limit_s).start()
-        meter = PhaseMeter(session, SYSIDS).start()
-        for i, (key, steps) in enumerate(plan):
-            info = phase_info(key)
-            progress.phase = f"{i + 1}/{len(plan)} {key}"
-            current = (key, time.time())
-            session.operator_event(Kind.OPERATOR, Level.INFO, f"demo phase {i + 1}/{len(plan)} {key}: begin")
-            meter.begin(key)
-            result = run_mission(session, mission, steps=steps)
-            why = _failure(result.steps, len(steps), session, current[1])
-            rec = meter.finish(
-                info.title,
-                info.kind,
-                not why,
-                why,
-                [r.line() for r in result.steps],
-                args.roll_distance_m if info.kind == "roll" else math.nan,
-            )
-            current = None
-            records.append(rec)
-            session.operator_event(
-                Kind.OPERATOR,
-                Level.INFO if rec.ok else Level.ERROR,
-                f"demo phase {i + 1}/{len(plan)} {key}: {'ok' if rec.ok else 'FAILED: ' + rec.reason}",
-            )
-            progress.line(_phase_line(i + 1, len(plan), rec))
-            if why:
-                code = 1
-                break
-        progress.finished = True
-    except (KeyboardInterrupt, _TerminatedError) as exc:
-        interrupted = True
-        reason = (progress.abort_reason if progress is not None else "") or (
-            "interrupted by SIGINT (Ctrl-C)" if isinstance(exc, KeyboardInterrupt) else f"stopped by {exc}"
-        )
-        code = 1 if progress is not None and progress.abort_reason else 130
-        setup_error = reason
-    except (ChildError, LinkError, OSError) as exc:
-        code = 2
-        setup_error = str(exc)
-    except Exception as exc:  # a bug: still stop everything and write what was measured
-        code = 1
-        setup_error = f"{type(exc).__name__}: {exc} (traceback in logs/demo_error.txt)"
-        with contextlib.suppress(OSError):
-            (out / "logs").mkdir(parents=True, exist_ok=True)
-            (out / "logs" / "demo_error.txt").write_text(traceback.format_exc())
+        _fly(st, args, cfg, mission, plan, total_s, wall0)
+    except BaseException as exc:  # classified below, where no signal can raise any more
+        outcome = exc
     finally:
-        signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C must not skip the clean-up
-        if progress is not None:
-            progress.stop()
-        if meter is not None and current is not None:
-            info = phase_info(current[0])
-            with contextlib.suppress(RuntimeError):  # interrupted inside finish: already closed
-                records.append(meter.finish(info.title, info.kind, False, setup_error or "interrupted"))
-        if meter is not None:
-            meter.stop()
-        children.stop_all()
-        vehicle_s = session.fleet.t_vehicle_s if session is not None else 0.0
-        if session is not None:
-            session.close()
-        for s, h in old.items():
-            signal.signal(s, h)
-    if setup_error:
-        say(f"demo: {setup_error}", file=sys.stderr, flush=True)
+        stops.shielded = True  # first: a plain store, no call before it where a handler could raise
+    code, reason = outcome_of(st, outcome)
+    clean_up(st, reason)
+    vehicle_s = st.session.fleet.t_vehicle_s if st.session is not None else 0.0
+    if stops.received:  # a stop signal at any moment, also during the clean-up, sets the exit code
+        code = 128 + stops.received[0]
+        first = signal_name(stops.received[0])
+        if not reason:
+            reason = f"{first} during the clean-up (all phases had ended)"
+        elif first not in reason:
+            reason += f" (then {first})"
+    if reason:
+        st.say(f"demo: {reason}", err=True)
+    if len(stops.received) > 1:
+        st.say(f"demo: signals during the clean-up (recorded, not raised): {', '.join(stops.names()[1:])}")
+    records = st.records
     done = {r.key for r in records}
-    stopped_before = bool(setup_error) and (not records or records[-1].ok)  # between two phases
+    stopped_before = bool(reason) and (not records or records[-1].ok)  # between two phases
     for key, _steps in plan:
         if key not in done:
             info = phase_info(key)
-            why = f"not run ({setup_error})" if stopped_before else "not run"
+            why = f"not run ({reason})" if stopped_before else "not run"
             stopped_before = False
             records.append(PhaseRecord(key, info.title, info.kind, False, why, ran=False))
     meta = MissionMeta(
@@ -233,22 +143,107 @@ def run(args: argparse.Namespace) -> int:
             "tlog": str(out / "mission.tlog"),
             "logs": str(out / "logs"),
         },
-        processes=process_info(children, out),
-        interrupted=interrupted,
+        processes=process_info(st.children, out),
+        interrupted=isinstance(outcome, KeyboardInterrupt) or bool(stops.received),
+        stop_reason=reason,
+        signals=tuple(stops.names()),
+        exit_code=code,
+        cleanup_errors=tuple(st.cleanup_errors),
     )
     roll = next((r for r in records if r.kind == "roll" and r.ran), None)
     model = model_figures(cfg, summarise(records, args.roll_distance_m), roll, TERRAIN)
     report = build_report(meta, records, model)
     paths = write_report(out, report)
     s = report["summary"]
-    say(
+    st.say(
         f"demo: {'completed' if s['ok'] else 'FAILED'} in {meta.wall_s:.0f} s wall "
         f"({meta.vehicle_s:.0f} s vehicle); rolled {_num(s['rolled_m'])} m of {args.roll_distance_m:g}; "
         f"J/m per Cobot rolling {_num(s['rolling_J_per_m_per_cobot'])}, flying "
-        f"{_num(s['flying_J_per_m_per_cobot'])}; report {paths[1]}",
-        flush=True,
+        f"{_num(s['flying_J_per_m_per_cobot'])}; report {paths[1]}"
     )
+    stops.ignore()  # all done: a signal while the interpreter exits must not turn `code` into -15
     return code
+
+
+def _fly(
+    st: RunState,
+    args: argparse.Namespace,
+    cfg: SimConfig,
+    mission: Mission,
+    plan: list[tuple[str, tuple[Step, ...]]],
+    total_s: float,
+    wall0: float,
+) -> None:
+    """Start the GCS and the children, then fly the phases; raises whatever stops the run."""
+    children, say = st.children, st.say
+    st.session = session = open_gcs(
+        cfg,
+        GcsOptions(
+            connect="udpin:127.0.0.1:0",
+            save_rrd=st.out / "mission.rrd",
+            tlog=st.out / "mission.tlog",
+            viewer="none",
+            terrain=TERRAIN,
+            cobots=SYSIDS,
+        ),
+    )
+    say(f"demo: GCS on udp 127.0.0.1:{session.link.local_address[1]}, recording into {st.out}/")
+    start_children(children, args, session.link.local_address[1], st.out, sim_limit_s=4.0 * total_s + 300.0)
+    for child in children.children:
+        say(f"demo: started {child.name} (pid {child.pid}, own process group)")
+    if not session.wait_for_cobots(SYSIDS, timeout_s=60.0):
+        raise ChildError("no heartbeat from both Cobots within 60 s (see logs/sitl.log)")
+    # Heartbeats come before the first tick; with a cold numba cache the first tick compiles
+    # the physics (10-40 s on this machine), and commands sent meanwhile would time out.
+    say("demo: waiting for the SITL's clock to run (the first run after a physics change "
+        "compiles it with numba: 10-40 s)")  # fmt: skip
+    if not session.wait_until(lambda f: f.t_vehicle_s > 0.5, math.inf, wall_timeout_s=240.0):
+        raise ChildError("the SITL's clock did not start within 240 s (see logs/sitl.log)")
+    say(f"demo: SITL clock running {time.monotonic() - wall0:.1f} s after the start")
+    if not session.wait_until(_energy_known, 5.0, wall_timeout_s=20.0):
+        say("demo: no SHAPESHIFTER_ENERGY_STATUS yet; energy from BATTERY_STATUS", err=True)
+
+    def check() -> str | None:
+        dead = children.check_alive()
+        if dead is not None:
+            return f"{dead.name} exited with code {dead.returncode()}:\n{dead.tail(8)}"
+        return None
+
+    progress = Progress(
+        session, total_s, not args.no_progress, check, args.wall_limit_s, on_abort=st.stops.interrupt
+    )
+    st.progress = progress.start()
+    st.meter = meter = PhaseMeter(session, SYSIDS).start()
+    for i, (key, steps) in enumerate(plan):
+        if st.stops.raised is not None:  # a stop that some library code swallowed
+            raise st.stops.raised
+        info = phase_info(key)
+        progress.phase = f"{i + 1}/{len(plan)} {key}"
+        st.current = (key, time.time())
+        session.operator_event(Kind.OPERATOR, Level.INFO, f"demo phase {i + 1}/{len(plan)} {key}: begin")
+        meter.begin(key)
+        result = run_mission(session, mission, steps=steps)
+        why = _failure(result.steps, len(steps), session, st.current[1])
+        rec = meter.finish(
+            info.title,
+            info.kind,
+            not why,
+            why,
+            [r.line() for r in result.steps],
+            args.roll_distance_m if info.kind == "roll" else math.nan,
+        )
+        st.current = None
+        st.records.append(rec)
+        session.operator_event(
+            Kind.OPERATOR,
+            Level.INFO if rec.ok else Level.ERROR,
+            f"demo phase {i + 1}/{len(plan)} {key}: {'ok' if rec.ok else 'FAILED: ' + rec.reason}",
+        )
+        progress.line(_phase_line(i + 1, len(plan), rec))
+        if why:
+            st.failed = True
+            return
+    progress.finished = True
 
 
 def _num(x: Any) -> str:

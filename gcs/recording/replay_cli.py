@@ -72,7 +72,7 @@ def run(args: argparse.Namespace) -> int:
         if viewer.web_url:
             print(f"web viewer: {viewer.web_url}  (Ctrl-C to stop)")
         try:
-            while viewer.proc.poll() is None:
+            while viewer.running():
                 time.sleep(0.5)
         except KeyboardInterrupt:
             pass

@@ -1,13 +1,19 @@
 """Where the recording goes: an ``.rrd`` file, a native viewer, or rerun's web viewer on loopback.
 
-A viewer is always a child process in its own process group (``start_new_session``), so that
-``ViewerProcess.stop()`` ends it and everything it started (SIGTERM, then SIGKILL after 3 s). The
-web viewer is ``rerun --serve-web --bind 127.0.0.1``: its gRPC proxy buffers the data for viewers
-that connect late, and its HTTP server serves the web viewer that ships in rerun's wheel.
+A viewer is a child process started by the one launcher (:func:`shapeshifter.children.spawn`): its
+own process group, so that ``ViewerProcess.stop()`` ends it and everything it started (SIGTERM, then
+SIGKILL after 3 s), and on Linux SIGKILLed by the kernel when the GCS dies (``PR_SET_PDEATHSIG``;
+the viewer cannot watch the launcher's parent pipe, so on other systems it outlives a SIGKILLed
+GCS). It is the rerun binary itself (``rerun_cli/rerun`` in rerun's wheel), not the ``rerun``
+console script: that is a Python wrapper that runs the binary as its own child, and a death signal
+would end only the wrapper. The web viewer is ``rerun --serve-web --bind 127.0.0.1``: its gRPC proxy
+buffers the data for viewers that connect late, and its HTTP server serves the web viewer that ships
+in rerun's wheel.
 """
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import shutil
 import signal
@@ -22,6 +28,8 @@ from pathlib import Path
 import rerun as rr
 import rerun.blueprint as rrb
 
+from shapeshifter.children import Child, SpawnError, spawn
+
 
 class ViewerError(RuntimeError):
     """The viewer could not be started; the message says why and what to try."""
@@ -34,7 +42,16 @@ def free_tcp_port(host: str = "127.0.0.1") -> int:
 
 
 def rerun_executable() -> str:
-    """The ``rerun`` CLI beside this interpreter (the venv's), else the one on PATH."""
+    """The rerun viewer binary: ``$RERUN_CLI_PATH``, else the one in rerun's wheel (``rerun_cli/``),
+    else the ``rerun`` command beside this interpreter or on PATH."""
+    override = os.environ.get("RERUN_CLI_PATH")
+    if override:
+        return override
+    spec = importlib.util.find_spec("rerun_cli")
+    if spec is not None and spec.origin is not None:
+        binary = Path(spec.origin).with_name("rerun")
+        if binary.is_file() and os.access(binary, os.X_OK):
+            return str(binary)
     beside = Path(sys.executable).with_name("rerun")
     if beside.exists():
         return str(beside)
@@ -44,11 +61,26 @@ def rerun_executable() -> str:
     return found
 
 
-def _wait_for_port(host: str, port: int, proc: subprocess.Popen[bytes], timeout_s: float) -> None:
+def _start(cmd: list[str], stderr: int) -> Child:
+    try:
+        return spawn(
+            cmd,
+            name="rerun",
+            stdout=subprocess.DEVNULL,
+            stderr=stderr,
+            death_signal=signal.SIGKILL,  # gone at once with the GCS: nothing of it to save
+            parent_pipe=False,  # the binary would not read it
+        )
+    except SpawnError as exc:
+        raise ViewerError(str(exc)) from exc
+
+
+def _wait_for_port(host: str, port: int, child: Child, timeout_s: float) -> None:
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
-        if proc.poll() is not None:
-            raise ViewerError(f"rerun exited with code {proc.returncode} before listening on {host}:{port}")
+        code = child.exit_code()
+        if code is not None:
+            raise ViewerError(f"rerun exited with code {code} before listening on {host}:{port}")
         with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
             s.settimeout(0.2)
             if s.connect_ex((host, port)) == 0:
@@ -61,26 +93,21 @@ def _wait_for_port(host: str, port: int, proc: subprocess.Popen[bytes], timeout_
 class ViewerProcess:
     """A rerun child process: the gRPC URL to log to and, for the web viewer, the page to open."""
 
-    proc: subprocess.Popen[bytes]
+    child: Child
     grpc_url: str
     web_url: str | None = None
 
+    @property
+    def proc(self) -> subprocess.Popen[bytes]:
+        proc: subprocess.Popen[bytes] = self.child.proc
+        return proc
+
+    def running(self) -> bool:
+        return self.child.running()
+
     def stop(self, timeout_s: float = 3.0) -> None:
-        """Stop the viewer's whole process group; idempotent."""
-        if self.proc.poll() is not None:
-            return
-        try:
-            os.killpg(self.proc.pid, signal.SIGTERM)
-        except ProcessLookupError:
-            return
-        try:
-            self.proc.wait(timeout=timeout_s)
-        except subprocess.TimeoutExpired:
-            try:
-                os.killpg(self.proc.pid, signal.SIGKILL)
-            except ProcessLookupError:
-                return
-            self.proc.wait(timeout=timeout_s)
+        """Stop the viewer's whole process group (SIGTERM, SIGKILL after ``timeout_s``); idempotent."""
+        self.child.stop(grace_s=timeout_s, kill_wait_s=timeout_s)
 
 
 def _grpc_url(port: int) -> str:
@@ -103,11 +130,11 @@ def serve_web(grpc_port: int = 0, web_port: int = 0, timeout_s: float = 20.0) ->
         "--server-memory-limit",
         "1GiB",
     ]
-    proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    viewer = ViewerProcess(proc, _grpc_url(grpc_port))
+    child = _start(cmd, subprocess.DEVNULL)
+    viewer = ViewerProcess(child, _grpc_url(grpc_port))
     try:
-        _wait_for_port("127.0.0.1", grpc_port, proc, timeout_s)
-        _wait_for_port("127.0.0.1", web_port, proc, timeout_s)
+        _wait_for_port("127.0.0.1", grpc_port, child, timeout_s)
+        _wait_for_port("127.0.0.1", web_port, child, timeout_s)
     except ViewerError:
         viewer.stop()
         raise
@@ -128,10 +155,10 @@ def spawn_native(grpc_port: int = 0, timeout_s: float = 20.0) -> ViewerProcess:
         "25%",
         "--expect-data-soon",
     ]
-    proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    viewer = ViewerProcess(proc, _grpc_url(grpc_port))
+    child = _start(cmd, subprocess.DEVNULL)
+    viewer = ViewerProcess(child, _grpc_url(grpc_port))
     try:
-        _wait_for_port("127.0.0.1", grpc_port, proc, timeout_s)
+        _wait_for_port("127.0.0.1", grpc_port, child, timeout_s)
     except ViewerError as exc:
         viewer.stop()
         raise ViewerError(f"{exc}; without a display use --save FILE.rrd or --serve-web") from None

@@ -1,0 +1,205 @@
+"""``shapeshifter demo`` under stop signals and SIGKILL, against the real processes.
+
+Each test runs the real demo as a subprocess (SITL and companion as its children, the GCS in its
+process), sends SIGINT / SIGTERM / SIGHUP at a moment of the run -- during the start-up, inside a
+phase, at a phase boundary -- and more of them 0, 0.1 or 0.3 s later, while the first one's clean-up
+runs. Every run must end with the exit code of its first signal (128 + N), a report that names the
+reason and every signal received, and no process left: every process that carries the run's tag in
+its environment (the demo passes its environment to its children) is gone, found through /proc, not
+through the process tree, so an orphan reparented to init counts too. SIGKILL of the demo: the
+children are gone on their own (death signal, parent pipe), polled with a wall cap; the time it took
+is printed (``-s``), never asserted.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+import uuid
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+TAG = "SHAPESHIFTER_TEST_RUN"
+CLOCK = "demo: SITL clock running"
+GCS_UP = "demo: GCS on udp"
+pytestmark = [pytest.mark.slow, pytest.mark.sitl, pytest.mark.timeout(400)]
+
+
+def tagged(tag: str) -> list[int]:
+    """Live (not zombie) processes whose environment holds ``TAG=tag``."""
+    needle = f"{TAG}={tag}".encode()
+    found = []
+    for d in Path("/proc").iterdir():
+        if not d.name.isdigit():
+            continue
+        try:
+            if needle not in (d / "environ").read_bytes().split(b"\0"):
+                continue
+            state = (d / "stat").read_text().rsplit(")", 1)[1].split()[0]
+        except OSError:
+            continue
+        if state != "Z":
+            found.append(int(d.name))
+    return found
+
+
+def wait_gone(tag: str, cap_s: float) -> tuple[list[int], float]:
+    """Poll until no tagged process is left (or ``cap_s``); (what is left, seconds it took)."""
+    t0 = time.monotonic()
+    left = tagged(tag)
+    while left and time.monotonic() - t0 < cap_s:
+        time.sleep(0.02)
+        left = tagged(tag)
+    return left, time.monotonic() - t0
+
+
+@dataclass
+class Demo:
+    proc: subprocess.Popen[str]
+    out: Path
+    tag: str
+    lines: list[str] = field(default_factory=list)
+    children: dict[str, int] = field(default_factory=dict)
+
+    def text(self) -> str:
+        return "".join(self.lines)
+
+    def wait_line(self, prefix: str, cap_s: float = 240.0) -> None:
+        deadline = time.monotonic() + cap_s
+        while time.monotonic() < deadline:
+            if any(ln.startswith(prefix) for ln in list(self.lines)):
+                return
+            if self.proc.poll() is not None:
+                break
+            time.sleep(0.02)
+        pytest.fail(f"no line {prefix!r} within {cap_s} s; output:\n{self.text()[-3000:]}")
+
+    def report(self) -> dict[str, object]:
+        data: dict[str, object] = json.loads((self.out / "mission_report.json").read_text())
+        return data
+
+    def kill_all(self) -> None:
+        for pid in [self.proc.pid, *tagged(self.tag)]:
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(pid, signal.SIGKILL)
+        self.proc.wait(10)
+
+
+def start_demo(out: Path) -> Demo:
+    tag = uuid.uuid4().hex
+    proc = subprocess.Popen(
+        [
+            sys.executable, "-m", "shapeshifter.cli", "demo", "--out", str(out),
+            "--roll-distance-m", "10", "--no-progress", "--wall-limit-s", "300",
+        ],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        start_new_session=True,
+        env={**os.environ, "PYTHONUNBUFFERED": "1", TAG: tag},
+    )  # fmt: skip
+    demo = Demo(proc, out, tag)
+
+    def pump() -> None:
+        assert proc.stdout is not None
+        for line in proc.stdout:
+            demo.lines.append(line)
+            if line.startswith("demo: started "):
+                demo.children[line.split()[2]] = int(line.split("pid ")[1].split(",")[0])
+
+    threading.Thread(target=pump, daemon=True).start()
+    return demo
+
+
+INT, TERM, HUP = signal.SIGINT, signal.SIGTERM, signal.SIGHUP
+
+# (id, line to wait for, seconds after it, [(signal, seconds after the previous one)])
+CASES = [
+    ("startup-term", GCS_UP, 0.3, [(TERM, 0.0)]),
+    ("startup-int-term-0.1", GCS_UP, 0.3, [(INT, 0.0), (TERM, 0.1)]),
+    ("phase-term-term-at-once", CLOCK, 1.0, [(TERM, 0.0), (TERM, 0.0)]),
+    ("phase-term-term-0.1", CLOCK, 1.0, [(TERM, 0.0), (TERM, 0.1)]),
+    ("phase-term-term-0.3", CLOCK, 1.0, [(TERM, 0.0), (TERM, 0.3)]),
+    ("phase-int-term-at-once", CLOCK, 1.0, [(INT, 0.0), (TERM, 0.0)]),
+    ("phase-term-int-int-0.1", CLOCK, 1.0, [(TERM, 0.0), (INT, 0.1), (INT, 0.1)]),
+    ("phase-hup", CLOCK, 1.0, [(HUP, 0.0)]),
+    ("phase-hup-int-0.3", CLOCK, 1.0, [(HUP, 0.0), (INT, 0.3)]),
+    ("boundary-term-x3-0.1", "phase 1/5 survey:", 0.0, [(TERM, 0.0), (TERM, 0.1), (TERM, 0.1)]),
+]
+
+
+@pytest.mark.parametrize(("when", "after_s", "signals"), [c[1:] for c in CASES], ids=[c[0] for c in CASES])
+def test_stop_signals_end_every_child_and_write_the_report(
+    tmp_path: Path, when: str, after_s: float, signals: list[tuple[int, float]]
+) -> None:
+    demo = start_demo(tmp_path / "mission_out")
+    try:
+        demo.wait_line(when)
+        time.sleep(after_s)
+        t0 = time.monotonic()
+        for sig, gap_s in signals:
+            time.sleep(gap_s)
+            os.kill(demo.proc.pid, sig)
+        rc = demo.proc.wait(timeout=120)
+        took_s = time.monotonic() - t0
+        left, _ = wait_gone(demo.tag, cap_s=10.0)
+        assert left == [], f"processes left behind: {left}\n{demo.text()[-3000:]}"
+    finally:
+        if demo.proc.poll() is None or tagged(demo.tag):
+            demo.kill_all()
+    out = demo.text()
+    sent_at = [(signal.Signals(s).name, g) for s, g in signals]
+    print(f"\n{when!r}+{after_s} s {sent_at}: exit {rc} {took_s:.1f} s after the first signal")
+    assert "Traceback" not in out, out[-3000:]
+    report = demo.report()
+    meta = report["meta"]
+    assert isinstance(meta, dict)
+    received = meta["signals"]
+    sent = {signal.Signals(s).name for s, _ in signals}
+    assert received, out[-3000:]
+    assert set(received) <= sent
+    first = signal.Signals[received[0]]
+    assert rc == 128 + first, out[-3000:]  # 130 INT, 143 TERM, 129 HUP: the first signal's
+    assert meta["exit_code"] == rc
+    assert meta["interrupted"]
+    assert first.name in meta["stop_reason"]
+    assert f"demo: {meta['stop_reason']}" in out
+    md = (demo.out / "mission_report.md").read_text()
+    assert "**Interrupted**" in md
+    assert first.name in md
+    phases = report["phases"]
+    assert isinstance(phases, list)
+    assert not any(p["ok"] for p in phases[1:])  # the phase it stopped in, and the rest, are not ok
+    for name, pid in demo.children.items():  # each child stopped by the demo, its exit code known
+        assert meta["processes"][name]["exit_code"] is not None, name
+        with pytest.raises(ProcessLookupError):
+            os.killpg(pid, 0)  # nothing left in its process group
+
+
+def test_sigkill_of_the_demo_ends_its_children(tmp_path: Path) -> None:
+    demo = start_demo(tmp_path / "mission_out")
+    try:
+        demo.wait_line(CLOCK)
+        time.sleep(1.0)  # inside phase 1
+        kids = set(tagged(demo.tag)) - {demo.proc.pid}
+        assert set(demo.children.values()) <= kids, (demo.children, kids)
+        t0 = time.monotonic()
+        demo.proc.send_signal(signal.SIGKILL)
+        demo.proc.wait(10)
+        left, _ = wait_gone(demo.tag, cap_s=20.0)
+        took_s = time.monotonic() - t0
+        print(f"\nSIGKILL of the demo: its {len(kids)} children gone {took_s:.2f} s after the kill")
+        assert left == [], f"children still running 20 s after the demo was SIGKILLed: {left}"
+    finally:
+        if tagged(demo.tag):
+            demo.kill_all()
