@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
-"""Forwarding throughput of the companion's router, with MAVProxy as the peer, in the same run.
+"""Forwarding throughput of the companion's router, with MAVProxy and mavlink-router as the peers,
+in the same run.
 
     .venv/bin/python bench/forwarding.py [--quick]
+    MAVLINK_ROUTERD=/path/to/mavlink-routerd .venv/bin/python bench/forwarding.py
 
 A sender plays a Cobot streaming ATTITUDE (sysid 1) into the forwarder's vehicle port; a receiver
 process counts the ATTITUDE frames that come out on the GCS side. For each forwarder
@@ -9,7 +11,15 @@ process counts the ATTITUDE frames that come out on the GCS side. For each forwa
 its own that this bench creates under /tmp if needed) the offered rate climbs a geometric ladder,
 then bisects, and the highest rate that every frame of a 2 s trial got through is reported
 ("with no loss"). ``cpu_us_per_msg``: the companion's CPU time (utime + stime from /proc) per
-forwarded message at 10,000 messages a second. Prints one JSON object as its last line.
+forwarded message at 10,000 messages a second.
+
+mavlink-router (``$MAVLINK_ROUTERD``, else ``mavlink-routerd`` on PATH; build step in
+docs/benchmarks.md) runs with a configuration of only ``[General] TcpServerPort = 0``, a UDP
+server endpoint for the vehicle and a client endpoint for the GCS (``mavlink-routerd -c CONF
+-d EMPTY_DIR -e GCS VEHICLE``). For ours and mavlink-router: the CPU per message and the loss in
+3 s trials at 10,000 and 50,000 messages a second, and ``ratio_cpu_vs_mavlink_router`` (ours /
+mavlink-router's CPU per message at 10,000/s); without the binary those keys are null and
+``mavlink_router`` says why. Prints one JSON object as its last line.
 """
 
 from __future__ import annotations
@@ -19,6 +29,7 @@ import json
 import multiprocessing as mp
 import os
 import platform
+import shutil
 import socket
 import subprocess
 import sys
@@ -35,6 +46,7 @@ from mavlink_dialect.loader import new_codec  # noqa: E402
 PY = ROOT / ".venv" / "bin" / "python"
 MAVPROXY_VENV = Path("/tmp/shapeshifter-bench-mavproxy")
 TRIAL_S = 2.0
+RATES = (10000.0, 50000.0)  # the CPU-per-message and loss trials of ours and mavlink-router
 
 
 def free_port() -> int:
@@ -204,6 +216,50 @@ def start_mavproxy(exe: Path, in_port: int, out_port: int, state_dir: Path) -> s
     return proc
 
 
+def find_mavlink_routerd() -> tuple[Path | None, str]:
+    """The binary, or None and why not."""
+    env = os.environ.get("MAVLINK_ROUTERD")
+    if env:
+        exe = Path(env)
+        if exe.is_file() and os.access(exe, os.X_OK):
+            return exe, f"$MAVLINK_ROUTERD={exe}"
+        return None, f"$MAVLINK_ROUTERD={env} is not an executable file"
+    found = shutil.which("mavlink-routerd")
+    if found:
+        return Path(found), f"PATH: {found}"
+    return None, "skipped: no mavlink-routerd ($MAVLINK_ROUTERD or PATH); build step in docs/benchmarks.md"
+
+
+def start_mavlink_router(exe: Path, in_port: int, out_port: int, state_dir: Path) -> subprocess.Popen[bytes]:
+    state_dir.mkdir(parents=True, exist_ok=True)
+    conf = state_dir / "main.conf"  # nothing but the General section: no TCP server, no logs
+    conf.write_text("[General]\nTcpServerPort = 0\n")
+    (state_dir / "conf.d").mkdir(exist_ok=True)  # empty: no system-wide overrides
+    proc = subprocess.Popen(
+        [str(exe), "-c", str(conf), "-d", str(state_dir / "conf.d"),
+         "-e", f"127.0.0.1:{out_port}", f"127.0.0.1:{in_port}"],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL,
+    )  # fmt: skip
+    time.sleep(1.0)
+    if proc.poll() is not None:
+        raise RuntimeError(f"mavlink-routerd exited with code {proc.returncode} at start")
+    return proc
+
+
+def cpu_and_loss(h: Harness, dest: tuple[str, int], pid: int, rates: tuple[float, ...]) -> dict[str, object]:
+    """CPU microseconds per forwarded message and the loss, one 3 s trial per rate."""
+    out: dict[str, object] = {}
+    for rate in rates:
+        c0 = cpu_s(pid)
+        sent, got = h.trial(dest, rate, 3.0)
+        c1 = cpu_s(pid)
+        key = f"{rate / 1000:g}k"
+        out[f"cpu_us_per_msg_{key}"] = round((c1 - c0) / max(got, 1) * 1e6, 2)
+        out[f"loss_{key}"] = round(1.0 - got / sent, 4) if sent else None
+        out[f"sent_received_{key}"] = [sent, got]
+    return out
+
+
 def stop(proc: subprocess.Popen[bytes]) -> None:
     proc.terminate()
     try:
@@ -229,12 +285,34 @@ def main() -> int:
         try:
             h.trial(dest, 1000.0, 0.5)  # warm-up: the companion learns the vehicle's address
             ours, ours_log = max_rate_no_loss(lambda r: h.trial(dest, r, TRIAL_S), 4000.0, 200000.0)
-            c0 = cpu_s(comp.pid)
-            sent, got = h.trial(dest, 10000.0, 3.0)
-            c1 = cpu_s(comp.pid)
+            ours_at = cpu_and_loss(h, dest, comp.pid, RATES)
         finally:
             stop(comp)
-        cpu_us = (c1 - c0) / max(got, 1) * 1e6
+        cpu_us = float(ours_at["cpu_us_per_msg_10k"])  # type: ignore[arg-type]
+        sent_got: list[int] = ours_at["sent_received_10k"]  # type: ignore[assignment]
+        sent, got = sent_got
+        mr_exe, mr_note = find_mavlink_routerd()
+        mr: dict[str, object] = {"mavlink_router": mr_note}
+        if mr_exe is not None:
+            in_port = free_port()
+            mr_dir = Path("/tmp/shapeshifter-bench-mavlink-router")
+            mr_proc = start_mavlink_router(mr_exe, in_port, h.out_port, mr_dir)
+            dest = ("127.0.0.1", in_port)
+            try:
+                h.trial(dest, 1000.0, 0.5)
+                mr_rate, mr_log = max_rate_no_loss(lambda r: h.trial(dest, r, TRIAL_S), 4000.0, 200000.0)
+                mr_at = cpu_and_loss(h, dest, mr_proc.pid, RATES)
+            finally:
+                stop(mr_proc)
+            mr_cpu = float(mr_at["cpu_us_per_msg_10k"])  # type: ignore[arg-type]
+            mr.update(
+                mavlink_router_msg_s=round(mr_rate),
+                mavlink_router_at=mr_at,
+                mavlink_router_trials=mr_log,
+                ratio_cpu_vs_mavlink_router=round(cpu_us / mr_cpu, 2) if mr_cpu > 0 else None,
+            )
+        else:
+            mr.update(mavlink_router_msg_s=None, mavlink_router_at=None, ratio_cpu_vs_mavlink_router=None)
         exe = ensure_mavproxy()
         in_port = free_port()
         mp_proc = start_mavproxy(exe, in_port, h.out_port, Path("/tmp/shapeshifter-bench-mavproxy-state"))
@@ -253,6 +331,8 @@ def main() -> int:
             "ratio_vs_mavproxy": round(ours / peer, 2) if peer > 0 else None,
             "cpu_us_per_msg": round(cpu_us, 2),
             "cpu_at_10k_sent_received": [sent, got],
+            "ours_at": ours_at,
+            **mr,
             "mavproxy_cpu_us_per_msg": round((m1 - m0) / max(mgot, 1) * 1e6, 1),
             "trial_s": TRIAL_S,
             "ours_trials": ours_log,
