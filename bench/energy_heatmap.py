@@ -28,7 +28,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from sitl_models.config import load_config
+from companion.airframe import load_airframe
 from sitl_models.energy.model import EnergyModel, build_model, fly_power_W, roll_power_W
 from sitl_models.energy.sweep import heatmap, paper_grid
 
@@ -53,7 +53,7 @@ def main() -> int:
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--sub", type=int, default=6, help="brute force on sub x sub cells")
     args = ap.parse_args()
-    model = build_model(load_config("titan"))
+    model = build_model(load_airframe("titan"))
     slopes, crrs = paper_grid(200, 200)
     heatmap(model, slopes[:8], crrs[:8])  # warm-up: imports, allocator
     times = []

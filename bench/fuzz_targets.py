@@ -185,10 +185,10 @@ class CompanionTarget(Target):
     hardware path), the companion in-process on the wall clock (``Companion.poll``)."""
 
     def __init__(self, which: str) -> None:
+        from companion.airframe.loader import load_airframe
         from companion.bridge.links import UdpLink, open_link
         from companion.mainloop import Companion, WallClock
         from companion.settings import CompanionSettings
-        from sitl_models.config.loader import load_config
 
         self.name = f"companion_{which}"
         self.which = which
@@ -206,7 +206,7 @@ class CompanionTarget(Target):
         cobot1 = open_link("udpin:127.0.0.1:0", "cobot1")
         gcs_link = open_link(f"udpout:127.0.0.1:{self.gcs.getsockname()[1]}", "gcs")
         assert isinstance(gcs_link, UdpLink)
-        cfg = load_config("titan")
+        cfg = load_airframe("titan")
         self.companion = Companion([cobot0, cobot1], gcs_link, cfg, CompanionSettings(), WallClock())
         self.cobot_addr: Address = cobot0.local_address if isinstance(cobot0, UdpLink) else ("", 0)
         self.gcs_link_addr: Address = gcs_link.local_address
@@ -303,10 +303,10 @@ class CompanionTarget(Target):
 
 
 def _gcs_recorder() -> Any:
+    from companion.airframe.loader import load_airframe
     from gcs.app import GcsOptions, new_recorder
-    from sitl_models.config.loader import load_config
 
-    return new_recorder(load_config("titan"), GcsOptions())
+    return new_recorder(load_airframe("titan"), GcsOptions())
 
 
 class GcsDecoderTarget(Target):

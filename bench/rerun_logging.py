@@ -35,12 +35,12 @@ import rerun as rr
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from companion.airframe import load_airframe  # noqa: E402
 from gcs.app import GcsOptions, new_recorder, open_gcs  # noqa: E402
 from gcs.link.udp import open_link  # noqa: E402
 from gcs.recording.tlog import TlogWriter  # noqa: E402
 from gcs.session.session import GcsSession  # noqa: E402
 from gcs.synthetic import SyntheticCobot  # noqa: E402
-from sitl_models.config import load_config  # noqa: E402
 
 TARGET = 2000.0
 LADDER = (1000.0, 2000.0, 3000.0, 4000.0, 6000.0, 8000.0, 10000.0, 12000.0, 14000.0, 16000.0, 20000.0)
@@ -83,7 +83,7 @@ def bare_rr_log(states: int, path: Path) -> float:
 
 def offline(states: int, d: Path) -> float:
     """GcsSession.ingest fed from memory: decode + tlog + fleet + rerun columns into an .rrd."""
-    cfg = load_config("titan")
+    cfg = load_airframe("titan")
     frames = frames_for(states)
     recorder = new_recorder(cfg, GcsOptions(save_rrd=d / "offline.rrd"))
     session = GcsSession(open_link("udpin:127.0.0.1:0"), recorder, tlog=TlogWriter(d / "offline.tlog"))
@@ -125,7 +125,7 @@ def sender_main(port: int, rate: float, seconds: float) -> None:
 
 
 def paced_rung(rate: float, seconds: float, d: Path) -> dict[str, float | bool]:
-    cfg = load_config("titan")
+    cfg = load_airframe("titan")
     session = open_gcs(
         cfg,
         GcsOptions(

@@ -26,12 +26,12 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from sitl_models.config import load_config
+from companion.airframe import load_airframe
 from sitl_models.world import World
 
 
 def _fly(sim_s: float, command_every_steps: int) -> tuple[float, float]:
-    cfg = load_config("titan")
+    cfg = load_airframe("titan")
     n = cfg.cobot.hover_rotor_speed_rad_s(cfg.world)
     w = World(
         cfg,
@@ -50,7 +50,7 @@ def _fly(sim_s: float, command_every_steps: int) -> tuple[float, float]:
 
 
 def _roll(sim_s: float) -> tuple[float, float]:
-    cfg = load_config("titan")
+    cfg = load_airframe("titan")
     w = World(cfg, start_docked=True, initial_pair_roll_rate_rad_s=1.0)
     n = 0.3 * cfg.cobot.hover_rotor_speed_rad_s(cfg.world)
     steps = int(sim_s / 0.001)
@@ -64,7 +64,7 @@ def _roll(sim_s: float) -> tuple[float, float]:
 
 
 def _kernel(sim_s: float) -> tuple[float, float]:
-    cfg = load_config("titan")
+    cfg = load_airframe("titan")
     n = cfg.cobot.hover_rotor_speed_rad_s(cfg.world)
     w = World(
         cfg,

@@ -19,7 +19,7 @@ import socket
 import threading
 import time
 
-from sitl_models.config import load_config
+from companion.airframe import load_airframe
 from sitl_models.sim_loop import LoopOptions, SimLoop
 from sitl_models.vehicle.mavlink.link import UdpMavLink
 from sitl_models.vehicle.vehicle import Vehicle
@@ -47,7 +47,7 @@ def _drain(socks: list[socket.socket], stop: threading.Event, count: list[int]) 
 
 
 def sitl_rtf(seconds: float) -> tuple[float, float, int]:
-    cfg = load_config("titan")
+    cfg = load_airframe("titan")
     world = World(cfg, cobot_count=2, seed=1)
     clients = [_udp() for _ in range(4)]
     vehicles = []
@@ -77,7 +77,7 @@ def sitl_rtf(seconds: float) -> tuple[float, float, int]:
 
 
 def physics_rtf(seconds: float) -> float:
-    cfg = load_config("titan")
+    cfg = load_airframe("titan")
     world = World(cfg, cobot_count=2, seed=1)
     n = cfg.cobot.hover_rotor_speed_rad_s(cfg.world)
     ticks = round(seconds / 0.004)

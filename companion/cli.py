@@ -17,9 +17,12 @@ import json
 import logging
 import signal
 import sys
+from collections.abc import Sequence
 from pathlib import Path
 from types import FrameType
 
+from companion.airframe.cli import add_config_arguments, console_main
+from companion.airframe.loader import ConfigError, dump_effective, load_airframe
 from companion.bridge.links import LinkError, open_link
 from companion.control.roll_control import RollGains
 from companion.control.safety import WatchdogLimits
@@ -27,8 +30,6 @@ from companion.pair.state import Guards
 from mavlink_dialect.signing import LinkSigning, SigningState, default_state_path
 from mavlink_dialect.signing_key import load_key
 from shapeshifter.parent_watch import watch_parent
-from sitl_models.config.cli import add_config_arguments
-from sitl_models.config.loader import ConfigError, dump_effective, load_config
 
 from .mainloop import Clock, Companion, VehicleClock, WallClock
 from .settings import MOTOR_MSG_DIALECT, MOTOR_MSG_LEGACY, CompanionSettings
@@ -196,7 +197,7 @@ def run(args: argparse.Namespace) -> int:
         print(dump_effective(args.world, args.overrides))
         return 0
     try:
-        cfg = load_config(args.world, args.overrides)
+        cfg = load_airframe(args.world, args.overrides)
         settings = settings_from_args(args, cfg.cobot.imu_cobot_index)
         state, signing = signing_from_args(args)
     except (ConfigError, ValueError, OSError) as exc:  # SigningError is a ValueError
@@ -242,3 +243,12 @@ def run(args: argparse.Namespace) -> int:
             args.stats.write_text(json.dumps(stats, indent=2))
         print(json.dumps(stats), file=sys.stderr)
     return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``shapeshifter-companion``: the companion's own console script (= ``shapeshifter companion``)."""
+    return console_main("shapeshifter-companion", __doc__ or "", add_arguments, run, argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -20,13 +20,13 @@ import time
 from collections.abc import Callable, Sequence
 from typing import Any, Protocol
 
+from companion.airframe.params import Airframe
 from companion.bridge.framing import Frame
 from companion.bridge.links import Link
 from companion.bridge.router import Router
 from companion.pair.controller import PairController
 from mavlink_dialect.generated import shapeshifter as d
 from mavlink_dialect.loader import new_codec
-from sitl_models.config.params import SimConfig
 
 from .settings import CompanionSettings
 
@@ -129,7 +129,7 @@ class Companion:
         self,
         cobots: Sequence[Link],
         gcs: Link,
-        cfg: SimConfig,
+        cfg: Airframe,
         settings: CompanionSettings,
         clock: Clock,
     ) -> None:

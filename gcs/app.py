@@ -3,9 +3,9 @@
 This is the programmatic entry point (the CLI and the demo both use it)::
 
     from gcs.app import GcsOptions, open_gcs
-    from sitl_models.config import load_config
+    from companion.airframe import load_airframe
 
-    with open_gcs(load_config("titan"), GcsOptions(connect="udpin:127.0.0.1:14550",
+    with open_gcs(load_airframe("titan"), GcsOptions(connect="udpin:127.0.0.1:14550",
                                                    save_rrd=Path("run.rrd"), tlog=Path("run.tlog"))) as gcs:
         gcs.wait_for_cobots((1, 2))
         print(gcs.command("arm", 1))           # CommandResult: the ack or the refusal and its reason
@@ -20,6 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from companion.airframe import Airframe
 from gcs.fleet.fleet import Fleet
 from gcs.fleet.tracks import GeoOrigin
 from gcs.link.decode import FrameDecoder
@@ -28,7 +29,6 @@ from gcs.link.udp import open_link
 from gcs.recording.tlog import TlogWriter
 from gcs.session.session import GCS_SYSID, GcsSession
 from gcs.viz.viewer import ViewerProcess, open_recording, serve_web, spawn_native
-from sitl_models.config import SimConfig
 
 from .viz.batching import Batching, batching_for
 from .viz.blueprint import build_blueprint
@@ -67,18 +67,18 @@ def terrain_height_fn(name: str, slope_deg: float = 5.0) -> HeightFn:
     """The SITL's own terrain (``sitl_models.terrain``), so the scene draws the ground it simulates."""
     if name == "flat":
         return flat_terrain
-    from sitl_models.terrain import terrain_by_name
+    from sitl_models.api import terrain_by_name
 
     return terrain_by_name(name, slope_deg).height_m
 
 
-def geo_origin(cfg: SimConfig) -> GeoOrigin:
+def geo_origin(cfg: Airframe) -> GeoOrigin:
     w = cfg.world
     return GeoOrigin(w.origin_lat_deg, w.origin_lon_deg, w.origin_alt_m, w.body_radius_m)
 
 
 def new_recorder(
-    cfg: SimConfig, options: GcsOptions, viewer: ViewerProcess | None = None
+    cfg: Airframe, options: GcsOptions, viewer: ViewerProcess | None = None
 ) -> TelemetryRecorder:
     """The rerun recording (sinks from ``options``) with its static scene, and its recorder."""
     blueprint = build_blueprint(options.cobots)
@@ -113,7 +113,7 @@ def new_recorder(
     return recorder
 
 
-def open_gcs(cfg: SimConfig, options: GcsOptions) -> GcsSession:
+def open_gcs(cfg: Airframe, options: GcsOptions) -> GcsSession:
     """A started ``GcsSession``; close it (or use ``with``) to stop everything it opened."""
     if options.viewer not in VIEWERS:
         raise ValueError(f"viewer {options.viewer!r}: choose one of {', '.join(VIEWERS)}")

@@ -21,8 +21,11 @@ import datetime as dt
 import sys
 import time
 import traceback
+from collections.abc import Sequence
 from pathlib import Path
 
+from companion.airframe import ConfigError, load_airframe
+from companion.airframe.cli import add_config_arguments, console_main
 from gcs.link.signing import default_gcs_state_path, load_key
 from gcs.link.udp import LinkError
 from gcs.operator.mission_file import MissionError, load_mission, run_mission
@@ -30,8 +33,6 @@ from gcs.session.session import GcsSession
 from gcs.viz.viewer import ViewerError, ViewerProcess, serve_web, spawn_native
 from shapeshifter import children as launcher
 from shapeshifter.stop_signals import StopSignals
-from sitl_models.config import ConfigError, load_config
-from sitl_models.config.cli import add_config_arguments
 
 from .app import GcsOptions, open_gcs
 
@@ -143,7 +144,7 @@ def _say(text: str, *, err: bool = False) -> None:
 
 def run(args: argparse.Namespace) -> int:
     try:
-        cfg = load_config(args.world, args.overrides)
+        cfg = load_airframe(args.world, args.overrides)
     except ConfigError as exc:
         print(f"gcs: {exc}", file=sys.stderr)
         return 2
@@ -241,3 +242,12 @@ def run(args: argparse.Namespace) -> int:
     launcher.stop_all()  # a viewer started before a signal ended open_gcs
     stops.ignore()  # all done: a signal while the interpreter exits must not turn `code` into -15
     return code
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``shapeshifter-gcs``: the GCS's own console script (the same as ``shapeshifter gcs``)."""
+    return console_main("shapeshifter-gcs", __doc__ or "", add_arguments, run, argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,7 +1,8 @@
 """The ``shapeshifter`` console script: one entry, a subcommand per process or tool.
 
-Handled here for every subcommand: ``--print-config`` (print the effective configuration and exit 0)
-and a bad ``--world``/``--set`` (``ConfigError``: one line naming the key on stderr, exit 2). A
+Handled here for every subcommand (``companion.airframe.cli.run_configured``, as each room's own
+console script does): ``--print-config`` (print the effective configuration and exit 0) and a bad
+``--world``/``--set`` (``ConfigError``: one line naming the key on stderr, exit 2). A
 subcommand whose module does not exist says "not built yet" (exit 2); one whose module exists but
 fails to import says BROKEN with the reason and exits 1 when used, without breaking the others.
 Only the selected subcommand's module is imported, so ``shapeshifter --help`` costs no imports.
@@ -22,10 +23,12 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "demo": ("gcs.demo.run", "the full simulated Titan mission (SITL + companion + headless GCS)"),
     "energy": ("sitl_models.energy.cli", "energy analysis: optimum speed, range, terrain heat map"),
     "replay": ("gcs.recording.replay_cli", "rebuild a rerun recording from a .tlog"),
-    "config": ("sitl_models.config.cli", "print the effective configuration (with --set overrides)"),
+    "config": ("companion.airframe.cli", "print the effective configuration (with --set overrides)"),
     "netem": ("sitl_models.netem.cli", "fault-injection UDP proxy: drop, delay, duplicate, reorder, cut"),
     "keygen": ("shapeshifter.keygen", "write a new MAVLink 2 signing key file (for every --key)"),
 }
+# The pyproject extra that installs what a subcommand needs beyond the bare (companion) install.
+EXTRAS: dict[str, str] = {"sitl": "sitl", "gcs": "gcs", "demo": "all", "energy": "sitl", "replay": "gcs"}
 
 
 def _selected(argv: Sequence[str]) -> str | None:
@@ -69,6 +72,8 @@ def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
             continue
         # One broken module must not take the other subcommands down: say so when it is used.
         reason = f"{module_name} fails to import: {type(broken).__name__}: {broken}"
+        if isinstance(broken, ModuleNotFoundError) and name in EXTRAS:
+            reason += f" (pip install 'shapeshifter[{EXTRAS[name]}]')"
         p = sub.add_parser(name, help=f"{help_text} [BROKEN]", description=f"{help_text}\n\nBROKEN: {reason}")
         p.set_defaults(_missing=f"'shapeshifter {name}' is broken: {reason}", _rc=1)
     return parser
@@ -86,17 +91,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(missing, file=sys.stderr)
         rc: int = args._rc
         return rc
-    from sitl_models.config import ConfigError, dump_effective
+    from companion.airframe.cli import run_configured
 
-    run: Callable[[argparse.Namespace], int] = args._run
-    try:
-        if getattr(args, "print_config", False):
-            print(dump_effective(args.world, args.overrides))
-            return 0
-        return run(args)
-    except ConfigError as exc:
-        print(f"shapeshifter {args.command}: {exc}", file=sys.stderr)
-        return 2
+    return run_configured(f"shapeshifter {args.command}", args._run, args)
 
 
 if __name__ == "__main__":

@@ -10,8 +10,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from companion.airframe.cli import add_config_arguments
 from mavlink_dialect.signing_key import write_key_file
-from sitl_models.config.cli import add_config_arguments
 
 USAGE = """\
 Use it on both ends of each link (the same file on every machine, copied over a secure channel):

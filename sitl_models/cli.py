@@ -33,13 +33,13 @@ from pathlib import Path
 from types import FrameType
 from typing import Any
 
+from companion.airframe.cli import add_config_arguments, console_main
+from companion.airframe.loader import ConfigError, dump_effective, load_airframe
 from mavlink_dialect.signing import LinkSigning, SigningState, default_state_path
 from mavlink_dialect.signing_key import load_key
 from shapeshifter.parent_watch import watch_parent
 from sitl_models.vehicle.mavlink.link import UdpMavLink
 
-from .config.cli import add_config_arguments
-from .config.loader import ConfigError, dump_effective, load_config
 from .sim_loop import LoopOptions, SimLoop
 from .terrain import terrain_by_name
 from .vehicle.vehicle import Vehicle
@@ -217,7 +217,7 @@ def build(
     args: argparse.Namespace, signing: SitlSigning | None = None
 ) -> tuple[World, list[Vehicle], SimLoop]:
     """World, vehicles (with bound sockets, signed links with ``signing``) and loop from options."""
-    cfg = load_config(args.world, args.overrides)
+    cfg = load_airframe(args.world, args.overrides)
     n = args.cobots
     if not 1 <= n <= 16:
         raise ValueError(f"--cobots must be in 1..16, got {n}")
@@ -362,9 +362,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="shapeshifter sitl", description=__doc__)
-    add_arguments(parser)
-    return run(parser.parse_args(argv))
+    """``shapeshifter-sitl``: the SITL's own console script (the same as ``shapeshifter sitl``)."""
+    return console_main("shapeshifter-sitl", __doc__ or "", add_arguments, run, argv)
 
 
 if __name__ == "__main__":

@@ -6,7 +6,7 @@ physics steps (``StepOptions.physics_dt_s``, 1 kHz by default) through the compi
 
 Roles: Cobot ``top_index`` (default 0, sysid 1) is the one that flies onto the other, with PX4's
 quad-X propeller spins; Cobot ``base_index`` (default 1, sysid 2) lies in dock pose to be docked
-onto and has every propeller spin reversed (``config.geometry``). Other Cobots only fly.
+onto and has every propeller spin reversed (``companion.airframe.geometry``). Other Cobots only fly.
 """
 
 from __future__ import annotations
@@ -17,7 +17,8 @@ from math import isfinite as _isfinite
 
 import numpy as np
 
-from .config import SimConfig
+from companion.airframe import Airframe
+
 from .physics import layout as L  # noqa: N812
 from .physics.battery import battery_state
 from .physics.contact import readout, rest_hold, terrain_plane
@@ -61,7 +62,7 @@ class World:
 
     def __init__(
         self,
-        cfg: SimConfig,
+        cfg: Airframe,
         terrain: Terrain | None = None,
         cobot_count: int = 2,
         seed: int = 0,

@@ -2,7 +2,7 @@
 benchmarks, the energy validation). Value objects are frozen; units and frames are in the names.
 
 Frames: world NED (x north, y east, z down, origin at the Home-base on the terrain's surface
-height 0 datum), Cobot body FRD, pair frame P (docs/frames.md, ``config.geometry``). Quaternions
+height 0 datum), Cobot body FRD, pair frame P (docs/frames.md, ``companion.airframe.geometry``). Quaternions
 are (w, x, y, z), Hamilton, rotating body vectors into NED: v_ned = q * v_B * q^-1.
 """
 

@@ -24,8 +24,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from sitl_models.config.geometry import PAIR_TO_BASE_PX4, PAIR_TO_TOP_PX4
-from sitl_models.config.params import SimConfig
+from companion.airframe.params import Airframe
+from mavlink_dialect.pair_frames import PAIR_TO_BASE_PX4, PAIR_TO_TOP_PX4
 
 Vec3 = tuple[float, float, float]
 Vec4 = tuple[float, float, float, float]
@@ -51,7 +51,7 @@ class PairAllocation:
                 raise AllocationError(f"allocation constant {name} must be finite and > 0, got {value}")
 
     @classmethod
-    def from_config(cls, cfg: SimConfig) -> PairAllocation:
+    def from_config(cls, cfg: Airframe) -> PairAllocation:
         cobot = cfg.cobot
         return cls(
             c_m=cobot.c_m,

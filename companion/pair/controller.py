@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from companion.airframe.params import Airframe
 from companion.control.allocation import ZERO_SPEEDS
 from companion.pair import gcs_requests as g
 from companion.pair.gcs_requests import GcsRequests, PairStatus
@@ -53,7 +54,6 @@ from companion.px4.vehicle_view import PX4_MAIN_AUTO, PX4_SUB_AUTO_LOITER, Cobot
 from companion.settings import CompanionSettings
 from mavlink_dialect import loader
 from mavlink_dialect.generated import shapeshifter as d
-from sitl_models.config.params import SimConfig
 
 __all__ = ["IMU_INTERVAL_US", "Outbox", "PairController"]
 
@@ -70,7 +70,7 @@ NO_DIRECT = (ZERO_SPEEDS, ZERO_SPEEDS)
 
 
 class PairController:
-    def __init__(self, cfg: SimConfig, settings: CompanionSettings, outbox: Outbox) -> None:
+    def __init__(self, cfg: Airframe, settings: CompanionSettings, outbox: Outbox) -> None:
         self.cfg = cfg
         self.s = settings
         self.out = outbox

@@ -27,13 +27,13 @@ from dataclasses import dataclass
 from enum import Enum
 from typing import NamedTuple
 
+from companion.airframe.params import Airframe
 from companion.control.allocation import ZERO_SPEEDS, PairAllocation
 from companion.control.gyro_bias import RestBias
 from companion.control.roll_control import RollGains, RollInputError, RollPIState, roll_step
 from companion.control.roll_supervisor import RollLimits, RollSupervisor
 from companion.pair.state import PairConfig
-from sitl_models.config.geometry import base_to_pair_rate, top_to_pair_rate
-from sitl_models.config.params import SimConfig
+from mavlink_dialect.pair_frames import base_to_pair_rate, top_to_pair_rate
 
 Vec3 = tuple[float, float, float]
 Speeds4 = tuple[float, float, float, float]
@@ -117,7 +117,7 @@ _DOCKED_CONFIGS = (PairConfig.DOCKED, PairConfig.ROLLING, PairConfig.UNDOCKING)
 
 
 class RateLoop:
-    def __init__(self, cfg: SimConfig, gains: RollGains, roll: RollLimits, limits: LoopLimits) -> None:
+    def __init__(self, cfg: Airframe, gains: RollGains, roll: RollLimits, limits: LoopLimits) -> None:
         self.gains = gains
         self.limits = limits
         self.alloc = PairAllocation.from_config(cfg)

@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from sitl_models.config import SimConfig
+from companion.airframe import Airframe
 
 from .report import PhaseRecord
 
@@ -16,7 +16,7 @@ def ground_slope_deg(roll: PhaseRecord | None, terrain: str) -> float | None:
     """Mean slope of the simulated ground between the roll's ends (the terrain the SITL uses)."""
     if roll is None:
         return None
-    from sitl_models.terrain import terrain_by_name
+    from sitl_models.api import terrain_by_name
 
     (n0, e0, _), (n1, e1, _) = roll.pair_start_ned_m, roll.pair_end_ned_m
     horizontal = math.hypot(n1 - n0, e1 - e0)
@@ -27,11 +27,11 @@ def ground_slope_deg(roll: PhaseRecord | None, terrain: str) -> float | None:
 
 
 def model_figures(
-    cfg: SimConfig, summary: dict[str, Any], roll: PhaseRecord | None, terrain: str
+    cfg: Airframe, summary: dict[str, Any], roll: PhaseRecord | None, terrain: str
 ) -> dict[str, Any]:
     """The analytic energy model (sitl_models.energy) at the roll's measured mean speed on the
     ground's slope, and the least energy per metre any steady flight can reach (at its best speed)."""
-    from sitl_models.energy.model import build_model, fly_power_W, roll_power_W, static_resistance_N
+    from sitl_models.api import build_model, fly_power_W, roll_power_W, static_resistance_N
 
     model = build_model(cfg)
     out: dict[str, Any] = {}

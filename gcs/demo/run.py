@@ -26,15 +26,15 @@ import time
 from pathlib import Path
 from typing import Any
 
+from companion.airframe import Airframe
+from companion.airframe.cli import add_config_arguments
+from companion.airframe.loader import ConfigError, load_airframe
 from gcs.app import GcsOptions, open_gcs
 from gcs.fleet.events import Kind, Level
 from gcs.fleet.fleet import Fleet
 from gcs.operator.mission_file import Mission, MissionError, Step, StepResult, run_mission
 from gcs.session.session import GcsSession
 from shapeshifter.stop_signals import StopSignals, signal_name
-from sitl_models.config import SimConfig
-from sitl_models.config.cli import add_config_arguments
-from sitl_models.config.loader import ConfigError, load_config
 
 from .ending import RunState, clean_up, outcome_of
 from .energy import model_figures
@@ -86,7 +86,7 @@ def run(args: argparse.Namespace) -> int:
     started = dt.datetime.now(dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
     out: Path = args.out
     try:
-        cfg = load_config(args.world, args.overrides)
+        cfg = load_airframe(args.world, args.overrides)
         mission = fit_mission(load_demo_mission(args.mission), args.roll_distance_m, args.roll_rate_rad_s)
         out.mkdir(parents=True, exist_ok=True)
     except (ConfigError, MissionError, ValueError, OSError) as exc:
@@ -168,7 +168,7 @@ def run(args: argparse.Namespace) -> int:
 def _fly(
     st: RunState,
     args: argparse.Namespace,
-    cfg: SimConfig,
+    cfg: Airframe,
     mission: Mission,
     plan: list[tuple[str, tuple[Step, ...]]],
     total_s: float,

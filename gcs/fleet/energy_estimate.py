@@ -31,8 +31,8 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from sitl_models.config import SimConfig
-from sitl_models.energy.model import EnergyModel, build_model, fly_power_W, roll_power_W, static_resistance_N
+from companion.airframe import Airframe
+from sitl_models.api import EnergyModel, build_model, fly_power_W, roll_power_W, static_resistance_N
 
 from .fleet import Fleet
 from .tracks import CobotTrack
@@ -83,7 +83,7 @@ class EnergyEstimator:
 
     def __init__(
         self,
-        cfg: SimConfig,
+        cfg: Airframe,
         terrain: HeightFn,
         *,
         model: EnergyModel | None = None,

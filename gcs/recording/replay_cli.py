@@ -7,12 +7,12 @@ import sys
 import time
 from pathlib import Path
 
+from companion.airframe import ConfigError, load_airframe
+from companion.airframe.cli import add_config_arguments
 from gcs.app import GcsOptions, new_recorder
 from gcs.cli import add_view_arguments, viewer_from_args
 from gcs.viz.batching import FILE
 from gcs.viz.viewer import ViewerError
-from sitl_models.config import ConfigError, load_config
-from sitl_models.config.cli import add_config_arguments
 
 from .replay import replay_tlog
 from .tlog import TlogError
@@ -27,7 +27,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     try:
-        cfg = load_config(args.world, args.overrides)
+        cfg = load_airframe(args.world, args.overrides)
     except ConfigError as exc:
         print(f"replay: {exc}", file=sys.stderr)
         return 2

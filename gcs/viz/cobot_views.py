@@ -9,7 +9,7 @@ from collections import deque
 
 import rerun as rr
 
-from sitl_models.config import SimConfig
+from companion.airframe import Airframe
 
 from . import entities as ent
 from . import geometry
@@ -51,7 +51,7 @@ class CobotViz:
         "trail_next_s",
     )
 
-    def __init__(self, b: ColumnBatcher, sysid: int, colour: tuple[int, int, int], cfg: SimConfig) -> None:
+    def __init__(self, b: ColumnBatcher, sysid: int, colour: tuple[int, int, int], cfg: Airframe) -> None:
         self.colour = colour
         self.pose = b.pose(ent.cobot_frame(sysid))
         self.thrust = b.arrows(ent.thrust(sysid), 4, lambda n: geometry.thrust_vectors_B(cfg, n))
@@ -76,7 +76,7 @@ class CobotViz:
 
 def log_cobot_static(
     rec: rr.RecordingStream,
-    cfg: SimConfig,
+    cfg: Airframe,
     sysid: int,
     colour: tuple[int, int, int],
     thrust_origins_B: geometry.F64,

@@ -3,10 +3,10 @@
 Body frame FRD with its origin at the Cobot's centre of mass (the pose the vehicle reports), as
 the SITL's docking model (``physics/pack.py``, ``physics/docking.py``): the flat docking face with
 its PEMs lies d = h_rotor_to_rotor / 4 below the CoM (z_B = +d) and the rotors d above it (z_B = -d,
-each Cobot's rotors on its own far side of the docking plane, ``config/geometry.py``). The shell is
-the half cylinder of radius l (``pair.cylinder_radius_m``) and width w whose axis runs along y_B in
-the face, on the -z_B side (a dome over the rotors in flight). Docked, the two half shells close
-into the cylinder around the axis; frame P is the base Cobot's FRD frame, its origin the axis.
+each Cobot's rotors on its own far side of the docking plane, ``companion/airframe/geometry.py``).
+The shell is the half cylinder of radius l (``pair.cylinder_radius_m``) and width w whose axis runs
+along y_B in the face, on the -z_B side (a dome over the rotors in flight). Docked, the two half
+shells close into the cylinder around the axis; frame P is the base Cobot's FRD frame, its origin the axis.
 """
 
 from __future__ import annotations
@@ -17,13 +17,13 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import NDArray
 
-from sitl_models.config import SimConfig
-from sitl_models.config.geometry import cobot_rotors_B
+from companion.airframe import Airframe
+from companion.airframe.geometry import cobot_rotors_B
 
 F64 = NDArray[np.float64]
 
 
-def shell_mesh_B(cfg: SimConfig, segments: int = 16) -> tuple[F64, NDArray[np.uint32]]:
+def shell_mesh_B(cfg: Airframe, segments: int = 16) -> tuple[F64, NDArray[np.uint32]]:
     """Vertices (N, 3) and triangles (M, 3) of one Cobot's half shell and docking face."""
     radius = cfg.pair.cylinder_radius_m
     half_w = 0.5 * cfg.pair.cylinder_width_m
@@ -49,19 +49,19 @@ def shell_mesh_B(cfg: SimConfig, segments: int = 16) -> tuple[F64, NDArray[np.ui
     return vertices.astype(np.float64), np.asarray(tris, dtype=np.uint32)
 
 
-def face_offset_B_m(cfg: SimConfig) -> float:
+def face_offset_B_m(cfg: Airframe) -> float:
     """z_B of the docking face below the CoM (and of the rotors above it, negated)."""
     return 0.25 * cfg.pair.height_rotor_to_rotor_m
 
 
-def rotor_origins_B(cfg: SimConfig) -> F64:
+def rotor_origins_B(cfg: Airframe) -> F64:
     """(4, 3) rotor centres in FRD about the CoM, PX4 motor order."""
     xy = np.asarray([r.position_m for r in cobot_rotors_B(cfg.cobot)], dtype=np.float64)
     xy[:, 2] = -face_offset_B_m(cfg)
     return xy
 
 
-def thrust_vectors_B(cfg: SimConfig, rotor_speed_rad_s: F64, length_at_max_m: float = 0.25) -> F64:
+def thrust_vectors_B(cfg: Airframe, rotor_speed_rad_s: F64, length_at_max_m: float = 0.25) -> F64:
     """(..., 4, 3) thrust arrows: along -z_B, length proportional to f = k_t n^2 (full length at
     the motor's maximum thrust). NaN speeds draw no arrow (zero length)."""
     k_t = cfg.cobot.k_t(cfg.world)
@@ -73,7 +73,7 @@ def thrust_vectors_B(cfg: SimConfig, rotor_speed_rad_s: F64, length_at_max_m: fl
     return out
 
 
-def pem_boxes_B(cfg: SimConfig) -> tuple[F64, F64]:
+def pem_boxes_B(cfg: Airframe) -> tuple[F64, F64]:
     """Centres (2, 3) and half sizes (2, 3) of the two docking sides' PEM plates."""
     h = face_offset_B_m(cfg)
     q = 0.25 * cfg.pair.cylinder_width_m
@@ -83,7 +83,7 @@ def pem_boxes_B(cfg: SimConfig) -> tuple[F64, F64]:
     return centres, half
 
 
-def pair_axis_offset_B(cfg: SimConfig) -> F64:
+def pair_axis_offset_B(cfg: Airframe) -> F64:
     """Where the pair's cylinder axis sits in the base Cobot's FRD frame (its docking face)."""
     return np.array([0.0, 0.0, face_offset_B_m(cfg)])
 

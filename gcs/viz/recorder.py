@@ -20,6 +20,7 @@ from typing import Any
 
 import rerun as rr
 
+from companion.airframe import Airframe
 from gcs.fleet.energy_estimate import EnergyEstimator
 from gcs.fleet.events import Event
 from gcs.fleet.fleet import Fleet
@@ -27,8 +28,7 @@ from gcs.fleet.tracks import CobotTrack
 from gcs.link.decode import DecodeCounters
 from mavlink_dialect.generated import shapeshifter as mavlink
 from mavlink_dialect.loader import CMD_ROLL_DISTANCE
-from sitl_models.config import SimConfig
-from sitl_models.config.geometry import base_to_pair_rate, top_to_pair_rate
+from mavlink_dialect.pair_frames import base_to_pair_rate, top_to_pair_rate
 
 from . import entities as ent
 from . import geometry, scene
@@ -48,7 +48,7 @@ class TelemetryRecorder:
     def __init__(
         self,
         rec: rr.RecordingStream,
-        cfg: SimConfig,
+        cfg: Airframe,
         fleet: Fleet,
         *,
         terrain: geometry.HeightFn = geometry.flat_terrain,
@@ -211,7 +211,7 @@ class TelemetryRecorder:
     def _pair_rate(self, t: CobotTrack, w: tuple[float, float, float], vt: float, wall: float) -> None:
         """The docked pair's body rate in P from the Cobot whose IMU leads the rolling controller:
         its HIGHRES_IMU gyro (what the companion's PI uses), or its ATTITUDE rates if it sends no
-        IMU. The top Cobot's FRD frame is P turned 180 deg about x (config.geometry)."""
+        IMU. The top Cobot's FRD frame is P turned 180 deg about x (mavlink_dialect.pair_frames)."""
         comp = self.fleet.companion
         if comp is None or comp.configuration not in _DOCKED or comp.imu_sysid != t.sysid:
             return

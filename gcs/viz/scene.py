@@ -9,8 +9,8 @@ from collections.abc import Iterable
 
 import rerun as rr
 
+from companion.airframe import Airframe
 from gcs.fleet.tracks import DockTrack
-from sitl_models.config import SimConfig
 
 from . import entities as ent
 from . import geometry
@@ -53,7 +53,7 @@ def log_trail(
     rec.log(ent.trail(sysid), rr.LineStrips3D([list(points)], colors=[colour], radii=0.03))
 
 
-def log_pems(rec: rr.RecordingStream, cfg: SimConfig, sysid: int, dock: DockTrack) -> None:
+def log_pems(rec: rr.RecordingStream, cfg: Airframe, sysid: int, dock: DockTrack) -> None:
     """The two docking plates: green engaged, grey released; labels say whether they touch."""
     centres, half = geometry.pem_boxes_B(cfg)
     colours = [(60, 220, 90) if e else (140, 140, 140) for e in dock.pem_engaged]
@@ -74,7 +74,7 @@ def log_pems(rec: rr.RecordingStream, cfg: SimConfig, sysid: int, dock: DockTrac
     )
 
 
-def log_cylinder(rec: rr.RecordingStream, cfg: SimConfig, base_sysid: int, rolling: bool) -> None:
+def log_cylinder(rec: rr.RecordingStream, cfg: Airframe, base_sysid: int, rolling: bool) -> None:
     """The docked pair's cylinder in the base Cobot's frame: grey docked, amber rolling."""
     colour = (255, 200, 80, 110) if rolling else (200, 200, 200, 90)
     rec.log(

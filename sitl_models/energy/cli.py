@@ -22,8 +22,8 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from sitl_models.config.cli import add_config_arguments
-from sitl_models.config.loader import ConfigError, dump_effective, load_config
+from companion.airframe.cli import add_config_arguments
+from companion.airframe.loader import ConfigError, dump_effective, load_airframe
 
 from . import plots, report
 from .model import (
@@ -211,7 +211,7 @@ def run(args: argparse.Namespace) -> int:
         print("usage: shapeshifter energy {optimum,sweep} ... (see --help)", file=sys.stderr)
         return 2
     try:
-        cfg = load_config(args.world, args.overrides)
+        cfg = load_airframe(args.world, args.overrides)
         model = build_model(cfg, options_from_args(args))
         crr_arg = args.crr if command == "optimum" else args.curve_crr
         crr = cfg.pair.rolling_resistance if crr_arg is None else float(crr_arg)

@@ -18,8 +18,8 @@ thrust axis n = +-z_b, seen at rotation angle phi, moves through the air with
     u = v x_slope + omega y x r(phi),    u . n = sigma omega c + v sin(phi),
     |u|^2 = v^2 + 2 v omega (sigma c sin(phi) + z_b cos(phi)) + omega^2 (c^2 + z_b^2)
 
-(sigma = sign(tau), z_b = +h/2 for rotors 1-4 of config/geometry.py; the sign of z_b drops out of the
-mean over a revolution, as phi -> pi - phi maps one onto the other).
+(sigma = sign(tau), z_b = +h/2 for rotors 1-4 of companion/airframe/geometry.py; the sign of z_b
+drops out of the mean over a revolution, as phi -> pi - phi maps one onto the other).
 Its power is ``power.rotor_electrical_power_W`` with v_axial = u . n and v_edge the rest, averaged
 over a revolution by the midpoint rule; the other active rotor class is the same one half a turn
 later, so the pair draws 4 x that mean. The mean of f (nu + u . n) is tau omega + induced power:
@@ -39,7 +39,7 @@ from enum import StrEnum
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from sitl_models.config.params import SimConfig
+from companion.airframe.params import Airframe
 from sitl_models.physics.power import rotor_electrical_power_W
 
 Array = NDArray[np.float64]
@@ -113,7 +113,7 @@ class EnergyOptions:
 
 @dataclass(frozen=True, slots=True)
 class EnergyModel:
-    """The constants the formulas use, taken once from ``SimConfig`` and ``EnergyOptions``."""
+    """The constants the formulas use, taken once from ``Airframe`` and ``EnergyOptions``."""
 
     options: EnergyOptions
     gravity_m_s2: float
@@ -128,7 +128,7 @@ class EnergyModel:
     h_roll_m: float
     h_fly_m: float
     lever_arm_m: float  # c
-    rotor_z_m: float  # z_b of the thrust-(+z_P) rotors 1-4 (+h/2, config/geometry.py)
+    rotor_z_m: float  # z_b of the thrust-(+z_P) rotors 1-4 (+h/2, companion/airframe/geometry.py)
     f_max_rotor_N: float
     battery_energy_J: float  # one battery, after energy_source
     capacity_energy_J: float
@@ -148,7 +148,7 @@ class EnergyModel:
         return self.roll_energy_J if mode == "roll" else self.fly_energy_J
 
 
-def build_model(cfg: SimConfig, options: EnergyOptions | None = None) -> EnergyModel:
+def build_model(cfg: Airframe, options: EnergyOptions | None = None) -> EnergyModel:
     """Freeze the numbers of ``cfg`` (any world, any ``--set``) the energy formulas need."""
     opts = options or EnergyOptions()
     c = opts.lever_arm_m if opts.lever_arm_m is not None else cfg.cobot.c_m

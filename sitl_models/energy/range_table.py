@@ -19,7 +19,7 @@ from functools import lru_cache
 import numpy as np
 from numpy.typing import NDArray
 
-from sitl_models.config.params import SimConfig
+from companion.airframe.params import Airframe
 
 from .model import EnergyModel, EnergyOptions, ModelError, build_model, static_resistance_N
 from .optimum import MODES, optimal_fly, optimal_roll_from_resistance
@@ -60,7 +60,7 @@ class RangeTable:
 
 
 @lru_cache(maxsize=16)
-def range_table(cfg: SimConfig, options: EnergyOptions) -> RangeTable:
+def range_table(cfg: Airframe, options: EnergyOptions) -> RangeTable:
     """The tables for one configuration (cached: configurations are frozen and hashable)."""
     model = build_model(cfg, options)
     f_hi = float(static_resistance_N(model, math.radians(FLY_SLOPE_LIMIT_DEG), 1.0))
@@ -79,7 +79,7 @@ def range_table(cfg: SimConfig, options: EnergyOptions) -> RangeTable:
 
 
 def range_remaining_m(
-    cfg: SimConfig,
+    cfg: Airframe,
     energy_J: float,
     mode: str,
     slope_deg: float = 0.0,

@@ -16,7 +16,7 @@ import time
 from collections.abc import Sequence
 from types import FrameType
 
-from sitl_models.config.cli import add_config_arguments
+from companion.airframe.cli import add_config_arguments
 
 from .proxy import ProxyLoop, open_sockets, parse_address
 from .settings import WHICH, NetemSettings, NetemSettingsError

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 
-from sitl_models.config import Battery
+from companion.airframe import Battery
 from sitl_models.world_api import BatteryState
 
 

@@ -1,6 +1,6 @@
-"""Pack ``SimConfig`` and ``config.geometry`` into the arrays of ``physics.layout``.
+"""Pack ``Airframe`` and ``companion.airframe.geometry`` into the arrays of ``physics.layout``.
 
-All rotor geometry comes from ``config.geometry``: each single Cobot's four rotors from
+All rotor geometry comes from ``companion.airframe.geometry``: each single Cobot's four rotors from
 ``cobot_rotors_B`` (the base Cobot with ``reversed_spin=True``), the docked pair's eight from
 ``pair_rotors_P`` with ``PAIR_TO_TOP_PX4`` / ``PAIR_TO_BASE_PX4`` saying which Cobot's PX4 motor
 drives pair rotor 1..8.
@@ -14,14 +14,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from sitl_models.config import SimConfig
-from sitl_models.config.geometry import (
-    PAIR_TO_BASE_PX4,
-    PAIR_TO_TOP_PX4,
-    Rotor,
-    cobot_rotors_B,
-    pair_rotors_P,
-)
+from companion.airframe import Airframe
+from companion.airframe.geometry import Rotor, cobot_rotors_B, pair_rotors_P
+from mavlink_dialect.pair_frames import PAIR_TO_BASE_PX4, PAIR_TO_TOP_PX4
 
 from . import layout as L  # noqa: N812
 
@@ -46,12 +41,12 @@ def _rotor_row(rotor: Rotor, k_tau: float) -> list[float]:
     return [px, py, pz, ax, ay, az, *torque]
 
 
-def face_offset_m(cfg: SimConfig) -> float:
-    """Docking face below a Cobot's CoM: h_rotor_to_rotor / 4, as in ``SimConfig.pair_inertia``."""
+def face_offset_m(cfg: Airframe) -> float:
+    """Docking face below a Cobot's CoM: h_rotor_to_rotor / 4, as in ``Airframe.pair_inertia``."""
     return cfg.pair.height_rotor_to_rotor_m / 4.0
 
 
-def cobot_params(cfg: SimConfig, count: int) -> NDArray[np.float64]:
+def cobot_params(cfg: Airframe, count: int) -> NDArray[np.float64]:
     c, w = cfg.cobot, cfg.world
     row = np.zeros(L.NCP)
     row[L.CP_MASS] = c.mass_kg
@@ -72,7 +67,7 @@ def cobot_params(cfg: SimConfig, count: int) -> NDArray[np.float64]:
     return np.tile(row, (count, 1))
 
 
-def cobot_rotor_table(cfg: SimConfig, count: int, base_index: int) -> NDArray[np.float64]:
+def cobot_rotor_table(cfg: Airframe, count: int, base_index: int) -> NDArray[np.float64]:
     rot = np.zeros((count, 4, L.NR))
     for i in range(count):
         for r, rotor in enumerate(cobot_rotors_B(cfg.cobot, reversed_spin=i == base_index)):
@@ -81,7 +76,7 @@ def cobot_rotor_table(cfg: SimConfig, count: int, base_index: int) -> NDArray[np
 
 
 def pair_tables(
-    cfg: SimConfig, top_index: int, base_index: int
+    cfg: Airframe, top_index: int, base_index: int
 ) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
     """PROT[8, NR] in P and PMAP[8, 2] = (Cobot index, PX4 motor index) of pair rotors 1..8."""
     rotors = pair_rotors_P(cfg.cobot, cfg.pair.height_rotor_to_rotor_m)
@@ -94,7 +89,7 @@ def pair_tables(
     return prot, pmap
 
 
-def global_params(cfg: SimConfig, top_index: int, base_index: int, opts: StepOptions) -> NDArray[np.float64]:
+def global_params(cfg: Airframe, top_index: int, base_index: int, opts: StepOptions) -> NDArray[np.float64]:
     g = np.zeros(L.NG)
     g[L.G_GRAV] = cfg.world.gravity_m_s2
     g[L.G_RHO] = cfg.world.air_density_kg_m3

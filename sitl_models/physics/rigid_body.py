@@ -9,7 +9,7 @@ Rotation (paper eq. RollocopterDynamics:rotational, with the gyroscopic term):
     J dw_B/dt = tau_B - w_B x J w_B (- l R^T (n x r) + tau_rolling, see rolling.py)
 
 Rotors: f_i = k_t n_i^2 along the rotor's thrust axis at its position; torque
-pos_i x (f_i axis_i) + k_tau f_i reaction_axis_i (config.geometry). Motor lag: first order with
+pos_i x (f_i axis_i) + k_tau f_i reaction_axis_i (companion.airframe.geometry). Motor lag: first order with
 ``motor_time_constant_s``, integrated exactly over a step: n += (n_cmd - n)(1 - exp(-dt/T)).
 
 Drag (paper eq. drag): f_drag = -1/2 C_d rho A |v| v with A the projection of the body's box

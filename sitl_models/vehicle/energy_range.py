@@ -13,13 +13,13 @@ from __future__ import annotations
 
 import math
 
-from sitl_models.config.params import SimConfig
+from companion.airframe.params import Airframe
 from sitl_models.energy.range_table import range_remaining_m
 from sitl_models.vehicle.fc.quat import yaw_of
 from sitl_models.world_api import CobotState, WorldLike
 
 
-def warm_up(cfg: SimConfig) -> None:
+def warm_up(cfg: Airframe) -> None:
     """Build the range table now (not in the middle of a run)."""
     range_remaining_m(cfg, 1.0, "fly")
 
@@ -34,7 +34,7 @@ def slope_along_heading_deg(world: WorldLike, st: CobotState) -> float:
 
 
 def ranges_m(
-    cfg: SimConfig, world: WorldLike, st: CobotState, partner: CobotState | None
+    cfg: Airframe, world: WorldLike, st: CobotState, partner: CobotState | None
 ) -> tuple[float, float]:
     """(range rolling, range flying) in metres; NaN where unknown."""
     own = st.battery.energy_remaining_J

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from sitl_models.config.params import World
+from companion.airframe.params import World
 
 
 @dataclass(frozen=True, slots=True)

@@ -15,8 +15,8 @@ from collections import Counter
 from collections.abc import Callable
 from typing import Any
 
+from companion.airframe.params import Airframe
 from mavlink_dialect.generated import shapeshifter as mavlink
-from sitl_models.config.params import SimConfig
 from sitl_models.vehicle.fc.cascade import ControlOutput, ControlState, Stop, control_step, gyro_lowpass
 from sitl_models.vehicle.mavlink.link import UdpMavLink
 from sitl_models.vehicle.mavlink.motor_direct import MotorDirect
@@ -52,7 +52,7 @@ class Vehicle:
         self,
         world: WorldLike,
         index: int,
-        cfg: SimConfig,
+        cfg: Airframe,
         api: UdpMavLink,
         gcs: UdpMavLink | None,
         reversed_spin: bool,

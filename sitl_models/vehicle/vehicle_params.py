@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import math
 
-from sitl_models.config.geometry import cobot_rotors_B
-from sitl_models.config.params import SimConfig
+from companion.airframe.geometry import cobot_rotors_B
+from companion.airframe.params import Airframe
 from sitl_models.vehicle.fc.attitude_control import AttitudeGains
 from sitl_models.vehicle.fc.cascade import ControlGains
 from sitl_models.vehicle.fc.mixer import build_mixer
@@ -33,7 +33,7 @@ OBL_ACTIONS = {
 }
 
 
-def default_specs(cfg: SimConfig, sysid: int) -> list[ParamSpec]:
+def default_specs(cfg: Airframe, sysid: int) -> list[ParamSpec]:
     hover = cfg.cobot.mass_kg * cfg.world.gravity_m_s2 / cfg.cobot.max_thrust_total_N
     return [
         i(
@@ -150,7 +150,7 @@ def default_specs(cfg: SimConfig, sysid: int) -> list[ParamSpec]:
     ]
 
 
-def drag_feedforward_coefficients(cfg: SimConfig, scale: float) -> tuple[float, float, float]:
+def drag_feedforward_coefficients(cfg: Airframe, scale: float) -> tuple[float, float, float]:
     """1/2 C_d rho A of the flying Cobot's box faces (front w h, side 2l h, top 2l w), x ``scale``:
     the same box and coefficient the physics' drag uses (docs/physics.md, "Drag")."""
     c, p = cfg.cobot, cfg.pair
@@ -159,11 +159,11 @@ def drag_feedforward_coefficients(cfg: SimConfig, scale: float) -> tuple[float, 
     return (k * w * h, k * two_l * h, k * two_l * w)
 
 
-def make_store(cfg: SimConfig, sysid: int) -> ParamStore:
+def make_store(cfg: Airframe, sysid: int) -> ParamStore:
     return ParamStore(default_specs(cfg, sysid))
 
 
-def build_gains(store: ParamStore, cfg: SimConfig, reversed_spin: bool) -> ControlGains:
+def build_gains(store: ParamStore, cfg: Airframe, reversed_spin: bool) -> ControlGains:
     """ControlGains from the current parameter values and this Cobot's geometry."""
     c = cfg.cobot
     w = cfg.world

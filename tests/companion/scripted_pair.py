@@ -27,6 +27,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
+from companion.airframe.loader import load_airframe
 from companion.bridge.framing import FrameSplitter
 from companion.bridge.links import UdpLink, open_link
 from companion.mainloop import Companion, VehicleClock
@@ -34,9 +35,8 @@ from companion.pair.state import PairConfig
 from companion.settings import CompanionSettings
 from mavlink_dialect import loader, px4_modes
 from mavlink_dialect.generated import shapeshifter as d
-from sitl_models.config.loader import load_config
 
-CFG = load_config("titan")
+CFG = load_airframe("titan")
 COMPANION = 191
 STEP_US = 20_000  # 50 Hz: within the companion's 0.05 s IMU timeout
 LAT0_DEG, LON0_DEG = 10.0, -160.0

@@ -8,6 +8,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from companion.airframe import geometry
+from companion.airframe.loader import load_airframe
 from companion.control.allocation import (
     AllocationError,
     PairAllocation,
@@ -17,10 +19,9 @@ from companion.control.allocation import (
     split_to_rotors,
     wrench_from_pair_forces,
 )
-from sitl_models.config import geometry
-from sitl_models.config.loader import load_config
+from mavlink_dialect import pair_frames
 
-CFG = load_config("titan")
+CFG = load_airframe("titan")
 ALLOC = PairAllocation.from_config(CFG)
 torque = st.floats(min_value=-50.0, max_value=50.0, allow_nan=False, allow_infinity=False)
 
@@ -31,8 +32,8 @@ def _pair_wrench_from_rotors(n_top: tuple[float, ...], n_base: tuple[float, ...]
     rotors = geometry.pair_rotors_P(CFG.cobot, CFG.pair.height_rotor_to_rotor_m)
     f_by_paper_rotor = [0.0] * 8
     for k in range(4):
-        f_by_paper_rotor[k] = kt * n_top[geometry.PAIR_TO_TOP_PX4[k]] ** 2
-        f_by_paper_rotor[k + 4] = kt * n_base[geometry.PAIR_TO_BASE_PX4[k]] ** 2
+        f_by_paper_rotor[k] = kt * n_top[pair_frames.PAIR_TO_TOP_PX4[k]] ** 2
+        f_by_paper_rotor[k + 4] = kt * n_base[pair_frames.PAIR_TO_BASE_PX4[k]] ** 2
     fz = 0.0
     tau = [0.0, 0.0, 0.0]
     for rotor, f in zip(rotors, f_by_paper_rotor, strict=True):
@@ -70,8 +71,8 @@ def test_allocate_rotor_speeds_make_the_torque_with_zero_thrust(tx: float, ty: f
         assert abs(got - want) <= 1e-9
     # One rotor per pair spins, the other is stopped.
     for k in range(4):
-        t = cmd.n_top_px4_rad_s[geometry.PAIR_TO_TOP_PX4[k]]
-        b = cmd.n_base_px4_rad_s[geometry.PAIR_TO_BASE_PX4[k]]
+        t = cmd.n_top_px4_rad_s[pair_frames.PAIR_TO_TOP_PX4[k]]
+        b = cmd.n_base_px4_rad_s[pair_frames.PAIR_TO_BASE_PX4[k]]
         assert t == 0.0 or b == 0.0
         assert t >= 0.0
         assert b >= 0.0
@@ -112,10 +113,10 @@ def test_positive_roll_torque_spins_rear_top_and_front_base() -> None:
     fa, fb, fc, fd = cmd.f_pair_N
     assert (fa < 0, fb < 0, fc > 0, fd > 0) == (True, True, True, True)
     top, base = split_to_rotors(ALLOC, cmd.f_pair_N)
-    assert top[geometry.PAIR_TO_TOP_PX4[2]] > 0
-    assert top[geometry.PAIR_TO_TOP_PX4[0]] == 0
-    assert base[geometry.PAIR_TO_BASE_PX4[0]] > 0
-    assert base[geometry.PAIR_TO_BASE_PX4[2]] == 0
+    assert top[pair_frames.PAIR_TO_TOP_PX4[2]] > 0
+    assert top[pair_frames.PAIR_TO_TOP_PX4[0]] == 0
+    assert base[pair_frames.PAIR_TO_BASE_PX4[0]] > 0
+    assert base[pair_frames.PAIR_TO_BASE_PX4[2]] == 0
 
 
 @pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])

@@ -16,17 +16,17 @@ from typing import Any
 
 import pytest
 
+from companion.airframe import geometry
+from companion.airframe.loader import load_airframe
 from companion.bridge.framing import FrameSplitter
 from companion.bridge.links import UdpLink, open_link
 from companion.mainloop import Companion, VehicleClock, WallClock
 from companion.pair.state import PairConfig
 from companion.settings import CompanionSettings
-from mavlink_dialect import loader
+from mavlink_dialect import loader, pair_frames
 from mavlink_dialect.generated import shapeshifter as d
-from sitl_models.config import geometry
-from sitl_models.config.loader import load_config
 
-CFG = load_config("titan")
+CFG = load_airframe("titan")
 KT = CFG.cobot.k_t(CFG.world)
 
 
@@ -143,8 +143,8 @@ class Rig:
         tau_y = 0.0
         for k in range(4):
             for rotor, n in (
-                (rotors[k], last[0][geometry.PAIR_TO_TOP_PX4[k]]),
-                (rotors[k + 4], last[1][geometry.PAIR_TO_BASE_PX4[k]]),
+                (rotors[k], last[0][pair_frames.PAIR_TO_TOP_PX4[k]]),
+                (rotors[k + 4], last[1][pair_frames.PAIR_TO_BASE_PX4[k]]),
             ):
                 fz = rotor.thrust_axis[2] * KT * n * n
                 tau_y += -rotor.position_m[0] * fz

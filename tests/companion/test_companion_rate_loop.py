@@ -6,6 +6,7 @@ from typing import Any
 
 import pytest
 
+from companion.airframe.loader import load_airframe
 from companion.control.allocation import PairAllocation, wrench_from_pair_forces
 from companion.control.roll_control import RollGains
 from companion.control.roll_supervisor import RollLimits
@@ -23,12 +24,10 @@ from companion.pair.rate_loop import (
     SetpointLost,
 )
 from companion.pair.state import CobotFacts, Guards, PairConfig, PairFacts
-from mavlink_dialect import loader
+from mavlink_dialect import loader, pair_frames
 from mavlink_dialect.generated import shapeshifter as d
-from sitl_models.config import geometry
-from sitl_models.config.loader import load_config
 
-CFG = load_config("titan")
+CFG = load_airframe("titan")
 ALLOC = PairAllocation.from_config(CFG)
 KT = CFG.cobot.k_t(CFG.world)
 J_CONTACT = CFG.pair_inertia_kg_m2()[1] + CFG.pair_mass_kg() * CFG.pair.cylinder_radius_m**2
@@ -44,7 +43,7 @@ def _tau_y(out: LoopOutput) -> float:
     assert out.motors is not None
     n_top, n_base = out.motors.speeds_rad_s[TOP], out.motors.speeds_rad_s[BASE]
     f = tuple(
-        KT * n_top[geometry.PAIR_TO_TOP_PX4[k]] ** 2 - KT * n_base[geometry.PAIR_TO_BASE_PX4[k]] ** 2
+        KT * n_top[pair_frames.PAIR_TO_TOP_PX4[k]] ** 2 - KT * n_base[pair_frames.PAIR_TO_BASE_PX4[k]] ** 2
         for k in range(4)
     )
     _, tau = wrench_from_pair_forces(ALLOC, (f[0], f[1], f[2], f[3]))

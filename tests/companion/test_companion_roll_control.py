@@ -6,11 +6,11 @@ import math
 
 import pytest
 
+from companion.airframe.loader import load_airframe
 from companion.control.allocation import PairAllocation
 from companion.control.roll_control import RollGains, RollInputError, RollPIState, roll_step
-from sitl_models.config.loader import load_config
 
-CFG = load_config("titan")
+CFG = load_airframe("titan")
 ALLOC = PairAllocation.from_config(CFG)
 GAINS = RollGains(kp_Nm_s_rad=(0.1, 0.5, 0.1), ki_Nm_rad=(0.2, 2.0, 0.2), integral_limit_Nm=(0.3, 1.5, 0.1))
 

@@ -29,16 +29,16 @@ from typing import IO, Any
 
 import pytest
 
+from companion.airframe.loader import load_airframe
 from companion.control.roll_supervisor import RollLimits
 from companion.pair.state import PairConfig
 from mavlink_dialect import loader
 from mavlink_dialect.generated import shapeshifter as d
-from sitl_models.config.loader import load_config
 
 pytestmark = [pytest.mark.sitl, pytest.mark.slow, pytest.mark.timeout(400)]
 
 ROOT = Path(__file__).resolve().parents[2]
-CFG = load_config("titan")
+CFG = load_airframe("titan")
 L_M = CFG.pair.cylinder_radius_m
 COMPANION = 191
 

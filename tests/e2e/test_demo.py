@@ -22,6 +22,7 @@ from pathlib import Path
 import pytest
 from rerun.chunk import RrdReader
 
+from companion.airframe import load_airframe
 from gcs.app import GcsOptions, new_recorder
 from gcs.demo.launch import SYSIDS, TERRAIN
 from gcs.demo.mission import (
@@ -38,7 +39,6 @@ from gcs.operator.mission_file import MissionError, parse_mission
 from gcs.recording.replay import replay_tlog
 from gcs.viz.batching import LIVE
 from gcs.viz.readback import chunk_stats, read_recording
-from sitl_models.config import load_config
 
 ROOT = Path(__file__).resolve().parents[2]
 VENV_BIN = Path(sys.executable).parent
@@ -341,7 +341,7 @@ def test_demo_recording_is_five_times_lighter_than_flushed_every_0_1_s(
     assert lean.rows_per_chunk > 100, lean.rows_per_chunk  # ~5 rows a chunk with 0.1 s flushes
     heavy_rrd = tmp_path / "flushed_every_0_1_s.rrd"
     recorder = new_recorder(
-        load_config("titan"),
+        load_airframe("titan"),
         GcsOptions(save_rrd=heavy_rrd, batching=LIVE, terrain=TERRAIN, cobots=SYSIDS),
     )
     replay_tlog(finished.out / "mission.tlog", recorder)

@@ -20,15 +20,15 @@ from pathlib import Path
 
 import pytest
 
+from companion.airframe import load_airframe
 from gcs.app import GcsOptions, open_gcs
 from gcs.fleet.events import Event, Kind
 from gcs.fleet.fleet import Fleet
 from gcs.session.session import GcsSession
-from sitl_models.config import load_config
 
 pytestmark = [pytest.mark.sitl, pytest.mark.slow]
 ROOT = Path(__file__).resolve().parents[2]
-CFG = load_config("titan")
+CFG = load_airframe("titan")
 TARGET = (6.0, 0.0, -3.0)
 
 

@@ -15,14 +15,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from companion.airframe import load_airframe
 from gcs.viz.readback import Recording, read_recording
 from mavlink_dialect.loader import mavlink_connection
-from sitl_models.config import load_config
 
 pytestmark = [pytest.mark.sitl, pytest.mark.slow]
 ROOT = Path(__file__).resolve().parents[2]
 VENV_BIN = Path(sys.executable).parent
-CFG = load_config("titan")
+CFG = load_airframe("titan")
 
 MISSION = """
 [mission]

@@ -22,6 +22,7 @@ from pathlib import Path
 
 import pytest
 
+from companion.airframe.loader import load_airframe
 from gcs.app import GcsOptions, open_gcs
 from gcs.demo.launch import ROOT, SYSIDS, TERRAIN, start_children
 from gcs.demo.processes import ChildProcesses
@@ -30,7 +31,6 @@ from gcs.fleet.names import config_name
 from gcs.operator.mission_file import parse_mission, run_mission
 from gcs.session.session import GcsSession
 from mavlink_dialect.generated import shapeshifter as d
-from sitl_models.config.loader import load_config
 from sitl_models.netem import NetemProxy
 
 pytestmark = [pytest.mark.sitl, pytest.mark.slow, pytest.mark.timeout(600)]
@@ -62,7 +62,7 @@ class Pair:
     """The SITL + companion (children of this test) and the operator's session."""
 
     def __init__(self, tmp: Path, overrides: Sequence[str] = (), proxy_base: bool = False) -> None:
-        cfg = load_config("titan", list(overrides))
+        cfg = load_airframe("titan", list(overrides))
         self.session: GcsSession = open_gcs(
             cfg, GcsOptions(connect="udpin:127.0.0.1:0", terrain=TERRAIN, cobots=SYSIDS)
         )

@@ -24,11 +24,11 @@ from typing import Any
 
 import pytest
 
+from companion.airframe import load_airframe
 from gcs.app import GcsOptions, open_gcs
 from mavlink_dialect.generated import shapeshifter as d
 from mavlink_dialect.loader import new_codec
 from mavlink_dialect.signing import LinkSigning, SigningState, Verdict
-from sitl_models.config import load_config
 from sitl_models.sitl_process import SitlProcess, free_udp_port
 
 pytestmark = [pytest.mark.sitl]
@@ -340,7 +340,7 @@ def test_gcs_rejects_and_counts_and_remembers_across_a_restart(tmp_path: Path) -
     state = tmp_path / "gcs.state"
     options = GcsOptions(connect="udpin:127.0.0.1:0", signing_key=KEY, signing_state=state)
     try:
-        with open_gcs(load_config(), options) as g:
+        with open_gcs(load_airframe(), options) as g:
             addr = ("127.0.0.1", g.link.local_address[1])
             vehicle.send(vehicle.signed(vehicle.codec.heartbeat_encode(2, 12, 0, 0, 3)), addr)
             assert g.wait_for_cobots((1,), 10.0)
@@ -356,7 +356,7 @@ def test_gcs_rejects_and_counts_and_remembers_across_a_restart(tmp_path: Path) -
             assert (s.unsigned_rejected, s.bad_signature, s.replayed, s.stale) == (1, 1, 1, 1)
             assert g.decoder.counters.signature_rejected == 4
         captured = list(vehicle.sent)
-        with open_gcs(load_config(), options) as g:
+        with open_gcs(load_airframe(), options) as g:
             addr = ("127.0.0.1", g.link.local_address[1])
             for raw in captured:
                 vehicle.send(raw, addr)

@@ -12,13 +12,13 @@ import pytest
 import rerun.chunk as rrc
 from matplotlib.image import imread
 
+from companion.airframe import load_airframe
 from shapeshifter.cli import main
-from sitl_models.config import load_config
 from sitl_models.energy.model import build_model
 from sitl_models.energy.optimum import optimum
 from sitl_models.energy.sweep import heatmap
 
-CFG = load_config("titan")
+CFG = load_airframe("titan")
 
 
 def _run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:

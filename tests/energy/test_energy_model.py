@@ -8,9 +8,9 @@ import math
 import numpy as np
 import pytest
 
+from companion.airframe import load_airframe
+from companion.airframe.geometry import pair_rotors_P
 from companion.control.allocation import PairAllocation, pair_forces
-from sitl_models.config import load_config
-from sitl_models.config.geometry import pair_rotors_P
 from sitl_models.energy.model import (
     EnergyOptions,
     EnergySource,
@@ -27,7 +27,7 @@ from sitl_models.energy.model import (
 )
 from sitl_models.physics.power import hover_power_W, rotor_electrical_power_W
 
-CFG = load_config("titan")
+CFG = load_airframe("titan")
 MODEL = build_model(CFG)
 
 
@@ -152,9 +152,9 @@ def test_battery_energy_from_capacity_and_the_papers_figure() -> None:
 
 
 def test_config_overrides_flow_into_the_model() -> None:
-    earth = build_model(load_config("earth"))
+    earth = build_model(load_airframe("earth"))
     assert earth.gravity_m_s2 == pytest.approx(9.80665)
-    heavy = build_model(load_config("titan", ["cobot.mass_kg=1.2"]))
+    heavy = build_model(load_airframe("titan", ["cobot.mass_kg=1.2"]))
     assert float(fly_state(heavy, 0.5, 0.0).power_W) > float(fly_state(MODEL, 0.5, 0.0).power_W)
     assert float(roll_power_W(MODEL, 0.3, 0.1)) > 0.0
 

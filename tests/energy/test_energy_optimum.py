@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
 
-from sitl_models.config import load_config
+from companion.airframe import load_airframe
 from sitl_models.energy import range_remaining_m
 from sitl_models.energy.model import (
     EnergyModel,
@@ -21,7 +21,7 @@ from sitl_models.energy.model import (
 from sitl_models.energy.optimum import optimal_roll_from_resistance, optimum
 from sitl_models.energy.sweep import heatmap, paper_grid, transition_slopes_deg, zero_crossings
 
-CFG = load_config("titan")
+CFG = load_airframe("titan")
 MODEL = build_model(CFG)
 
 

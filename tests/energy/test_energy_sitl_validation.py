@@ -4,7 +4,7 @@ electrical power that the analytic energy model predicts.
 Nothing of the analytic model goes into the simulations: the rolling pair is driven by the
 companion's rate PI and pure-torque allocation (``companion.control.roll_control``) towards omega = v / l on
 a ``SlopeTerrain`` with ``pair.rolling_resistance`` set; the flying Cobot by a velocity PI and a
-geometric attitude controller written here, allocating through ``config.geometry``'s rotors. The
+geometric attitude controller written here, allocating through ``companion.airframe.geometry``'s rotors. The
 physics finds tilt, thrust and torque by itself. Power is the batteries' energy drawn over a whole
 revolution (rolling) or 10 s (flying) divided by the time, compared with the model at the speed
 and slope actually flown. Requirement: within 5 % (default options); the per-angle drag-area option,
@@ -18,10 +18,10 @@ import math
 import numpy as np
 import pytest
 
+from companion.airframe import load_airframe
+from companion.airframe.geometry import cobot_rotors_B
 from companion.control.allocation import PairAllocation
 from companion.control.roll_control import RollGains, RollPIState, roll_step
-from sitl_models.config import load_config
-from sitl_models.config.geometry import cobot_rotors_B
 from sitl_models.energy.model import (
     EnergyOptions,
     RollArea,
@@ -38,7 +38,7 @@ DT_S = 0.004  # controller period (250 Hz); the physics steps at 1 kHz inside
 
 def _sitl_rolling_power(v: float, slope_deg: float, crr: float) -> tuple[float, float, float]:
     """(mean speed m/s, its spread, mean electrical power W of both Cobots) over one revolution."""
-    cfg = load_config("titan", [f"pair.rolling_resistance={crr}"])
+    cfg = load_airframe("titan", [f"pair.rolling_resistance={crr}"])
     l = cfg.pair.cylinder_radius_m
     terrain = SlopeTerrain(slope_deg, 0.0)  # rises to the north
     w = World(cfg, terrain=terrain, start_docked=True, initial_pair_roll_rate_rad_s=v / l)
@@ -78,7 +78,7 @@ def _rotation(q: tuple[float, float, float, float]) -> np.ndarray:
 def _sitl_flying_power(v: float, slope_deg: float) -> tuple[float, float, float, float]:
     """Fly one Cobot along a line climbing at slope_deg (constant height above that slope):
     (mean speed, spread, flight-path angle deg, mean electrical power W) over 10 s at steady state."""
-    cfg = load_config("titan")
+    cfg = load_airframe("titan")
     m, g = cfg.cobot.mass_kg, cfg.world.gravity_m_s2
     kt, ktau = cfg.cobot.k_t(cfg.world), cfg.cobot.torque_to_thrust_m
     inertia = np.array(cfg.cobot.inertia_flying_kg_m2)
@@ -138,7 +138,7 @@ def test_sitl_rolling_draws_the_modelled_power(v: float, slope_deg: float, crr: 
     speed, spread, p_sitl = _sitl_rolling_power(v, slope_deg, crr)
     assert speed == pytest.approx(v, rel=0.01)  # steady: the PI holds the commanded rate
     assert spread < 0.05 * v
-    cfg = load_config("titan", [f"pair.rolling_resistance={crr}"])
+    cfg = load_airframe("titan", [f"pair.rolling_resistance={crr}"])
     model = build_model(cfg)
     fs = float(static_resistance_N(model, math.radians(slope_deg), crr))
     p_model = float(roll_power_W(model, speed, fs))
@@ -156,6 +156,6 @@ def test_sitl_flying_draws_the_modelled_power(v: float, slope_deg: float) -> Non
     assert speed == pytest.approx(v, rel=0.03)
     assert spread < 0.02
     assert gamma_deg == pytest.approx(slope_deg, abs=0.05)
-    p_model = float(fly_power_W(build_model(load_config("titan")), speed, math.radians(gamma_deg)))
+    p_model = float(fly_power_W(build_model(load_airframe("titan")), speed, math.radians(gamma_deg)))
     assert p_sitl == pytest.approx(p_model, rel=0.05)
     assert p_sitl == pytest.approx(p_model, rel=0.01)

@@ -18,14 +18,14 @@ from pathlib import Path
 
 import pytest
 
+from companion.airframe.loader import load_airframe
 from gcs.app import GcsOptions, new_recorder
 from gcs.operator.mission_file import MissionError, load_mission, parse_mission
 from gcs.recording.replay import replay_tlog
 from mavlink_dialect import forge
 from mavlink_dialect.loader import new_codec
-from sitl_models.config.loader import load_config
 
-CFG = load_config("titan")
+CFG = load_airframe("titan")
 STEP = '[[step]]\ncommand = "arm"\nargs = [1]\n'
 
 

@@ -20,6 +20,7 @@ from typing import Any
 
 import pytest
 
+from companion.airframe import load_airframe
 from gcs.app import GcsOptions, open_gcs
 from gcs.operator.mission_file import parse_mission, run_mission
 from gcs.session.session import LOCAL, NO_ACK, GcsSession
@@ -27,10 +28,9 @@ from gcs.viz.readback import read_recording
 from mavlink_dialect import loader, px4_modes
 from mavlink_dialect.generated import shapeshifter as mavlink
 from mavlink_dialect.loader import new_codec
-from sitl_models.config import load_config
 from sitl_models.vehicle.geodesy import GeoOrigin, geo_to_ned, ned_to_geo
 
-CFG = load_config("titan")
+CFG = load_airframe("titan")
 COMP = 191
 
 

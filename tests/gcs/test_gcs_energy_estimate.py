@@ -13,16 +13,16 @@ from typing import Any
 import numpy as np
 import pytest
 
+from companion.airframe import load_airframe
 from gcs.app import GcsOptions, new_recorder
 from gcs.fleet.energy_estimate import MIN_STEP_S
 from gcs.link.decode import FrameDecoder
 from gcs.viz.readback import read_recording
 from mavlink_dialect.generated import shapeshifter as mavlink
 from mavlink_dialect.loader import new_codec
-from sitl_models.config import load_config
 from sitl_models.energy.model import build_model, fly_power_W, roll_power_W, static_resistance_N
 
-CFG = load_config("titan")
+CFG = load_airframe("titan")
 MODEL = build_model(CFG)
 SLOPE_DEG = 2.0  # terrain "slope": uphill to the north
 RATE_HZ = 50.0

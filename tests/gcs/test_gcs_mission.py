@@ -152,11 +152,11 @@ def test_goto_positions_go_out_by_the_sitls_projection(world: str, ned: tuple[fl
     """`goto` turns world NED into lat/lon/AMSL with the SITL's equirectangular projection about
     the world origin (``sitl_models/vehicle/geodesy.py``) and the GCS reads telemetry back with
     its inverse: both directions agree with the SITL's functions."""
+    from companion.airframe import load_airframe
     from gcs.app import geo_origin
-    from sitl_models.config import load_config
     from sitl_models.vehicle.geodesy import GeoOrigin, geo_to_ned, ned_to_geo
 
-    cfg = load_config(world)
+    cfg = load_airframe(world)
     ours, sitl = geo_origin(cfg), GeoOrigin.of(cfg.world)
     geo = ours.to_geo(*ned)
     assert geo == pytest.approx(ned_to_geo(sitl, *ned), abs=1e-12)

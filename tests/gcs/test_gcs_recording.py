@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from companion.airframe import load_airframe
 from gcs.app import GcsOptions, new_recorder, open_gcs
 from gcs.recording.replay import replay_tlog
 from gcs.session.session import GcsSession
@@ -22,12 +23,11 @@ from gcs.synthetic import TrafficSource
 from gcs.viz.batching import FILE, LIVE, LIVE_AND_FILE, Batching
 from gcs.viz.readback import Recording, chunk_stats, read_recording
 from mavlink_dialect.loader import mavlink_connection, new_codec
-from sitl_models.config import load_config
 from sitl_models.energy.model import build_model, fly_power_W
 
 VENV_BIN = Path(sys.executable).parent
 TICKS = 500  # 2 s of 250 Hz state per Cobot
-CFG = load_config("titan")
+CFG = load_airframe("titan")
 
 
 @dataclass

@@ -13,9 +13,9 @@ from pathlib import Path
 
 import pytest
 
+from companion.airframe import load_airframe
 from gcs.app import GcsOptions, open_gcs
 from gcs.link.signing import load_key
-from sitl_models.config import load_config
 
 pytestmark = [pytest.mark.sitl]
 ROOT = Path(__file__).resolve().parents[2]
@@ -86,7 +86,7 @@ def test_key_file_formats(tmp_path: Path) -> None:
 
 
 def test_signed_link_works_with_the_key(sitl: int) -> None:
-    with open_gcs(load_config(), GcsOptions(connect=f"udpin:127.0.0.1:{sitl}", signing_key=KEY)) as gcs:
+    with open_gcs(load_airframe(), GcsOptions(connect=f"udpin:127.0.0.1:{sitl}", signing_key=KEY)) as gcs:
         assert gcs.wait_for_cobots((1, 2), timeout_s=15)
         res = gcs.command("arm", 1)
         assert res.accepted, res
@@ -96,7 +96,7 @@ def test_signed_link_works_with_the_key(sitl: int) -> None:
 
 @pytest.mark.parametrize("key", [bytes(32), None], ids=["wrong key", "no key"])
 def test_without_the_key_nothing_gets_through(sitl: int, key: bytes | None) -> None:
-    with open_gcs(load_config(), GcsOptions(connect=f"udpin:127.0.0.1:{sitl}", signing_key=key)) as gcs:
+    with open_gcs(load_airframe(), GcsOptions(connect=f"udpin:127.0.0.1:{sitl}", signing_key=key)) as gcs:
         heard = gcs.wait_for_cobots((1, 2), timeout_s=3)
         c = gcs.decoder.counters
         if key is not None:  # we check their signatures: every frame refused, counted

@@ -8,11 +8,11 @@ import math
 
 import pytest
 
-from sitl_models.config import ConfigError, dump_effective, load_config
+from companion.airframe import ConfigError, dump_effective, load_airframe
 
 
 def test_paper_values_load() -> None:
-    cfg = load_config("titan")
+    cfg = load_airframe("titan")
     assert cfg.cobot.mass_kg == 0.8
     assert cfg.world.gravity_m_s2 == 1.352
     assert cfg.world.air_density_kg_m3 == 5.4
@@ -24,13 +24,13 @@ def test_paper_values_load() -> None:
 
 
 def test_battery_energy_is_capacity_times_voltage_not_the_papers_870_kJ() -> None:
-    b = load_config().cobot.battery
+    b = load_airframe().cobot.battery
     assert b.energy_J == pytest.approx(2.2 * 3600 * 11.0)  # 87.12 kJ
     assert b.paper_stated_energy_J / b.energy_J == pytest.approx(10.0, rel=0.01)
 
 
 def test_max_thrust_is_world_independent_and_speed_scales_with_density() -> None:
-    titan, earth = load_config("titan"), load_config("earth")
+    titan, earth = load_airframe("titan"), load_airframe("earth")
     for cfg in (titan, earth):
         n = cfg.cobot.max_rotor_speed_rad_s(cfg.world)
         assert cfg.cobot.k_t(cfg.world) * n * n * 4 == pytest.approx(32.0)
@@ -41,7 +41,7 @@ def test_max_thrust_is_world_independent_and_speed_scales_with_density() -> None
 
 
 def test_override_applies_and_flows_into_derived_values() -> None:
-    cfg = load_config("titan", ["cobot.arm_length_m=0.12", "cobot.battery.capacity_mAh=3000"])
+    cfg = load_airframe("titan", ["cobot.arm_length_m=0.12", "cobot.battery.capacity_mAh=3000"])
     assert cfg.cobot.arm_length_m == 0.12
     assert cfg.cobot.c_m == pytest.approx(0.12 / math.sqrt(2))
     assert cfg.cobot.battery.energy_J == pytest.approx(3.0 * 3600 * 11.0)
@@ -60,12 +60,12 @@ def test_override_applies_and_flows_into_derived_values() -> None:
 )
 def test_bad_override_names_the_key(override: str, message: str) -> None:
     with pytest.raises(ConfigError, match=message):
-        load_config("titan", [override])
+        load_airframe("titan", [override])
 
 
 def test_unknown_world_is_refused() -> None:
     with pytest.raises(ConfigError, match="unknown world"):
-        load_config("mars")
+        load_airframe("mars")
 
 
 def test_effective_config_prints_overrides_and_derived() -> None:

@@ -1,14 +1,16 @@
-"""``config.geometry`` checked independently: the docked pair's eight rotors in P follow from each
-Cobot's own PX4 quad-X rotors and the documented frame relations, and reproduce the paper's M."""
+"""``companion.airframe.geometry`` and ``mavlink_dialect.pair_frames`` checked independently: the
+docked pair's eight rotors in P follow from each Cobot's own PX4 quad-X rotors and the documented
+frame relations, and reproduce the paper's M."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from sitl_models.config import geometry, load_config
+from companion.airframe import geometry, load_airframe
+from mavlink_dialect import pair_frames
 
-CFG = load_config("titan")
+CFG = load_airframe("titan")
 H = CFG.pair.height_rotor_to_rotor_m
 K_TAU = CFG.cobot.torque_to_thrust_m
 C = CFG.cobot.c_m
@@ -30,8 +32,8 @@ def test_pair_rotors_are_each_cobots_own_rotors_seen_from_P() -> None:
     top = _cobot_in_P(geometry.cobot_rotors_B(CFG.cobot), R_TOP_TO_P, 0.0)
     base = _cobot_in_P(geometry.cobot_rotors_B(CFG.cobot, reversed_spin=True), R_BASE_TO_P, 0.0)
     for k in range(4):
-        for own, paper_index, z_side in ((top[geometry.PAIR_TO_TOP_PX4[k]], k, +1.0),
-                                         (base[geometry.PAIR_TO_BASE_PX4[k]], k + 4, -1.0)):
+        for own, paper_index, z_side in ((top[pair_frames.PAIR_TO_TOP_PX4[k]], k, +1.0),
+                                         (base[pair_frames.PAIR_TO_BASE_PX4[k]], k + 4, -1.0)):
             p_P, axis_P, reaction_P = own
             rotor = pair[paper_index]
             np.testing.assert_allclose(rotor.position_m[:2], p_P[:2], atol=1e-12)
@@ -85,15 +87,15 @@ def test_worked_example_of_docs_frames() -> None:
     n_top, n_base = [0.0] * 4, [0.0] * 4
     for k in range(4):
         if f[k] >= 0:
-            n_top[geometry.PAIR_TO_TOP_PX4[k]] = float(np.sqrt(f[k] / kt))
+            n_top[pair_frames.PAIR_TO_TOP_PX4[k]] = float(np.sqrt(f[k] / kt))
         else:
-            n_base[geometry.PAIR_TO_BASE_PX4[k]] = float(np.sqrt(-f[k] / kt))
+            n_base[pair_frames.PAIR_TO_BASE_PX4[k]] = float(np.sqrt(-f[k] / kt))
     np.testing.assert_allclose(n_top, [0.0, 205.9, 0.0, 205.9], atol=0.05)
     np.testing.assert_allclose(n_base, [205.9, 0.0, 205.9, 0.0], atol=0.05)
     # the rotors' own wrench: pure torque about y_P
     rotors = geometry.pair_rotors_P(CFG.cobot, H)
-    speeds = [n_top[geometry.PAIR_TO_TOP_PX4[k]] for k in range(4)]
-    speeds += [n_base[geometry.PAIR_TO_BASE_PX4[k]] for k in range(4)]
+    speeds = [n_top[pair_frames.PAIR_TO_TOP_PX4[k]] for k in range(4)]
+    speeds += [n_base[pair_frames.PAIR_TO_BASE_PX4[k]] for k in range(4)]
     force, torque = np.zeros(3), np.zeros(3)
     for rotor, n in zip(rotors, speeds, strict=True):
         fi = kt * n * n
@@ -106,5 +108,5 @@ def test_worked_example_of_docs_frames() -> None:
 
 def test_body_rates_of_either_cobot_map_to_P() -> None:
     w = (0.1, 0.2, 0.3)
-    np.testing.assert_allclose(geometry.top_to_pair_rate(w), R_TOP_TO_P @ np.array(w))
-    np.testing.assert_allclose(geometry.base_to_pair_rate(w), R_BASE_TO_P @ np.array(w))
+    np.testing.assert_allclose(pair_frames.top_to_pair_rate(w), R_TOP_TO_P @ np.array(w))
+    np.testing.assert_allclose(pair_frames.base_to_pair_rate(w), R_BASE_TO_P @ np.array(w))

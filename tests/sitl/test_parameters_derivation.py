@@ -1,6 +1,6 @@
 """The derivations of docs/parameters.md, recomputed from the shipped configuration.
 
-Each test is one section of that page: if a parameter in sitl_models/config/*.toml changes, the
+Each test is one section of that page: if a parameter in companion/airframe/*.toml changes, the
 numbers quoted there must change with it (and this test says which).
 """
 
@@ -11,10 +11,10 @@ import math
 import numpy as np
 import pytest
 
-from sitl_models.config import load_config
+from companion.airframe import load_airframe
 from sitl_models.physics.power import hover_power_W
 
-TITAN, EARTH = load_config("titan"), load_config("earth")
+TITAN, EARTH = load_airframe("titan"), load_airframe("earth")
 COBOT = TITAN.cobot
 D = COBOT.propeller_diameter_m
 F_MAX_ROTOR_N = COBOT.max_thrust_rotor_N

@@ -6,12 +6,12 @@ import math
 
 import pytest
 
-from sitl_models.config import load_config
+from companion.airframe import load_airframe
 from sitl_models.physics.pack import face_offset_m
 from sitl_models.world import World
 from sitl_models.world_api import DockPhase
 
-CFG = load_config("titan")
+CFG = load_airframe("titan")
 N_HOVER = CFG.cobot.hover_rotor_speed_rad_s(CFG.world)
 L_SHELL = CFG.pair.cylinder_radius_m
 FACE = face_offset_m(CFG)
@@ -189,7 +189,7 @@ def test_undock_refused_while_rolling() -> None:
 
 
 def test_undock_refused_unless_the_top_is_up() -> None:
-    cfg = load_config("titan", ["cobot.drag_coefficient=0.0"])
+    cfg = load_airframe("titan", ["cobot.drag_coefficient=0.0"])
     m, l, jy = cfg.pair_mass_kg(), cfg.pair.cylinder_radius_m, cfg.pair_inertia_kg_m2()[1]
     decel = cfg.pair.rolling_resistance * m * cfg.world.gravity_m_s2 * l / (jy + m * l * l)
     w0 = math.sqrt(2.0 * decel * math.pi)  # stops after half a turn: the top Cobot underneath

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from sitl_models.config import load_config
+from companion.airframe import load_airframe
 from sitl_models.physics.battery import battery_state
 from sitl_models.physics.pack import StepOptions
 from sitl_models.physics.power import hover_power_W
@@ -16,7 +16,7 @@ from sitl_models.world import World
 def test_energy_drawn_while_hovering_equals_analytic_hover_power_times_time(
     world_name: str, power_period_s: float
 ) -> None:
-    cfg = load_config(world_name)
+    cfg = load_airframe(world_name)
     n = cfg.cobot.hover_rotor_speed_rad_s(cfg.world)
     w = World(
         cfg,
@@ -42,7 +42,7 @@ def test_energy_drawn_while_hovering_equals_analytic_hover_power_times_time(
 
 
 def test_climbing_costs_more_than_hovering_and_idle_costs_nothing() -> None:
-    cfg = load_config("titan")
+    cfg = load_airframe("titan")
     w = World(cfg, initial_positions_ned_m=[(0.0, 0.0, -20.0), (0.0, 3.0, 0.0)])
     n = cfg.cobot.hover_rotor_speed_rad_s(cfg.world)
     w.set_rotor_speed_cmd(0, (1.15 * n,) * 4)
@@ -58,7 +58,7 @@ def test_climbing_costs_more_than_hovering_and_idle_costs_nothing() -> None:
 
 
 def test_battery_read_out() -> None:
-    b = load_config().cobot.battery
+    b = load_airframe().cobot.battery
     full = battery_state(b, 0.0, 0.0)
     assert full.voltage_V == pytest.approx(3 * b.cell_full_V)
     assert full.remaining_fraction == 1.0

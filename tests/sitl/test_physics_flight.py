@@ -6,18 +6,18 @@ import math
 
 import pytest
 
-from sitl_models.config import SimConfig, load_config
+from companion.airframe import Airframe, load_airframe
 from sitl_models.terrain import SlopeTerrain
 from sitl_models.world import World
 
 
-def _hover(cfg: SimConfig) -> float:
+def _hover(cfg: Airframe) -> float:
     return cfg.cobot.hover_rotor_speed_rad_s(cfg.world)
 
 
 @pytest.mark.parametrize("world_name", ["titan", "earth"])
 def test_free_fall_matches_the_worlds_gravity(world_name: str) -> None:
-    cfg = load_config(world_name, ["cobot.drag_coefficient=0.0"])
+    cfg = load_airframe(world_name, ["cobot.drag_coefficient=0.0"])
     w = World(cfg, initial_positions_ned_m=[(0.0, 0.0, -100.0), (0.0, 5.0, 0.0)])
     w.step(2.0)
     s = w.cobot_state(0)
@@ -29,7 +29,7 @@ def test_free_fall_matches_the_worlds_gravity(world_name: str) -> None:
 
 
 def test_terminal_velocity_from_quadratic_drag() -> None:
-    cfg = load_config("titan")
+    cfg = load_airframe("titan")
     w = World(cfg, cobot_count=1, initial_positions_ned_m=[(0.0, 0.0, -500.0)])
     w.step(20.0)
     c, l = cfg.cobot, cfg.pair.cylinder_radius_m
@@ -39,7 +39,7 @@ def test_terminal_velocity_from_quadratic_drag() -> None:
 
 
 def test_hover_needs_m_g_of_total_thrust() -> None:
-    cfg = load_config("titan")
+    cfg = load_airframe("titan")
     n = _hover(cfg)
     w = World(
         cfg, cobot_count=1, initial_positions_ned_m=[(0.0, 0.0, -10.0)], initial_rotor_speed_rad_s=[(n,) * 4]
@@ -54,7 +54,7 @@ def test_hover_needs_m_g_of_total_thrust() -> None:
 
 
 def test_extra_thrust_accelerates_as_newton_says() -> None:
-    cfg = load_config("earth", ["cobot.drag_coefficient=0.0"])
+    cfg = load_airframe("earth", ["cobot.drag_coefficient=0.0"])
     n = _hover(cfg)
     w = World(
         cfg, cobot_count=1, initial_positions_ned_m=[(0.0, 0.0, -10.0)], initial_rotor_speed_rad_s=[(n,) * 4]
@@ -66,11 +66,11 @@ def test_extra_thrust_accelerates_as_newton_says() -> None:
 
 
 def test_yaw_torque_spins_the_cobot_about_z_in_the_px4_sense() -> None:
-    cfg = load_config("titan")
+    cfg = load_airframe("titan")
     w = World(cfg, initial_positions_ned_m=[(0.0, 0.0, -10.0), (0.0, 5.0, -10.0)])
     n = _hover(cfg)
-    # PX4 quad-X: motors 1, 2 are CCW and react +k_tau f about z_B (config.geometry): speeding them
-    # up yaws the top Cobot positively; the base Cobot (reversed spin) yaws the other way.
+    # PX4 quad-X: motors 1, 2 are CCW and react +k_tau f about z_B (companion.airframe.geometry):
+    # speeding them up yaws the top Cobot positively; the base Cobot (reversed spin) yaws the other way.
     for i in (0, 1):
         w.set_rotor_speed_cmd(i, (1.1 * n, 1.1 * n, 0.9 * n, 0.9 * n))
     w.step(0.3)
@@ -80,7 +80,7 @@ def test_yaw_torque_spins_the_cobot_about_z_in_the_px4_sense() -> None:
 
 
 def test_rotor_commands_saturate_and_nan_is_zero_and_counted() -> None:
-    cfg = load_config("titan")
+    cfg = load_airframe("titan")
     w = World(cfg)
     lo, hi = w.rotor_speed_limits_rad_s(0)
     assert hi == pytest.approx(cfg.cobot.max_rotor_speed_rad_s(cfg.world))
@@ -99,7 +99,7 @@ def test_rotor_commands_saturate_and_nan_is_zero_and_counted() -> None:
 
 
 def test_landed_cobot_rests_on_a_slope_without_sinking_or_jitter() -> None:
-    cfg = load_config("titan")
+    cfg = load_airframe("titan")
     terrain = SlopeTerrain(10.0, uphill_azimuth_deg=30.0)
     w = World(cfg, terrain=terrain, initial_positions_ned_m=[(3.0, -2.0, 0.0), (0.0, 4.0, 0.0)])
     n = 0.7 * _hover(cfg)
@@ -123,7 +123,7 @@ def test_landed_cobot_rests_on_a_slope_without_sinking_or_jitter() -> None:
 
 
 def test_takeoff_and_touchdown() -> None:
-    cfg = load_config("titan")
+    cfg = load_airframe("titan")
     w = World(cfg)
     n = _hover(cfg)
     w.set_rotor_speed_cmd(0, (1.2 * n,) * 4)
@@ -145,7 +145,7 @@ def test_takeoff_and_touchdown() -> None:
 
 
 def _trajectory(seed: int) -> tuple[list[object], list[object]]:
-    cfg = load_config("titan")
+    cfg = load_airframe("titan")
     w = World(cfg, seed=seed)
     n = _hover(cfg)
     truth: list[object] = []
@@ -170,7 +170,7 @@ def test_same_seed_same_trajectory_and_samples() -> None:
 
 
 def test_imu_noise_statistics_and_bias() -> None:
-    cfg = load_config("titan")
+    cfg = load_airframe("titan")
     w = World(cfg, cobot_count=1, seed=3)
     gyro = [w.imu(0).gyro_B_rad_s[0] for _ in range(4000)]
     mean = sum(gyro) / len(gyro)
@@ -182,7 +182,7 @@ def test_imu_noise_statistics_and_bias() -> None:
 
 
 def test_estimate_is_truth_plus_small_seeded_noise() -> None:
-    cfg = load_config("titan")
+    cfg = load_airframe("titan")
     w = World(cfg, cobot_count=1, seed=5)
     truth = w.cobot_state(0)
     samples = [w.estimate(0) for _ in range(2000)]
@@ -219,7 +219,7 @@ def test_a_spool_up_on_the_ground_is_no_touchdown(slope_deg: float) -> None:
     """While the thrust passes the weight the body leaves its support and is put back in the same
     step many times: not a touchdown, and it does not walk (down the slope). One flight and one
     landing count one."""
-    cfg = load_config("titan")
+    cfg = load_airframe("titan")
     w = World(cfg, terrain=SlopeTerrain(slope_deg), cobot_count=1)
     p0 = w.cobot_state(0).p_ned_m
     grounded = _spool_up(w, 0, 1.15 * _hover(cfg), 2.0)
@@ -237,7 +237,7 @@ def test_a_spool_up_on_the_ground_is_no_touchdown(slope_deg: float) -> None:
 
 
 def test_a_spool_up_on_the_base_is_no_second_rejected_latch() -> None:
-    cfg = load_config("titan")
+    cfg = load_airframe("titan")
     n_hover = _hover(cfg)
     w = World(
         cfg,

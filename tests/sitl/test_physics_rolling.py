@@ -7,15 +7,16 @@ import math
 import numpy as np
 import pytest
 
-from sitl_models.config import SimConfig, load_config
-from sitl_models.config.geometry import PAIR_TO_BASE_PX4, PAIR_TO_TOP_PX4, pair_rotors_P
+from companion.airframe import Airframe, load_airframe
+from companion.airframe.geometry import pair_rotors_P
+from mavlink_dialect.pair_frames import PAIR_TO_BASE_PX4, PAIR_TO_TOP_PX4
 from sitl_models.physics.pack import StepOptions, face_offset_m
 from sitl_models.physics.power import rotor_electrical_power_W
 from sitl_models.terrain import SlopeTerrain
 from sitl_models.world import World
 
 
-def _paper_allocation(cfg: SimConfig, tau_P_Nm: tuple[float, float, float]) -> list[float]:
+def _paper_allocation(cfg: Airframe, tau_P_Nm: tuple[float, float, float]) -> list[float]:
     """Rotor speeds n_1..n_8 for a pure torque: paper eq. AllocationStrategy with f_cmd = 0."""
     c, kt, ktau = cfg.cobot.c_m, cfg.cobot.k_t(cfg.world), cfg.cobot.torque_to_thrust_m
     M = np.array([[1, 1, 1, 1], [-c, c, c, -c], [-c, -c, c, c], [-ktau, ktau, -ktau, ktau]])
@@ -39,7 +40,7 @@ def _command(w: World, n8: list[float]) -> None:
     w.set_rotor_speed_cmd(w.base_index, (base[0], base[1], base[2], base[3]))
 
 
-def _wrench(cfg: SimConfig, n8: list[float]) -> tuple[np.ndarray, np.ndarray]:
+def _wrench(cfg: Airframe, n8: list[float]) -> tuple[np.ndarray, np.ndarray]:
     kt, ktau = cfg.cobot.k_t(cfg.world), cfg.cobot.torque_to_thrust_m
     force, torque = np.zeros(3), np.zeros(3)
     for rotor, n in zip(pair_rotors_P(cfg.cobot, cfg.pair.height_rotor_to_rotor_m), n8, strict=True):
@@ -51,7 +52,7 @@ def _wrench(cfg: SimConfig, n8: list[float]) -> tuple[np.ndarray, np.ndarray]:
 
 @pytest.mark.parametrize("tau", [(0.05, 0.0, 0.0), (0.0, 0.08, 0.0), (0.0, 0.0, 0.01), (-0.03, 0.06, -0.004)])
 def test_pure_torque_allocation_gives_no_net_force(tau: tuple[float, float, float]) -> None:
-    cfg = load_config("titan")
+    cfg = load_airframe("titan")
     force, torque = _wrench(cfg, _paper_allocation(cfg, tau))
     assert force == pytest.approx(np.zeros(3), abs=1e-12)
     assert torque == pytest.approx(np.array(tau), abs=1e-12)
@@ -61,7 +62,7 @@ def _pair_rate(w: World) -> float:
     return w.cobot_state(w.base_index).omega_B_rad_s[1]  # base FRD = P
 
 
-def _axis_north_m(w: World, cfg: SimConfig) -> float:
+def _axis_north_m(w: World, cfg: Airframe) -> float:
     s = w.cobot_state(w.base_index)
     qw, qx, qy, qz = s.q_ned_frd
     z_P_north = 2 * (qx * qz + qw * qy)
@@ -69,7 +70,7 @@ def _axis_north_m(w: World, cfg: SimConfig) -> float:
 
 
 def test_pure_torque_rolls_the_pair_as_the_rolling_equation_predicts() -> None:
-    cfg = load_config("titan", ["cobot.drag_coefficient=0.0"])
+    cfg = load_airframe("titan", ["cobot.drag_coefficient=0.0"])
     w = World(cfg, start_docked=True)
     tau_y = 0.04
     _command(w, _paper_allocation(cfg, (0.0, tau_y, 0.0)))
@@ -85,7 +86,7 @@ def test_pure_torque_rolls_the_pair_as_the_rolling_equation_predicts() -> None:
 
 
 def test_pure_torque_below_rolling_resistance_does_not_move_the_pair() -> None:
-    cfg = load_config("titan")
+    cfg = load_airframe("titan")
     w = World(cfg, start_docked=True)
     m, l = cfg.pair_mass_kg(), cfg.pair.cylinder_radius_m
     resist = cfg.pair.rolling_resistance * m * cfg.world.gravity_m_s2 * l
@@ -98,7 +99,7 @@ def test_pure_torque_below_rolling_resistance_does_not_move_the_pair() -> None:
 
 @pytest.mark.parametrize("crr", [0.01, 0.2])
 def test_undriven_rolling_cylinder_decelerates_as_rolling_resistance_predicts(crr: float) -> None:
-    cfg = load_config("titan", ["cobot.drag_coefficient=0.0", f"pair.rolling_resistance={crr}"])
+    cfg = load_airframe("titan", ["cobot.drag_coefficient=0.0", f"pair.rolling_resistance={crr}"])
     w0 = 3.0
     w = World(cfg, start_docked=True, initial_pair_roll_rate_rad_s=w0)
     m, l, jy, g = cfg.pair_mass_kg(), cfg.pair.cylinder_radius_m, cfg.pair_inertia_kg_m2()[1], 5.4
@@ -116,7 +117,7 @@ def test_undriven_rolling_cylinder_decelerates_as_rolling_resistance_predicts(cr
 
 def test_rolling_uphill_decelerates_with_slope_and_rolls_back() -> None:
     slope = 5.0
-    cfg = load_config("titan", ["cobot.drag_coefficient=0.0"])
+    cfg = load_airframe("titan", ["cobot.drag_coefficient=0.0"])
     w0 = 2.0  # rolls north = uphill
     w = World(cfg, terrain=SlopeTerrain(slope, 0.0), start_docked=True, initial_pair_roll_rate_rad_s=w0)
     m, l, jy, g = cfg.pair_mass_kg(), cfg.pair.cylinder_radius_m, cfg.pair_inertia_kg_m2()[1], 0.0
@@ -134,7 +135,7 @@ def test_rolling_uphill_decelerates_with_slope_and_rolls_back() -> None:
 
 
 def test_rolling_resistance_holds_the_pair_on_a_gentle_slope() -> None:
-    cfg = load_config("titan")
+    cfg = load_airframe("titan")
     slope = math.degrees(math.atan(0.8 * cfg.pair.rolling_resistance))
     w = World(cfg, terrain=SlopeTerrain(slope, 0.0), start_docked=True)
     p0 = w.cobot_state(0).p_ned_m
@@ -143,7 +144,7 @@ def test_rolling_resistance_holds_the_pair_on_a_gentle_slope() -> None:
 
 
 def test_rotor_power_while_rolling_uses_each_rotors_own_velocity() -> None:
-    cfg = load_config("titan")
+    cfg = load_airframe("titan")
     opts = StepOptions(power_update_period_s=0.001)  # evaluated on every step's end state
     w = World(cfg, start_docked=True, initial_pair_roll_rate_rad_s=2.0, options=opts)
     n8 = _paper_allocation(cfg, (0.0, 0.3, 0.0))

@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from sitl_models.config import load_config
+from companion.airframe import load_airframe
 from sitl_models.terrain import FlatTerrain, SlopeTerrain, SotraPatera, terrain_by_name
 from sitl_models.world import World
 
@@ -57,7 +57,7 @@ def test_terrain_by_name() -> None:
 
 
 def test_pair_rolls_down_the_dome_flank_staying_on_the_surface() -> None:
-    cfg = load_config("titan", ["cobot.drag_coefficient=0.0"])
+    cfg = load_airframe("titan", ["cobot.drag_coefficient=0.0"])
     t = SotraPatera()
     start = (12_000.0, 0.0)  # south flank: downhill is south, i.e. the pair rolls south
     w = World(

@@ -11,7 +11,7 @@ from typing import Any
 
 import pytest
 
-from sitl_models.config import load_config
+from companion.airframe import load_airframe
 from sitl_models.sitl_process import SitlProcess, free_udp_port
 
 mavsdk = pytest.importorskip("mavsdk.asyncio", reason="mavsdk >= 4 (native binding) is a dependency")
@@ -22,7 +22,7 @@ from mavsdk.asyncio.plugins.telemetry import FlightMode, TelemetryAsync  # noqa:
 
 pytestmark = [pytest.mark.sitl, pytest.mark.slow]
 SPEED = 3.0
-CFG = load_config("titan")
+CFG = load_airframe("titan")
 
 
 async def first(

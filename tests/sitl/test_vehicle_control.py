@@ -9,8 +9,8 @@ from collections.abc import Callable
 import numpy as np
 import pytest
 
-from sitl_models.config import load_config
-from sitl_models.config.geometry import cobot_rotors_B
+from companion.airframe import load_airframe
+from companion.airframe.geometry import cobot_rotors_B
 from sitl_models.vehicle.commander import Commander, Sensed
 from sitl_models.vehicle.fc import quat
 from sitl_models.vehicle.fc.attitude_control import AttitudeGains, attitude_rate_sp
@@ -29,7 +29,7 @@ from sitl_models.vehicle.px4_modes import FlightMode
 from sitl_models.vehicle.vehicle_params import build_gains, make_store
 from sitl_models.world import World
 
-CFG = load_config("titan")
+CFG = load_airframe("titan")
 HOVER_N = CFG.cobot.mass_kg * CFG.world.gravity_m_s2
 
 
@@ -146,7 +146,7 @@ def test_attitude_loop_turns_toward_the_setpoint() -> None:
 # ---- position loop ------------------------------------------------------------------------------
 def test_position_hold_asks_for_the_weight_from_config_gravity() -> None:
     for world in ("titan", "earth"):
-        cfg = load_config(world)
+        cfg = load_airframe(world)
         m, gr = cfg.cobot.mass_kg, cfg.world.gravity_m_s2
         _, out = position_step(
             PositionGains(), PositionState(), TrajectorySetpoint(p_ned_m=(0.0, 0.0, -2.0)),

@@ -14,10 +14,10 @@ from typing import Any
 
 import pytest
 
+from companion.airframe import load_airframe
 from mavlink_dialect.generated import shapeshifter as mavlink
 from mavlink_dialect.signing import LinkSigning, SigningState
 from mavlink_dialect.signing_key import load_key
-from sitl_models.config import load_config
 from sitl_models.energy.range_table import range_remaining_m
 from sitl_models.sim_loop import LoopOptions, SimLoop
 from sitl_models.vehicle.fc.quat import Quat, Vec3
@@ -26,7 +26,7 @@ from sitl_models.vehicle.params import INT32, REAL32, decode_bytewise, encode_by
 from sitl_models.vehicle.vehicle import Vehicle
 from sitl_models.world import World
 
-CFG = load_config("titan")
+CFG = load_airframe("titan")
 KEY = bytes(range(32))
 ACK = mavlink.MAVLINK_MSG_ID_COMMAND_ACK
 

@@ -8,8 +8,8 @@ from types import SimpleNamespace
 
 import pytest
 
+from companion.airframe import load_airframe
 from mavlink_dialect.generated import shapeshifter as mavlink
-from sitl_models.config import load_config
 from sitl_models.vehicle import px4_modes
 from sitl_models.vehicle.commander import ACCEPTED, DENIED, TEMP_REJECTED, Commander, Sensed
 from sitl_models.vehicle.fc.cascade import AttitudeSetpoint, Idle, RateSetpoint, Stop
@@ -22,7 +22,7 @@ from sitl_models.vehicle.params import INT32, REAL32, ParamError, decode_bytewis
 from sitl_models.vehicle.px4_modes import FlightMode
 from sitl_models.vehicle.vehicle_params import make_store
 
-CFG = load_config("titan")
+CFG = load_airframe("titan")
 HOVER_N = CFG.cobot.mass_kg * CFG.world.gravity_m_s2
 NAN = math.nan
 

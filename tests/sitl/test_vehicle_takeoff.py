@@ -11,12 +11,12 @@ from dataclasses import dataclass
 import pytest
 from test_vehicle_link import Rig, make_rig
 
+from companion.airframe import load_airframe
 from mavlink_dialect.generated import shapeshifter as mavlink
-from sitl_models.config import load_config
 from sitl_models.physics.power import hover_power_W
 from sitl_models.terrain import terrain_by_name
 
-CFG = load_config("titan")
+CFG = load_airframe("titan")
 NAN = math.nan
 ALT_M = 3.0  # the demo's take-off height
 

@@ -1,7 +1,7 @@
 """Control allocation of one Cobot: (collective thrust, body torque) -> four rotor speeds.
 
 The effectiveness matrix is built from the Cobot's own rotor geometry
-(``config.geometry.cobot_rotors_B``): rotor i at ``r_i`` with thrust ``f_i a_i`` and reaction
+(``companion.airframe.geometry.cobot_rotors_B``): rotor i at ``r_i`` with thrust ``f_i a_i`` and reaction
 torque ``k_tau f_i e_i`` gives
 
     [T, tau_x, tau_y, tau_z]^T = A f,   A[:, i] = (-a_i,z, r_i x a_i + k_tau e_i)
@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sitl_models.config.geometry import Rotor
+from companion.airframe.geometry import Rotor
 
 from .quat import Vec3, cross
 

@@ -1,4 +1,4 @@
-"""Load ``SimConfig`` from the TOML files shipped with the package, with ``--set`` overrides.
+"""Load ``Airframe`` from the TOML files shipped with the package, with ``--set`` overrides.
 
 Overrides are dotted paths into the merged TOML document, e.g. ``cobot.arm_length_m=0.12``,
 ``cobot.battery.capacity_mAh=3000`` or ``world.air_density_kg_m3=5.3``. A path that does not exist
@@ -15,7 +15,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any, TypeVar, get_type_hints
 
-from .params import Battery, Cobot, Efficiency, Pair, Pem, SimConfig, World
+from .params import Airframe, Battery, Cobot, Efficiency, Pair, Pem, World
 
 WORLDS = ("titan", "earth")
 
@@ -101,7 +101,7 @@ def load_document(world: str = "titan", overrides: Iterable[str] = ()) -> dict[s
     return doc
 
 
-def from_document(doc: Mapping[str, Any]) -> SimConfig:
+def from_document(doc: Mapping[str, Any]) -> Airframe:
     c = dict(doc["cobot"])
     battery = _build(Battery, c.pop("battery"), "cobot.battery")
     efficiency = _build(Efficiency, c.pop("efficiency"), "cobot.efficiency")
@@ -119,12 +119,12 @@ def from_document(doc: Mapping[str, Any]) -> SimConfig:
     cobot = Cobot(**c)
     pair = _build(Pair, doc["pair"], "pair")
     world = _build(World, doc["world"], "world")
-    cfg = SimConfig(cobot=cobot, pair=pair, world=world)
+    cfg = Airframe(cobot=cobot, pair=pair, world=world)
     validate(cfg)
     return cfg
 
 
-def validate(cfg: SimConfig) -> None:
+def validate(cfg: Airframe) -> None:
     """Reject physically meaningless values with the parameter's name."""
     checks = {
         "cobot.mass_kg": cfg.cobot.mass_kg,
@@ -146,7 +146,7 @@ def validate(cfg: SimConfig) -> None:
         raise ConfigError("pair.rolling_resistance must be in [0, 1]")
 
 
-def load_config(world: str = "titan", overrides: Iterable[str] = ()) -> SimConfig:
+def load_airframe(world: str = "titan", overrides: Iterable[str] = ()) -> Airframe:
     """Load the shipped parameters for ``world`` and apply ``--set`` style overrides."""
     return from_document(load_document(world, overrides))
 

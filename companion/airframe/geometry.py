@@ -1,4 +1,8 @@
-"""Rotor geometry of one Cobot and of the docked pair: the one place both SITL and companion read.
+"""Rotor geometry of one Cobot and of the docked pair, from the airframe's arm length.
+
+The motor order and the frames themselves are the wire contract, ``mavlink_dialect.pair_frames``;
+this module places the rotors of an airframe in them, for the SITL's physics and mixer and the
+GCS's view.
 
 Frames (see docs/frames.md):
 
@@ -14,7 +18,7 @@ Frames (see docs/frames.md):
   x_top = x_P, y_top = -y_P, z_top = -z_P. At rest in dock pose z_P points up (the base's FRD z
   is flipped), so the top Cobot and its rotors 1-4 are on the +z_P side (z = +h/2) and the base's
   rotors 5-8 on the -z_P side (z = -h/2): each Cobot's rotors lie on its own far side of the
-  docking plane, as in ``physics/docking.py`` (top CoM at +face, base CoM at -face).
+  docking plane, as in ``sitl_models/physics/docking.py`` (top CoM at +face, base CoM at -face).
 
 Paper pairs A..D are the opposite rotors (1,5), (2,6), (3,7), (4,8). With M's rows
 tau_x = c(-fA + fB + fC - fD), tau_y = c(-fA - fB + fC + fD), tau_z = k_tau(-fA + fB - fC + fD)
@@ -29,17 +33,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from mavlink_dialect.pair_frames import PAIR_XY, PAIR_YAW, PX4_QUAD_X
+
 from .params import Cobot
 
 Vec3 = tuple[float, float, float]
-
-# PX4 quad-X: (x sign, y sign, spin) with spin +1 = CCW (reaction +k_tau f about z_FRD).
-_PX4_QUAD_X: tuple[tuple[float, float, int], ...] = (
-    (+1.0, +1.0, +1),  # 1 front right, CCW
-    (-1.0, -1.0, +1),  # 2 rear left, CCW
-    (+1.0, -1.0, -1),  # 3 front left, CW
-    (-1.0, +1.0, -1),  # 4 rear right, CW
-)
 
 
 @dataclass(frozen=True, slots=True)
@@ -62,17 +60,10 @@ def cobot_rotors_B(cobot: Cobot, reversed_spin: bool = False) -> tuple[Rotor, ..
     """
     c = cobot.c_m
     rotors = []
-    for sx, sy, spin in _PX4_QUAD_X:
+    for sx, sy, spin in PX4_QUAD_X:
         s = -spin if reversed_spin else spin
         rotors.append(Rotor((sx * c, sy * c, 0.0), (0.0, 0.0, -1.0), (0.0, 0.0, float(s))))
     return tuple(rotors)
-
-
-# Paper pair index (0..3 = A..D) -> PX4 motor index (0-based) on the top and on the base Cobot.
-PAIR_TO_TOP_PX4: tuple[int, int, int, int] = (0, 2, 1, 3)
-PAIR_TO_BASE_PX4: tuple[int, int, int, int] = (2, 0, 3, 1)
-_PAIR_XY: tuple[tuple[float, float], ...] = ((+1.0, -1.0), (+1.0, +1.0), (-1.0, +1.0), (-1.0, -1.0))
-_PAIR_YAW: tuple[float, ...] = (-1.0, +1.0, -1.0, +1.0)  # paper M row 4 for rotors 1-4
 
 
 def pair_rotors_P(cobot: Cobot, height_rotor_to_rotor_m: float) -> tuple[Rotor, ...]:
@@ -82,29 +73,19 @@ def pair_rotors_P(cobot: Cobot, height_rotor_to_rotor_m: float) -> tuple[Rotor, 
     along -z_P at z = -h/2 (the base's side). The torques do not depend on z (every thrust is
     along z_P); the positions set each rotor's airspeed while rolling (v + omega x r).
 
-    Reaction torques follow the paper's M: rotor i in 1-4 reacts ``_PAIR_YAW[i]`` k_tau f_i about
-    z_P, rotor i+4 reacts ``-_PAIR_YAW[i]`` k_tau f_(i+4), so the pair X reacts
-    ``_PAIR_YAW[i]`` k_tau (f_i - f_(i+4)) = ``_PAIR_YAW[i]`` k_tau f_X. Seen from +z_P, rotors
+    Reaction torques follow the paper's M: rotor i in 1-4 reacts ``PAIR_YAW[i]`` k_tau f_i about
+    z_P, rotor i+4 reacts ``-PAIR_YAW[i]`` k_tau f_(i+4), so the pair X reacts
+    ``PAIR_YAW[i]`` k_tau (f_i - f_(i+4)) = ``PAIR_YAW[i]`` k_tau f_X. Seen from +z_P, rotors
     i and i+4 spin opposite ways (paper: "(1, 5) have opposite directions of rotation").
     """
     c = cobot.c_m
     h2 = 0.5 * height_rotor_to_rotor_m
     top = [
         Rotor((sx * c, sy * c, +h2), (0.0, 0.0, 1.0), (0.0, 0.0, yaw))
-        for (sx, sy), yaw in zip(_PAIR_XY, _PAIR_YAW, strict=True)
+        for (sx, sy), yaw in zip(PAIR_XY, PAIR_YAW, strict=True)
     ]
     base = [
         Rotor((sx * c, sy * c, -h2), (0.0, 0.0, -1.0), (0.0, 0.0, -yaw))
-        for (sx, sy), yaw in zip(_PAIR_XY, _PAIR_YAW, strict=True)
+        for (sx, sy), yaw in zip(PAIR_XY, PAIR_YAW, strict=True)
     ]
     return tuple(top + base)
-
-
-def top_to_pair_rate(omega_top_B: Vec3) -> Vec3:
-    """A body rate measured in the top Cobot's FRD frame, expressed in P (180 deg about x)."""
-    return (omega_top_B[0], -omega_top_B[1], -omega_top_B[2])
-
-
-def base_to_pair_rate(omega_base_B: Vec3) -> Vec3:
-    """A body rate measured in the base Cobot's FRD frame, expressed in P (identity)."""
-    return omega_base_B

@@ -142,7 +142,7 @@ class Pair:
 
 
 @dataclass(frozen=True, slots=True)
-class SimConfig:
+class Airframe:
     """Everything a simulation, a controller or the energy analysis needs."""
 
     cobot: Cobot
