@@ -26,6 +26,7 @@ from companion.airframe.loader import ConfigError, dump_effective, load_airframe
 from companion.bridge.links import LinkError, open_link
 from companion.control.roll_control import RollGains
 from companion.control.safety import WatchdogLimits
+from companion.pair.procedures import DockingParams
 from companion.pair.state import Guards
 from mavlink_dialect.signing import LinkSigning, SigningState, default_state_path
 from mavlink_dialect.signing_key import load_key
@@ -100,6 +101,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     r.add_argument("--offboard-rate", type=float, default=25.0, help="offboard setpoint rate, Hz (20-50)")
     r.add_argument("--battery-reserve", type=float, default=20.0, help="battery reserve for transitions, %%")
     r.add_argument("--max-speed", type=float, default=0.15, help="speed bound for dock/undock, m/s")
+    r.add_argument(
+        "--dock-descent-rate", type=float, default=0.2, help="the top's descent onto the base, m/s (0.2)"
+    )
     r.add_argument(
         "--link-timeout", type=float, default=0.2, help="rolling safety stop after this quiet time, s"
     )
@@ -186,7 +190,14 @@ def settings_from_args(args: argparse.Namespace, imu_default: int) -> CompanionS
         gains=gains,
         guards=Guards(max_speed_m_s=args.max_speed, battery_reserve_pct=args.battery_reserve),
         watchdog=WatchdogLimits(link_timeout_s=args.link_timeout, imu_timeout_s=args.imu_timeout),
+        docking=_docking(args.dock_descent_rate),
     )
+
+
+def _docking(descent_rate_m_s: float) -> DockingParams:
+    if not (0.0 < descent_rate_m_s <= 2.0):  # also refuses NaN
+        raise ValueError(f"--dock-descent-rate must be in (0, 2] m/s, got {descent_rate_m_s}")
+    return DockingParams(descent_rate_m_s=descent_rate_m_s)
 
 
 def run(args: argparse.Namespace) -> int:

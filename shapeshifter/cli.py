@@ -26,6 +26,7 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "config": ("companion.airframe.cli", "print the effective configuration (with --set overrides)"),
     "netem": ("sitl_models.netem.cli", "fault-injection UDP proxy: drop, delay, duplicate, reorder, cut"),
     "keygen": ("shapeshifter.keygen", "write a new MAVLink 2 signing key file (for every --key)"),
+    "campaign": ("gcs.campaign.cli", "many randomised docking attempts or missions in parallel on Ray"),
 }
 # The pyproject extra that installs what a subcommand needs beyond the bare (companion) install.
 EXTRAS: dict[str, str] = {"sitl": "sitl", "gcs": "gcs", "demo": "all", "energy": "sitl", "replay": "gcs"}

@@ -14,7 +14,7 @@ import contextlib
 import json
 import socket
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -45,11 +45,15 @@ def start_children(
     out: Path,
     sim_limit_s: float,
     via: Callable[[list[int]], list[int]] | None = None,
+    companion_args: Sequence[str] = (),
+    sitl_args: Sequence[str] = (),
 ) -> None:
     """The companion (on two free ports, retried if another process takes one first), then the SITL.
 
     ``via`` maps the companion's two Cobot ports to the ports the SITL's API links send to
-    (default: the same): a test puts fault-injection proxies (``sitl_models.netem``) between."""
+    (default: the same): a test puts fault-injection proxies (``sitl_models.netem``) between.
+    ``companion_args`` and ``sitl_args`` are appended to each command line (``shapeshifter
+    campaign`` varies the approach speed through them)."""
     py = sys.executable
     for attempt in range(3):
         p0, p1 = free_udp_port(), free_udp_port()
@@ -58,7 +62,7 @@ def start_children(
             "--cobot0", f"udpin:127.0.0.1:{p0}", "--cobot1", f"udpin:127.0.0.1:{p1}",
             "--gcs", f"udpout:127.0.0.1:{gcs_port}", "--lockstep",
             "--duration", f"{args.wall_limit_s + 120.0:.0f}",  # a backstop if the demo is SIGKILLed
-            "--stats", str(out / "logs" / "companion_stats.json"),
+            "--stats", str(out / "logs" / "companion_stats.json"), *companion_args,
         ]  # fmt: skip
         try:
             children.start("companion", argv, lambda line: line.startswith("shapeshifter companion: sysid"))
@@ -74,7 +78,7 @@ def start_children(
         "--seed", str(args.seed), "--lockstep", "--speed", "1", "--no-gcs-link",
         "--host", "127.0.0.1", "--remote-host", "127.0.0.1",
         "--api-bind-ports", "0,0", "--api-remote-ports", ",".join(str(p) for p in sitl_ports),
-        "--duration", f"{sim_limit_s:.0f}",
+        "--duration", f"{sim_limit_s:.0f}", *sitl_args,
     ]  # fmt: skip
     # The first run after a change of the physics compiles it with numba (10-40 s).
     children.start("sitl", argv, lambda line: '"event": "ready"' in line, timeout_s=180.0)

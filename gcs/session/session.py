@@ -1,10 +1,8 @@
-"""A running ground station: the link, its fleet, the tlog, a sink, and an I/O thread between them.
+"""A running ground station: the link, the tlog, the recorder, and an I/O thread between them.
 
-``GcsSession`` is what the console, mission files and the demo drive. It owns its ``Fleet`` (the
-picture of every system); its I/O thread receives datagrams, decodes them, writes each frame to
-the tlog, applies it to the fleet and hands it to the sink (``sink.py``: the rerun recorder, or
-none for a headless session, which then imports no rerun), sends the GCS heartbeat (1 Hz) and the
-setpoint streams, and wakes waiters. Every message the
+``GcsSession`` is what the console, mission files and the demo drive. Its I/O thread receives
+datagrams, decodes them, writes each frame to the tlog, hands it to the recorder (fleet state and
+rerun), sends the GCS heartbeat (1 Hz) and the setpoint streams, and wakes waiters. Every message the
 GCS sends passes through the same path (decoded from its own bytes), so the tlog and the recording
 hold both directions. Callers in other threads use ``command_long``/``command_int`` (MAVSDK's
 retries, ``command_protocol.py``), ``wait_until`` (on vehicle time, ``vehicle_wait.py``) and
@@ -18,27 +16,24 @@ import math
 import threading
 import time
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from gcs.fleet.events import Event, Kind, Level
 from gcs.fleet.fleet import Fleet
 from gcs.fleet.names import command_name
-from gcs.fleet.tracks import GeoOrigin
 from gcs.link.decode import FrameDecoder
 from gcs.link.udp import Address, UdpLink
 from gcs.recording.tlog import TlogWriter, wall_time_us
+from gcs.viz.recorder import TelemetryRecorder
+from gcs.viz.viewer import ViewerProcess
 from mavlink_dialect.generated import shapeshifter as mavlink
 from mavlink_dialect.loader import new_codec
 from mavlink_dialect.signing import LinkSigning
 
 from .command_protocol import run_command
 from .result import LOCAL, NO_ACK, CommandResult, refused
-from .sink import EventCallback, NoSink, SinkFactory, TelemetrySink, feed
 from .streams import Build, StreamTable
 from .vehicle_wait import wait_on_vehicle_time
-
-if TYPE_CHECKING:
-    from gcs.viz.viewer import ViewerProcess
 
 GCS_SYSID = 255
 GCS_COMPID = mavlink.MAV_COMP_ID_MISSIONPLANNER  # 190, as QGroundControl
@@ -46,19 +41,13 @@ __all__ = ["GCS_COMPID", "GCS_SYSID", "LOCAL", "NO_ACK", "CommandResult", "GcsSe
 
 
 class GcsSession:
-    """One ground station on one link. Use as a context manager, or ``start()``/``close()``.
-
-    ``sink(fleet, counters)`` builds the sink that records this session's fleet (e.g.
-    ``gcs.app.new_recorder``); without one the session is headless. ``origin`` is the world's
-    geodetic origin (the fleet's local NED <-> lat/lon for ``goto``).
-    """
+    """One ground station on one link. Use as a context manager, or ``start()``/``close()``."""
 
     def __init__(
         self,
         link: UdpLink,
-        sink: SinkFactory | None = None,
+        recorder: TelemetryRecorder,
         *,
-        origin: GeoOrigin | None = None,
         tlog: TlogWriter | None = None,
         decoder: FrameDecoder | None = None,
         gcs_sysid: int = GCS_SYSID,
@@ -69,11 +58,12 @@ class GcsSession:
         signing: LinkSigning | None = None,
     ) -> None:
         self.link = link
-        self.fleet = Fleet(gcs_sysid, origin)
+        self.recorder = recorder
+        self.fleet: Fleet = recorder.fleet
         self.tlog = tlog
         self.decoder = decoder or FrameDecoder()
-        self.sink: TelemetrySink = NoSink() if sink is None else sink(self.fleet, self.decoder.counters)
-        self.on_event: list[EventCallback] = []  # called in the I/O thread: never block there
+        if recorder.counters is None:
+            recorder.counters = self.decoder.counters
         self.gcs_sysid = gcs_sysid
         self.gcs_compid = gcs_compid
         self.heartbeat_period_s = heartbeat_period_s
@@ -119,11 +109,11 @@ class GcsSession:
             self._thread = None
         with self._lock:
             self._streams.clear()
-            self.sink.flush()
+            self.recorder.flush()
             if self.tlog is not None:
                 self.tlog.close()
         try:
-            self.sink.close(timeout_s=10.0)
+            self.recorder.close(timeout_s=10.0)
         finally:
             self.link.close()
             if self.signing is not None:
@@ -159,7 +149,7 @@ class GcsSession:
             for data, addr in datagrams:
                 self.ingest(data, now_us, addr)
             self._send_due(time.monotonic())
-            self.sink.tick(now_us * 1e-6)
+            self.recorder.tick(now_us * 1e-6)
             if self.tlog is not None:
                 self.tlog.tick()
             self._cond.notify_all()
@@ -170,13 +160,13 @@ class GcsSession:
         t_wall_s = t_us * 1e-6
         msgs = self.decoder.decode(datagram)
         tlog = self.tlog
-        fleet, sink, on_event = self.fleet, self.sink, self.on_event
+        handle = self.recorder.handle
         for msg in msgs:
             if addr is not None:
                 self._peer_of[msg._header.srcSystem] = addr
             if tlog is not None:
                 tlog.write(t_us, msg.get_msgbuf())
-            feed(fleet, sink, msg, t_wall_s, on_event)
+            handle(msg, t_wall_s)
         return len(msgs)
 
     def _send_due(self, now: float) -> None:
@@ -215,7 +205,7 @@ class GcsSession:
             for m in self._self_decoder.decode(frame):
                 if self.tlog is not None:
                     self.tlog.write(now_us, m.get_msgbuf())
-                feed(self.fleet, self.sink, m, now_us * 1e-6, self.on_event)
+                self.recorder.handle(m, now_us * 1e-6)
             return sent
 
     @property
@@ -240,9 +230,7 @@ class GcsSession:
         """Log an event that only the live GCS knows (in the recording, not derivable from the tlog)."""
         with self._lock:
             ev = Event(self.fleet.t_vehicle_s, wall_time_us() * 1e-6, sysid, kind, level, text)
-            self.sink.log_events([ev])
-            for cb in self.on_event:
-                cb(ev)
+            self.recorder.log_operator_event(ev)
 
     # -- commands ----------------------------------------------------------------------------
 

@@ -1,0 +1,1 @@
+"""``shapeshifter campaign``: many docking attempts (or missions), randomised, in parallel on Ray."""
