@@ -302,11 +302,11 @@ class CompanionTarget(Target):
 # ----------------------------------------------------------------------------- GCS
 
 
-def _gcs_recorder() -> Any:
+def _gcs_recorder(fleet: Any = None, counters: Any = None) -> Any:
     from companion.airframe.loader import load_airframe
     from gcs.app import GcsOptions, new_recorder
 
-    return new_recorder(load_airframe("titan"), GcsOptions())
+    return new_recorder(load_airframe("titan"), GcsOptions(), fleet=fleet, counters=counters)
 
 
 class GcsDecoderTarget(Target):
@@ -359,7 +359,7 @@ class GcsSessionTarget(Target):
         self.tmp = tempfile.TemporaryDirectory(prefix="fuzz-gcs-", dir=SCRATCH)
         self.link = open_link("udpin:127.0.0.1:0")
         tlog = TlogWriter(Path(self.tmp.name) / "fuzz.tlog")
-        self.session = GcsSession(self.link, _gcs_recorder(), tlog=tlog)
+        self.session = GcsSession(self.link, _gcs_recorder, tlog=tlog)
         self.n = 0
         self.t_us = 1_700_000_000_000_000
 
@@ -368,7 +368,7 @@ class GcsSessionTarget(Target):
         self.session.ingest(data, self.t_us, ("127.0.0.1", 9))
         self.n += 1
         if self.n % 100 == 0:
-            self.session.recorder.tick(self.t_us * 1e-6)
+            self.session.sink.tick(self.t_us * 1e-6)
 
     def check(self) -> None:
         s = self.session.start()

@@ -37,10 +37,13 @@ sys.path.insert(0, str(ROOT))
 
 from companion.airframe import load_airframe  # noqa: E402
 from gcs.app import GcsOptions, new_recorder, open_gcs  # noqa: E402
+from gcs.fleet.fleet import Fleet  # noqa: E402
+from gcs.link.decode import DecodeCounters  # noqa: E402
 from gcs.link.udp import open_link  # noqa: E402
 from gcs.recording.tlog import TlogWriter  # noqa: E402
 from gcs.session.session import GcsSession  # noqa: E402
 from gcs.synthetic import SyntheticCobot  # noqa: E402
+from gcs.viz.recorder import TelemetryRecorder  # noqa: E402
 
 TARGET = 2000.0
 LADDER = (1000.0, 2000.0, 3000.0, 4000.0, 6000.0, 8000.0, 10000.0, 12000.0, 14000.0, 16000.0, 20000.0)
@@ -85,8 +88,14 @@ def offline(states: int, d: Path) -> float:
     """GcsSession.ingest fed from memory: decode + tlog + fleet + rerun columns into an .rrd."""
     cfg = load_airframe("titan")
     frames = frames_for(states)
-    recorder = new_recorder(cfg, GcsOptions(save_rrd=d / "offline.rrd"))
-    session = GcsSession(open_link("udpin:127.0.0.1:0"), recorder, tlog=TlogWriter(d / "offline.tlog"))
+    recorders: list[TelemetryRecorder] = []
+
+    def recorder_of(fleet: Fleet, counters: DecodeCounters) -> TelemetryRecorder:
+        recorders.append(new_recorder(cfg, GcsOptions(save_rrd=d / "offline.rrd"), None, fleet, counters))
+        return recorders[-1]
+
+    session = GcsSession(open_link("udpin:127.0.0.1:0"), recorder_of, tlog=TlogWriter(d / "offline.tlog"))
+    recorder = recorders[0]
     t_us = time.time_ns() // 1000
     t0 = time.perf_counter()
     for i, f in enumerate(frames):

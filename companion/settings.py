@@ -10,6 +10,7 @@ from companion.control.safety import WatchdogLimits
 from companion.pair.procedures import DockingParams
 from companion.pair.rate_loop import LoopLimits
 from companion.pair.state import Guards
+from mavlink_dialect.generated import shapeshifter as d
 
 MOTOR_MSG_DIALECT = "dialect"  # SHAPESHIFTER_MOTOR_COMMAND (PX4 >= 1.14 has no MAVLink message for it)
 MOTOR_MSG_LEGACY = "legacy"  # SET_ACTUATOR_CONTROL_TARGET, as PX4 <= 1.13 took it
@@ -18,7 +19,7 @@ MOTOR_MSG_LEGACY = "legacy"  # SET_ACTUATOR_CONTROL_TARGET, as PX4 <= 1.13 took 
 @dataclass(frozen=True, slots=True)
 class CompanionSettings:
     own_sysid: int = 191
-    own_compid: int = 191  # MAV_COMP_ID_ONBOARD_COMPUTER
+    own_compid: int = d.MAV_COMP_ID_ONBOARD_COMPUTER  # 191
     cobot_sysids: tuple[int, int] = (1, 2)
     top_index: int = 0  # the Cobot that flies onto the other (sysid 1)
     base_index: int = 1  # the Cobot that lands and is docked onto (sysid 2)

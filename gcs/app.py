@@ -23,7 +23,7 @@ from pathlib import Path
 from companion.airframe import Airframe
 from gcs.fleet.fleet import Fleet
 from gcs.fleet.tracks import GeoOrigin
-from gcs.link.decode import FrameDecoder
+from gcs.link.decode import DecodeCounters, FrameDecoder
 from gcs.link.signing import gcs_signing
 from gcs.link.udp import open_link
 from gcs.recording.tlog import TlogWriter
@@ -78,9 +78,14 @@ def geo_origin(cfg: Airframe) -> GeoOrigin:
 
 
 def new_recorder(
-    cfg: Airframe, options: GcsOptions, viewer: ViewerProcess | None = None
+    cfg: Airframe,
+    options: GcsOptions,
+    viewer: ViewerProcess | None = None,
+    fleet: Fleet | None = None,
+    counters: DecodeCounters | None = None,
 ) -> TelemetryRecorder:
-    """The rerun recording (sinks from ``options``) with its static scene, and its recorder."""
+    """The rerun recording (sinks from ``options``) with its static scene, and its recorder of
+    ``fleet`` (a session's; a new one for replay)."""
     blueprint = build_blueprint(options.cobots)
     batching = options.batching or batching_for(options.save_rrd, viewer is not None)
     rec = open_recording(
@@ -91,11 +96,13 @@ def new_recorder(
         recording_id=options.recording_id,
         batcher_config=batching.batcher_config(),
     )
-    fleet = Fleet(options.gcs_sysid, geo_origin(cfg))
+    if fleet is None:
+        fleet = Fleet(options.gcs_sysid, geo_origin(cfg))
     recorder = TelemetryRecorder(
         rec,
         cfg,
         fleet,
+        counters=counters,
         terrain=terrain_height_fn(options.terrain, options.slope_deg),
         terrain_half_extent_m=options.terrain_half_extent_m,
         batching=batching,
@@ -135,13 +142,16 @@ def open_gcs(cfg: Airframe, options: GcsOptions) -> GcsSession:
         if viewer is not None:
             viewer.stop()
         raise
-    recorder = new_recorder(cfg, options, viewer)
     decoder = FrameDecoder(signing)
-    recorder.counters = decoder.counters
     tlog = TlogWriter(options.tlog) if options.tlog is not None else None
+
+    def recorder(fleet: Fleet, counters: DecodeCounters) -> TelemetryRecorder:
+        return new_recorder(cfg, options, viewer, fleet, counters)
+
     session = GcsSession(
         link,
         recorder,
+        origin=geo_origin(cfg),
         tlog=tlog,
         decoder=decoder,
         gcs_sysid=options.gcs_sysid,

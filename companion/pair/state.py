@@ -22,15 +22,17 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import IntEnum
 
+from mavlink_dialect.generated import shapeshifter as d
+
 
 class PairConfig(IntEnum):
-    """Values of the dialect's SHAPESHIFTER_CONFIG."""
+    """The dialect's SHAPESHIFTER_CONFIG, as an enum the state machine can name."""
 
-    SINGLE_FLIGHT = 0
-    DOCKING = 1
-    DOCKED = 2
-    ROLLING = 3
-    UNDOCKING = 4
+    SINGLE_FLIGHT = d.SHAPESHIFTER_CONFIG_SINGLE_FLIGHT
+    DOCKING = d.SHAPESHIFTER_CONFIG_DOCKING
+    DOCKED = d.SHAPESHIFTER_CONFIG_DOCKED
+    ROLLING = d.SHAPESHIFTER_CONFIG_ROLLING
+    UNDOCKING = d.SHAPESHIFTER_CONFIG_UNDOCKING
 
 
 @dataclass(frozen=True, slots=True)

@@ -1,19 +1,22 @@
-"""COMMAND_LONG to the Cobots with PX4/MAVSDK retry semantics, and the outcome of each.
+"""COMMAND_LONG to the Cobots: one :class:`~mavlink_dialect.command_retry.CommandRetry` per command.
 
-A command is resent (``confirmation`` + 1) when no COMMAND_ACK came within ``timeout_s``
-(0.5 s, as MAVSDK), at most ``retries`` times (3); an IN_PROGRESS ack extends the wait without a
-resend. The outcome is ``None`` while pending, then the MAV_RESULT of the final ack, or
-``RESULT_TIMEOUT`` (-1) after the last retry. One command id per target is in flight at a time:
-sending it again replaces the pending one. Pure bookkeeping: the caller sends what ``due`` returns.
+Each command is sent and retried as MAVSDK does (0.5 s, 3 retries, ``confirmation`` + 1 on each
+resend); an IN_PROGRESS ack extends the wait to 2 x the timeout without a resend. The outcome is
+``None`` while pending, then the MAV_RESULT of the final ack, or ``RESULT_TIMEOUT`` (-1) after the
+last retry. One command id per target is in flight at a time: sending it again replaces the
+pending one (which ends CANCELLED). Pure bookkeeping: the caller sends what ``due`` returns.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
+from mavlink_dialect.command_retry import RESULT_TIMEOUT, CommandRetry
 from mavlink_dialect.generated import shapeshifter as d
 
-RESULT_TIMEOUT = -1
+__all__ = ["RESULT_TIMEOUT", "CommandSender", "PendingCommand"]
+
+IN_PROGRESS_FACTOR = 2.0  # an IN_PROGRESS ack gives the Cobot two ack timeouts more
 Params = tuple[float, float, float, float, float, float, float]
 
 
@@ -25,9 +28,11 @@ class PendingCommand:
     target_component: int
     command: int
     params: Params
-    confirmation: int = 0
-    last_sent_s: float | None = None
-    deadline_s: float = 0.0
+    retry: CommandRetry = field(default_factory=CommandRetry)
+
+    @property
+    def confirmation(self) -> int:
+        return self.retry.confirmation
 
 
 class CommandSender:
@@ -62,36 +67,26 @@ class CommandSender:
             target_component,
             command,
             (p[0], p[1], p[2], p[3], p[4], p[5], p[6]),
+            CommandRetry(self.timeout_s, self.retries, IN_PROGRESS_FACTOR),
         )
         return token
 
     def due(self, now_s: float) -> list[PendingCommand]:
-        """Commands to (re)send now; each returned one is marked sent at ``now_s``."""
+        """Commands to (re)send now; each returned one is counted as sent at ``now_s``."""
         out: list[PendingCommand] = []
         for key, pc in list(self._pending.items()):
-            if pc.last_sent_s is None:
-                pc.last_sent_s = now_s
-                pc.deadline_s = now_s + self.timeout_s
+            if pc.retry.due(now_s):
                 out.append(pc)
-            elif now_s >= pc.deadline_s:
-                if pc.confirmation >= self.retries:
-                    del self._pending[key]
-                    self._outcomes[pc.token] = RESULT_TIMEOUT
-                    self.timeouts += 1
-                    continue
-                pc.confirmation += 1
-                pc.last_sent_s = now_s
-                pc.deadline_s = now_s + self.timeout_s
-                out.append(pc)
+            elif pc.retry.result == RESULT_TIMEOUT:
+                del self._pending[key]
+                self._outcomes[pc.token] = RESULT_TIMEOUT
+                self.timeouts += 1
         return out
 
     def on_ack(self, source_system: int, command: int, result: int, now_s: float) -> int | None:
         """Fold a COMMAND_ACK in; returns the token it settled (None if not ours or in progress)."""
         pc = self._pending.get((source_system, command))
-        if pc is None:
-            return None
-        if result == d.MAV_RESULT_IN_PROGRESS:
-            pc.deadline_s = now_s + 2.0 * self.timeout_s
+        if pc is None or not pc.retry.on_ack(result, now_s):
             return None
         del self._pending[(source_system, command)]
         self._outcomes[pc.token] = result

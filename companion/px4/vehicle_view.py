@@ -65,7 +65,7 @@ class CobotView:
     armed: bool = False
     custom_mode: int = 0
     system_status: int = 0
-    landed_state: int = 0  # MAV_LANDED_STATE, 0 undefined
+    landed_state: int = d.MAV_LANDED_STATE_UNDEFINED
     local_ned_m: Vec3 | None = None
     v_ned_m_s: Vec3 | None = None
     lat_deg: float | None = None
@@ -92,7 +92,7 @@ class CobotView:
     def landed(self) -> bool | None:
         if self.landed_state == LANDED_ON_GROUND:
             return True
-        if self.landed_state in (0,):
+        if self.landed_state == d.MAV_LANDED_STATE_UNDEFINED:
             return None
         return False
 

@@ -32,13 +32,13 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from companion.airframe import Airframe
+from mavlink_dialect.generated import shapeshifter as mavlink
 from sitl_models.api import EnergyModel, build_model, fly_power_W, roll_power_W, static_resistance_N
 
 from .fleet import Fleet
 from .tracks import CobotTrack
 
 HeightFn = Callable[[float, float], float]
-ROLLING = 3  # SHAPESHIFTER_CONFIG_ROLLING
 SLOW_M_S = 0.05
 SLOPE_PROBE_M = 0.5  # half the baseline of the central difference along the track
 NO_MEASUREMENT_S = 2.0
@@ -133,7 +133,7 @@ class EnergyEstimator:
         comp = fleet.companion
         p, v = track.p_world_ned_m, track.v_local_ned_m_s
         in_pair = comp is not None and track.sysid in (comp.base_sysid, comp.top_sysid)
-        if comp is not None and in_pair and comp.configuration == ROLLING:
+        if comp is not None and in_pair and comp.configuration == mavlink.SHAPESHIFTER_CONFIG_ROLLING:
             mode = "roll"
             other = fleet.cobots.get(comp.top_sysid if track.sysid == comp.base_sysid else comp.base_sysid)
             if other is not None and not math.isnan(other.v_local_ned_m_s[0] + other.p_world_ned_m[0]):

@@ -24,6 +24,8 @@ from .statustext import TextJoiner
 from .track_updates import UPDATES
 from .tracks import AckRecord, CobotTrack, CompanionTrack, GeoOrigin, LinkStats
 
+_ON_GROUND = mavlink.MAV_LANDED_STATE_ON_GROUND
+
 MAV_TYPE_GCS = mavlink.MAV_TYPE_GCS
 MAV_TYPE_ONBOARD_CONTROLLER = mavlink.MAV_TYPE_ONBOARD_CONTROLLER
 AUTOPILOT_COMPID = 1
@@ -223,7 +225,7 @@ class Fleet:
 
     def _extended_sys_state(self, msg: Any, t: CobotTrack) -> None:
         if msg.landed_state != t.landed_state:
-            if t.landed_state != 0 or msg.landed_state != 1:
+            if t.landed_state != mavlink.MAV_LANDED_STATE_UNDEFINED or msg.landed_state != _ON_GROUND:
                 self._event(t.sysid, Kind.LANDED, Level.INFO, landed_name(msg.landed_state).lower())
             t.landed_state = msg.landed_state
 

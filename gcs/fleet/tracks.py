@@ -12,6 +12,15 @@ import math
 from collections import deque
 from dataclasses import dataclass
 
+from mavlink_dialect.generated import shapeshifter as mavlink
+
+_ON_GROUND: int = mavlink.MAV_LANDED_STATE_ON_GROUND
+_IN_AIR: tuple[int, ...] = (
+    mavlink.MAV_LANDED_STATE_IN_AIR,
+    mavlink.MAV_LANDED_STATE_TAKEOFF,
+    mavlink.MAV_LANDED_STATE_LANDING,
+)
+
 Vec3 = tuple[float, float, float]
 Vec4 = tuple[float, float, float, float]
 
@@ -126,7 +135,7 @@ class CobotTrack:
         self.custom_mode = 0
         self.mode = "UNKNOWN"
         self.system_status = 0
-        self.landed_state = 0  # MAV_LANDED_STATE: 0 unknown, 1 on ground, 2 in air, 3 takeoff, 4 landing
+        self.landed_state: int = mavlink.MAV_LANDED_STATE_UNDEFINED
         self.q_ned_frd: Vec4 = (1.0, 0.0, 0.0, 0.0)
         self.omega_B_rad_s: Vec3 = _NAN3
         self.p_local_ned_m: Vec3 = _NAN3
@@ -164,11 +173,11 @@ class CobotTrack:
 
     @property
     def in_air(self) -> bool:
-        return self.landed_state in (2, 3, 4)
+        return self.landed_state in _IN_AIR
 
     @property
     def on_ground(self) -> bool:
-        return self.landed_state == 1
+        return self.landed_state == _ON_GROUND
 
 
 class DockTrack:

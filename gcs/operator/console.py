@@ -78,7 +78,7 @@ class Console(cmd.Cmd):
             self.use_rawinput = False
         self.session = session
         self.show_events = True
-        session.recorder.on_event.append(self._event)
+        session.on_event.append(self._event)
 
     def _event(self, ev: Event) -> None:
         if self.show_events:

@@ -11,12 +11,13 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from gcs.session.session import CommandResult, GcsSession, refused
+from mavlink_dialect.generated import shapeshifter as mavlink
 
 if TYPE_CHECKING:
     from gcs.fleet.tracks import CobotTrack
 
 NAN = math.nan
-AUTOPILOT = 1  # MAV_COMP_ID_AUTOPILOT1
+AUTOPILOT = mavlink.MAV_COMP_ID_AUTOPILOT1
 
 
 class UsageError(ValueError):

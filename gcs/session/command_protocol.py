@@ -1,9 +1,11 @@
 """The MAVLink command protocol as MAVSDK runs it: send, wait for the COMMAND_ACK, resend.
 
-0.5 s per attempt, 3 retries (4 sends); an IN_PROGRESS ack extends the wait (3 x the timeout);
-the reason of a refusal is the STATUSTEXT the target sent around the ack. ``build(attempt)``
-makes each send (COMMAND_LONG counts ``confirmation`` up; COMMAND_INT resends the same). Runs in
-the caller's thread, under the session's condition, which the I/O thread notifies on every step.
+The send / ack / retry state is ``mavlink_dialect.command_retry.CommandRetry``, the one the
+companion uses too: 0.5 s per attempt, 3 retries (4 sends); an IN_PROGRESS ack extends the wait
+(3 x the timeout). Here: which ack is the command's (``find_ack``), the reason of a refusal (the
+STATUSTEXT the target sent around the ack) and the waiting. ``build(attempt)`` makes each send
+(COMMAND_LONG counts ``confirmation`` up; COMMAND_INT resends the same). Runs in the caller's
+thread, under the session's condition, which the I/O thread notifies on every step.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from typing import TYPE_CHECKING, Any
 from gcs.fleet.events import Kind, Level
 from gcs.fleet.fleet import Fleet
 from gcs.fleet.tracks import AckRecord
+from mavlink_dialect.command_retry import CommandRetry
 from mavlink_dialect.generated import shapeshifter as mavlink
 
 from .result import NO_ACK, CommandResult, refused
@@ -56,32 +59,32 @@ def run_command(
     t_start = time.monotonic()
     cond = session.condition
     fleet = session.fleet
+    retry = CommandRetry(session.ack_timeout_s, session.retries, IN_PROGRESS_FACTOR)
     with cond:
         first_ack = fleet.ack_count
         since_wall = time.time() - 0.05
-        attempts = 0
         ack = None
-        while attempts <= session.retries and ack is None:
-            session.send(build(attempts), target_sysid)
-            attempts += 1
-            deadline = time.monotonic() + session.ack_timeout_s
-            while True:
-                found = find_ack(fleet, first_ack, target_sysid, target_compid, command, session.gcs_sysid)
-                if found is not None and found.result == mavlink.MAV_RESULT_IN_PROGRESS:
-                    first_ack = found.index + 1
-                    deadline = time.monotonic() + IN_PROGRESS_FACTOR * session.ack_timeout_s
-                    continue
-                if found is not None:
+        if retry.due(time.monotonic()):
+            session.send(build(retry.confirmation), target_sysid)
+        while ack is None and not retry.done:
+            found = find_ack(fleet, first_ack, target_sysid, target_compid, command, session.gcs_sysid)
+            if found is not None:
+                first_ack = found.index + 1
+                if retry.on_ack(found.result, time.monotonic()):
                     ack = found
-                    break
-                remaining = deadline - time.monotonic()
-                if remaining <= 0:
-                    break
-                cond.wait(remaining)
+                continue
+            if retry.due(time.monotonic()):  # the wait is over: resend (or, after the last, give up)
+                session.send(build(retry.confirmation), target_sysid)
+                continue
+            if retry.deadline_s is not None:
+                remaining = retry.deadline_s - time.monotonic()
+                if remaining > 0:
+                    cond.wait(remaining)
         elapsed = time.monotonic() - t_start
         if ack is None:
             res = CommandResult(
-                label, target, False, NO_ACK, f"no COMMAND_ACK after {attempts} attempts", attempts, elapsed
+                label, target, False, NO_ACK, f"no COMMAND_ACK after {retry.attempts} attempts",
+                retry.attempts, elapsed,
             )
             session.operator_event(Kind.OPERATOR, Level.WARN, str(res), target_sysid)
             return res
@@ -90,4 +93,4 @@ def run_command(
         if not accepted:
             cond.wait_for(lambda: session.texts_since(since_wall, target_sysid) != "", REASON_WAIT_S)
             reason = session.texts_since(since_wall, target_sysid)
-        return CommandResult(label, target, accepted, ack.result, reason, attempts, elapsed)
+        return CommandResult(label, target, accepted, ack.result, reason, retry.attempts, elapsed)

@@ -1,8 +1,10 @@
-"""A running ground station: the link, the tlog, the recorder, and an I/O thread between them.
+"""A running ground station: the link, its fleet, the tlog, a sink, and an I/O thread between them.
 
-``GcsSession`` is what the console, mission files and the demo drive. Its I/O thread receives
-datagrams, decodes them, writes each frame to the tlog, hands it to the recorder (fleet state and
-rerun), sends the GCS heartbeat (1 Hz) and the setpoint streams, and wakes waiters. Every message the
+``GcsSession`` is what the console, mission files and the demo drive. It owns its ``Fleet`` (the
+picture of every system); its I/O thread receives datagrams, decodes them, writes each frame to
+the tlog, applies it to the fleet and hands it to the sink (``sink.py``: the rerun recorder, or
+none for a headless session, which then imports no rerun), sends the GCS heartbeat (1 Hz) and the
+setpoint streams, and wakes waiters. Every message the
 GCS sends passes through the same path (decoded from its own bytes), so the tlog and the recording
 hold both directions. Callers in other threads use ``command_long``/``command_int`` (MAVSDK's
 retries, ``command_protocol.py``), ``wait_until`` (on vehicle time, ``vehicle_wait.py``) and
@@ -16,24 +18,27 @@ import math
 import threading
 import time
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from gcs.fleet.events import Event, Kind, Level
 from gcs.fleet.fleet import Fleet
 from gcs.fleet.names import command_name
+from gcs.fleet.tracks import GeoOrigin
 from gcs.link.decode import FrameDecoder
 from gcs.link.udp import Address, UdpLink
 from gcs.recording.tlog import TlogWriter, wall_time_us
-from gcs.viz.recorder import TelemetryRecorder
-from gcs.viz.viewer import ViewerProcess
 from mavlink_dialect.generated import shapeshifter as mavlink
 from mavlink_dialect.loader import new_codec
 from mavlink_dialect.signing import LinkSigning
 
 from .command_protocol import run_command
 from .result import LOCAL, NO_ACK, CommandResult, refused
+from .sink import EventCallback, NoSink, SinkFactory, TelemetrySink, feed
 from .streams import Build, StreamTable
 from .vehicle_wait import wait_on_vehicle_time
+
+if TYPE_CHECKING:
+    from gcs.viz.viewer import ViewerProcess
 
 GCS_SYSID = 255
 GCS_COMPID = mavlink.MAV_COMP_ID_MISSIONPLANNER  # 190, as QGroundControl
@@ -41,13 +46,19 @@ __all__ = ["GCS_COMPID", "GCS_SYSID", "LOCAL", "NO_ACK", "CommandResult", "GcsSe
 
 
 class GcsSession:
-    """One ground station on one link. Use as a context manager, or ``start()``/``close()``."""
+    """One ground station on one link. Use as a context manager, or ``start()``/``close()``.
+
+    ``sink(fleet, counters)`` builds the sink that records this session's fleet (e.g.
+    ``gcs.app.new_recorder``); without one the session is headless. ``origin`` is the world's
+    geodetic origin (the fleet's local NED <-> lat/lon for ``goto``).
+    """
 
     def __init__(
         self,
         link: UdpLink,
-        recorder: TelemetryRecorder,
+        sink: SinkFactory | None = None,
         *,
+        origin: GeoOrigin | None = None,
         tlog: TlogWriter | None = None,
         decoder: FrameDecoder | None = None,
         gcs_sysid: int = GCS_SYSID,
@@ -58,12 +69,11 @@ class GcsSession:
         signing: LinkSigning | None = None,
     ) -> None:
         self.link = link
-        self.recorder = recorder
-        self.fleet: Fleet = recorder.fleet
+        self.fleet = Fleet(gcs_sysid, origin)
         self.tlog = tlog
         self.decoder = decoder or FrameDecoder()
-        if recorder.counters is None:
-            recorder.counters = self.decoder.counters
+        self.sink: TelemetrySink = NoSink() if sink is None else sink(self.fleet, self.decoder.counters)
+        self.on_event: list[EventCallback] = []  # called in the I/O thread: never block there
         self.gcs_sysid = gcs_sysid
         self.gcs_compid = gcs_compid
         self.heartbeat_period_s = heartbeat_period_s
@@ -109,11 +119,11 @@ class GcsSession:
             self._thread = None
         with self._lock:
             self._streams.clear()
-            self.recorder.flush()
+            self.sink.flush()
             if self.tlog is not None:
                 self.tlog.close()
         try:
-            self.recorder.close(timeout_s=10.0)
+            self.sink.close(timeout_s=10.0)
         finally:
             self.link.close()
             if self.signing is not None:
@@ -149,7 +159,7 @@ class GcsSession:
             for data, addr in datagrams:
                 self.ingest(data, now_us, addr)
             self._send_due(time.monotonic())
-            self.recorder.tick(now_us * 1e-6)
+            self.sink.tick(now_us * 1e-6)
             if self.tlog is not None:
                 self.tlog.tick()
             self._cond.notify_all()
@@ -160,13 +170,13 @@ class GcsSession:
         t_wall_s = t_us * 1e-6
         msgs = self.decoder.decode(datagram)
         tlog = self.tlog
-        handle = self.recorder.handle
+        fleet, sink, on_event = self.fleet, self.sink, self.on_event
         for msg in msgs:
             if addr is not None:
                 self._peer_of[msg._header.srcSystem] = addr
             if tlog is not None:
                 tlog.write(t_us, msg.get_msgbuf())
-            handle(msg, t_wall_s)
+            feed(fleet, sink, msg, t_wall_s, on_event)
         return len(msgs)
 
     def _send_due(self, now: float) -> None:
@@ -205,7 +215,7 @@ class GcsSession:
             for m in self._self_decoder.decode(frame):
                 if self.tlog is not None:
                     self.tlog.write(now_us, m.get_msgbuf())
-                self.recorder.handle(m, now_us * 1e-6)
+                feed(self.fleet, self.sink, m, now_us * 1e-6, self.on_event)
             return sent
 
     @property
@@ -230,7 +240,9 @@ class GcsSession:
         """Log an event that only the live GCS knows (in the recording, not derivable from the tlog)."""
         with self._lock:
             ev = Event(self.fleet.t_vehicle_s, wall_time_us() * 1e-6, sysid, kind, level, text)
-            self.recorder.log_operator_event(ev)
+            self.sink.log_events([ev])
+            for cb in self.on_event:
+                cb(ev)
 
     # -- commands ----------------------------------------------------------------------------
 

@@ -1,10 +1,11 @@
-"""Every MAVLink message into the fleet state and the rerun recording: the one code path that the
-live GCS and ``shapeshifter replay`` share.
+"""Every MAVLink message into the rerun recording: the sink of a recording ``GcsSession``, and
+what ``shapeshifter replay`` drives, by one code path (``gcs.session.sink.feed``).
 
-``handle(msg, t_wall_s)`` updates ``Fleet`` and appends rows to column buffers (no rerun call on
-the hot path); ``tick(t_wall_s)`` flushes the buffers as ``batching.py`` says and samples link
-health; events (mode changes, acks, refusals, failsafes) go to the ``events`` TextLog at once.
-Replay drives it with the tlog's timestamps, so both produce the same series. Here: which message
+``record(msg, track, t_wall_s)`` appends the rows of a message the fleet has applied to column
+buffers (no rerun call on the hot path; ``handle`` applies it to the fleet first, for replay);
+``tick(t_wall_s)`` flushes the buffers as ``batching.py`` says and samples link health;
+events (mode changes, acks, refusals, failsafes) go to the ``events`` TextLog at once. Replay
+drives it with the tlog's timestamps, so both produce the same series. Here: which message
 feeds which series; each Cobot's buffers and static entities are in ``cobot_views.py``, the
 scene's shapes in ``scene.py``, events and link health in ``event_log.py``, the analytic energy
 estimate in ``gcs/fleet/energy_estimate.py``.
@@ -14,7 +15,7 @@ from __future__ import annotations
 
 import math
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -26,6 +27,7 @@ from gcs.fleet.events import Event
 from gcs.fleet.fleet import Fleet
 from gcs.fleet.tracks import CobotTrack
 from gcs.link.decode import DecodeCounters
+from gcs.session.sink import feed
 from mavlink_dialect.generated import shapeshifter as mavlink
 from mavlink_dialect.loader import CMD_ROLL_DISTANCE
 from mavlink_dialect.pair_frames import base_to_pair_rate, top_to_pair_rate
@@ -38,8 +40,7 @@ from .columns import ColumnBatcher
 from .event_log import log_events, log_health
 from .viewer import ViewerError, rerun_executable
 
-_DOCKED = (2, 3)  # SHAPESHIFTER_CONFIG_DOCKED, _ROLLING
-_ROLLING = 3
+_DOCKED = (mavlink.SHAPESHIFTER_CONFIG_DOCKED, mavlink.SHAPESHIFTER_CONFIG_ROLLING)  # a pair exists
 
 
 class TelemetryRecorder:
@@ -81,7 +82,6 @@ class TelemetryRecorder:
         self._pair_config = self.batcher.scalars(ent.PAIR_CONFIG)
         self._imu_seen: set[int] = set()
         self._cylinder_on: int = 0  # sysid the cylinder is drawn on, 0 when none
-        self.on_event: list[Callable[[Event], None]] = []
         self.on_new_cobot: list[Callable[[int], None]] = []
         self.events_logged = 0
         self._thrust_origins = geometry.rotor_origins_B(cfg)
@@ -120,8 +120,13 @@ class TelemetryRecorder:
     # -- the hot path ------------------------------------------------------------------------
 
     def handle(self, msg: Any, t_wall_s: float) -> None:
+        """A message into the fleet and the recording, as a session does (``feed``): for replay
+        and tools that record without a session."""
+        feed(self.fleet, self, msg, t_wall_s)
+
+    def record(self, msg: Any, track: CobotTrack | None, t_wall_s: float) -> None:
+        """A message the fleet has applied: its rows (the sink side of ``GcsSession``)."""
         fleet = self.fleet
-        track = fleet.apply(msg, t_wall_s)
         mid = msg._header.msgId
         if track is not None:
             handler = self._handlers.get(mid)
@@ -147,8 +152,6 @@ class TelemetryRecorder:
                 math.copysign(abs(msg.param2), msg.param1) if math.isfinite(msg.param1 + msg.param2) else 0.0
             )
             self._pair_sp.add(fleet.t_vehicle_s, t_wall_s, (0.0, rate, 0.0))
-        if fleet.events:
-            self._log_events(fleet.drain_events())
 
     def tick(self, t_wall_s: float) -> None:
         """Periodic work: flush the buffers, sample link health (live: the loop; replay: records).
@@ -186,9 +189,10 @@ class TelemetryRecorder:
             except (CompactError, ViewerError) as exc:
                 print(f"gcs: {exc}; {self.save_path} is left as recorded", file=sys.stderr)
 
-    def log_operator_event(self, event: Event) -> None:
-        """An event that the operator code decided (a timeout, a local refusal): live only."""
-        self._log_events([event])
+    def log_events(self, events: Sequence[Event]) -> None:
+        """Events into the ``events`` TextLog: the fleet's, and the operator code's (a timeout, a
+        local refusal: live only)."""
+        self.events_logged += log_events(self.rec, events, [])
 
     # -- per message -------------------------------------------------------------------------
 
@@ -293,7 +297,7 @@ class TelemetryRecorder:
         self._pair_rolled.add(vt, wall, comp.rolled_distance_m)
         self._pair_config.add(vt, wall, float(comp.configuration))
         base = comp.base_sysid if comp.configuration in _DOCKED else 0
-        rolling = comp.configuration == _ROLLING
+        rolling = comp.configuration == mavlink.SHAPESHIFTER_CONFIG_ROLLING
         if self._cylinder_on % 2 and not rolling:  # the roll ended: the setpoint is zero again
             self._pair_sp.add(vt, wall, (0.0, 0.0, 0.0))
         key = base * 2 + int(rolling)
@@ -307,9 +311,6 @@ class TelemetryRecorder:
             scene.log_cylinder(self.rec, self.cfg, base, rolling)
 
     # -- events and link health --------------------------------------------------------------
-
-    def _log_events(self, events: list[Event]) -> None:
-        self.events_logged += log_events(self.rec, events, self.on_event)
 
     def _log_health(self, wall: float) -> None:
         log_health(self.rec, self.fleet, self.counters, wall)

@@ -42,7 +42,7 @@ def _free_udp_port() -> int:
 def flying(tmp_path: Path) -> Iterator[tuple[GcsSession, list[Event]]]:
     session = open_gcs(CFG, GcsOptions(connect="udpin:127.0.0.1:0", tlog=tmp_path / "goto.tlog"))
     events: list[Event] = []
-    session.recorder.on_event.append(events.append)
+    session.on_event.append(events.append)
     sitl = subprocess.Popen(
         [
             sys.executable, "-m", "sitl_models.cli", "--cobots", "1", "--speed", "4", "--duration", "300",

@@ -84,7 +84,7 @@ def test_console_completes_targets_modes_and_parameters() -> None:
             import threading
 
             self._lock = threading.RLock()
-            self.recorder = type("R", (), {"on_event": []})()
+            self.on_event: list[object] = []
 
         def locked(self) -> object:
             return self._lock
