@@ -22,6 +22,7 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "gcs": ("gcs.cli", "operator console: commands, rerun live view, .tlog/.rrd recording"),
     "demo": ("gcs.demo.run", "the full simulated Titan mission (SITL + companion + headless GCS)"),
     "energy": ("sitl_models.energy.cli", "energy analysis: optimum speed, range, terrain heat map"),
+    "plan": ("gcs.planner.cli", "roll or fly: plan modes and speeds along a leg by the energy model"),
     "replay": ("gcs.recording.replay_cli", "rebuild a rerun recording from a .tlog"),
     "config": ("companion.airframe.cli", "print the effective configuration (with --set overrides)"),
     "netem": ("sitl_models.netem.cli", "fault-injection UDP proxy: drop, delay, duplicate, reorder, cut"),

@@ -1,19 +1,38 @@
 """What other rooms may use of the simulator's models: the energy model and the terrain.
 
 The GCS sets the analytic energy model beside the measured energy (``gcs/fleet/energy_estimate``,
-the demo's report) and draws the terrain the SITL simulates; it imports them from here and from
-nowhere else in ``sitl_models`` (an import contract in ``gcs/ruff.toml`` keeps it so), so the
-simulator's insides can move without the GCS noticing. The companion uses none of it.
+the demo's report), plans with it (``gcs/planner``, with a C_rr map of ``ground``) and draws the
+terrain the SITL simulates; it imports them from here and from nowhere else in ``sitl_models``
+(an import contract in ``gcs/ruff.toml`` keeps it so), so the simulator's insides can move
+without the GCS noticing. The companion uses none of it.
 """
 
 from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from .energy.model import EnergyModel, build_model, fly_power_W, roll_power_W, static_resistance_N
+from .energy.model import (
+    EnergyModel,
+    ModelError,
+    build_model,
+    fly_power_W,
+    roll_power_W,
+    static_resistance_N,
+)
+from .energy.optimum import maximise_range, optimal_fly, optimal_roll_from_resistance
+from .ground import CrrField, CrrPatch, GroundError, load_crr_field, uniform_field
+from .physics.power import rotor_electrical_power_W
 
 if TYPE_CHECKING:
     from .terrain import Terrain
+
+
+TERRAIN_NAMES = (
+    "flat",
+    "slope",
+    "sotra",
+    "sotra-flank",
+)  # sitl_models.terrain.TERRAIN_NAMES (a test keeps them equal)
 
 
 def terrain_by_name(name: str, slope_deg: float = 5.0) -> Terrain:
@@ -25,11 +44,22 @@ def terrain_by_name(name: str, slope_deg: float = 5.0) -> Terrain:
 
 
 __all__ = [
+    "TERRAIN_NAMES",
+    "CrrField",
+    "CrrPatch",
     "EnergyModel",
+    "GroundError",
+    "ModelError",
     "Terrain",
     "build_model",
     "fly_power_W",
+    "load_crr_field",
+    "maximise_range",
+    "optimal_fly",
+    "optimal_roll_from_resistance",
     "roll_power_W",
+    "rotor_electrical_power_W",
     "static_resistance_N",
     "terrain_by_name",
+    "uniform_field",
 ]

@@ -1,0 +1,265 @@
+"""Choose roll or fly and the speed per segment: least energy, optionally within a time budget.
+
+Cost of a segment of length d in a mode at speed v: energy d P(v) / v and time d / v, where P is
+the energy model's steady electrical power (``sitl_models.energy.model``): the docked pair's
+``roll_power_W`` against F_s = 2 m g (sin theta + C_rr cos theta), or two Cobots each drawing
+``fly_power_W`` (both fly when the pair is undocked). With the default battery options (two
+batteries roll, one flies) "roll costs fewer J/m" is exactly the heat map's "rolling range >
+flying range".
+
+A time budget is met by pricing time: each segment and mode minimises (P(v) + lam) / v per metre
+(lam in J/s; lam = 0 is the range-optimal speed, the energy model's own optimiser), and lam is
+raised by bisection until the plan's time fits ``max_time_s``: the least-energy plan at that
+time among the plans the price reaches.
+
+Transitions (docs/planner.md derives them from the companion's ``DockingParams``): undocking spins
+both Cobots up (``prestream_s``), climbs ``lift_height_m`` at ``descent_rate_m_s`` and settles
+(``align_settle_s``), both at hover power plus the climb's m g h / eta; docking lands the base from
+``approach_height_m`` (both hover), the top settles and descends the same height (one hovers).
+A dynamic program over segments x {roll, fly} adds them, so a short switch is taken only where it
+saves more than the two transitions cost.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from sitl_models.api import (
+    EnergyModel,
+    fly_power_W,
+    maximise_range,
+    optimal_fly,
+    optimal_roll_from_resistance,
+    roll_power_W,
+    rotor_electrical_power_W,
+    static_resistance_N,
+)
+
+from .route import RouteSegment
+
+Array = NDArray[np.float64]
+MODES = ("roll", "fly")
+FLYING_COBOTS = 2
+_LAM_MAX_J_S = 1e7
+_LAM_BISECTIONS = 48
+
+
+@dataclass(frozen=True, slots=True)
+class DockingParams:
+    """The companion's docking settings the transitions are priced with (the GCS may not import
+    ``companion.pair``; tests/gcs/test_planner.py keeps these equal to its ``DockingParams``)."""
+
+    approach_height_m: float = 1.0
+    align_settle_s: float = 1.0
+    descent_rate_m_s: float = 0.2
+    lift_height_m: float = 1.5
+    prestream_s: float = 0.6
+
+
+class PlanError(ValueError):
+    """A plan that cannot be made (bad input, infeasible route or time budget); says why."""
+
+
+@dataclass(frozen=True, slots=True)
+class Transition:
+    kind: str  # "undock" (roll -> fly) or "dock" (fly -> roll)
+    energy_J: float
+    time_s: float
+
+
+@dataclass(frozen=True, slots=True)
+class PlannedSegment:
+    start_ne: tuple[float, float]
+    end_ne: tuple[float, float]
+    mode: str
+    speed_m_s: float
+    distance_m: float
+    slope_deg: float
+    crr: float
+    energy_J: float
+    time_s: float
+
+
+@dataclass(frozen=True, slots=True)
+class Plan:
+    segments: list[PlannedSegment]
+    transitions: list[tuple[int, Transition]]  # (index of the segment it precedes, transition)
+    total_energy_J: float
+    total_time_s: float
+    always_roll_J: float  # inf where rolling is infeasible somewhere
+    always_fly_J: float
+    time_price_J_s: float  # lam: 0 for the range-optimal plan
+    undock: Transition = field(repr=False, default=Transition("undock", 0.0, 0.0))
+    dock: Transition = field(repr=False, default=Transition("dock", 0.0, 0.0))
+
+
+def hover_power_W(model: EnergyModel) -> float:
+    """Electrical hover power of one Cobot (four rotors at m g / 4, still air)."""
+    f = model.cobot_mass_kg * model.gravity_m_s2 / 4.0
+    return 4.0 * float(
+        rotor_electrical_power_W(f, 0.0, 0.0, model.air_density_kg_m3, model.disc_area_m2, model.efficiency)
+    )
+
+
+def transition_costs(
+    model: EnergyModel, docking: DockingParams | None = None
+) -> tuple[Transition, Transition]:
+    """(undock, dock) energy and time from hover power and the companion's docking settings."""
+    p = docking or DockingParams()
+    p_h = hover_power_W(model)
+    mg = model.cobot_mass_kg * model.gravity_m_s2
+    t_climb = p.lift_height_m / p.descent_rate_m_s
+    t_undock = p.prestream_s + t_climb + p.align_settle_s
+    e_undock = FLYING_COBOTS * (p_h * t_undock + mg * p.lift_height_m / model.efficiency)
+    t_descent = p.approach_height_m / p.descent_rate_m_s
+    t_dock = 2.0 * t_descent + p.align_settle_s
+    e_dock = p_h * (2.0 * t_descent) + p_h * (p.align_settle_s + t_descent)
+    return Transition("undock", e_undock, t_undock), Transition("dock", e_dock, t_dock)
+
+
+def _mode_speeds(model: EnergyModel, segs: list[RouteSegment], lam: float) -> tuple[Array, Array]:
+    """Per segment, (speed (m/s), power (W)) in each mode at time price lam: arrays (n, 2)."""
+    th = np.radians([s.slope_deg for s in segs])
+    crr = np.array([s.crr for s in segs])
+    fs = static_resistance_N(model, th, crr)
+    if lam == 0.0:
+        roll = optimal_roll_from_resistance(model, fs)
+        v_roll, p_roll = roll.speed_m_s, roll.power_W
+        v_fly = optimal_fly(model, th).speed_m_s
+    else:
+        v_roll = maximise_range(
+            lambda v: roll_power_W(model, v, fs[..., None]) + lam, 1.0, fs.shape
+        ).speed_m_s
+        p_roll = np.where(fs > 0.0, roll_power_W(model, v_roll, np.where(fs > 0.0, fs, 1.0)), 0.0)
+        coast = fs <= 0.0
+        if np.any(coast):
+            p_roll[coast] = roll_power_W(model, v_roll[coast], fs[coast])
+        v_fly = maximise_range(
+            lambda v: FLYING_COBOTS * fly_power_W(model, v, th[..., None]) + lam, 1.0, th.shape
+        ).speed_m_s
+    p_fly = FLYING_COBOTS * fly_power_W(model, v_fly, th)
+    return np.stack([v_roll, v_fly], axis=-1), np.stack([p_roll, p_fly], axis=-1)
+
+
+def _dp(
+    seg_cost: Array, trans_cost: Array, start: int | None, allowed: tuple[int, ...]
+) -> tuple[list[int], float]:
+    """Least-cost mode sequence over segments (rows) x modes; inf where no sequence is feasible."""
+    n = seg_cost.shape[0]
+    cost = np.full((n, 2), math.inf)
+    back = np.zeros((n, 2), dtype=np.int64)
+    for m in allowed:
+        cost[0, m] = seg_cost[0, m] + (0.0 if start is None else trans_cost[start, m])
+    for i in range(1, n):
+        for m in allowed:
+            options = [cost[i - 1, k] + trans_cost[k, m] for k in (0, 1)]
+            k_best = int(np.argmin(options))
+            cost[i, m] = options[k_best] + seg_cost[i, m]
+            back[i, m] = k_best
+    m_end = int(np.argmin(cost[-1]))
+    total = float(cost[-1, m_end])
+    modes = [m_end]
+    for i in range(n - 1, 0, -1):
+        modes.append(int(back[i, modes[-1]]))
+    return modes[::-1], total
+
+
+def _solve(
+    model: EnergyModel,
+    segs: list[RouteSegment],
+    lam: float,
+    trans: tuple[Transition, Transition],
+    start: int | None,
+    allowed: tuple[int, ...] = (0, 1),
+) -> tuple[list[int], Array, Array, Array, float, float]:
+    """Modes, speeds, energies and times per segment, total energy and time (transitions in)."""
+    v, p = _mode_speeds(model, segs, lam)
+    d = np.array([s.distance_m for s in segs])[:, None]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        energy = np.where(np.isfinite(p) & (v > 0.0), d * p / v, math.inf)
+        time = np.where(np.isfinite(energy), d / v, math.inf)
+    undock, dock = trans
+    t_e = np.array([[0.0, undock.energy_J], [dock.energy_J, 0.0]])
+    t_t = np.array([[0.0, undock.time_s], [dock.time_s, 0.0]])
+    modes, _ = _dp(energy + lam * time, t_e + lam * t_t, start, allowed)
+    rows = np.arange(len(segs))
+    e_seg, t_seg = energy[rows, modes], time[rows, modes]
+    prev = [start, *modes[:-1]] if start is not None else [modes[0], *modes[:-1]]
+    e_tr = sum(float(t_e[a, b]) for a, b in zip(prev, modes, strict=True))
+    t_tr = sum(float(t_t[a, b]) for a, b in zip(prev, modes, strict=True))
+    return modes, v[rows, modes], e_seg, t_seg, float(e_seg.sum()) + e_tr, float(t_seg.sum()) + t_tr
+
+
+def plan_route(
+    model: EnergyModel,
+    segs: list[RouteSegment],
+    start_mode: str | None = "roll",
+    max_time_s: float | None = None,
+    docking: DockingParams | None = None,
+) -> Plan:
+    """The least-energy plan over ``segs`` starting in ``start_mode`` (None: either, no cost), within
+    ``max_time_s`` when given. ``PlanError`` when no mode can cross a segment or the time is out of reach."""
+    if not segs:
+        raise PlanError("no segments to plan")
+    for s in segs:
+        if not (math.isfinite(s.slope_deg) and -45.0 < s.slope_deg < 45.0):
+            raise PlanError(f"segment at {s.start_ne}: slope {s.slope_deg} deg outside (-45, 45)")
+        if not (math.isfinite(s.crr) and 0.0 <= s.crr <= 1.0):
+            raise PlanError(f"segment at {s.start_ne}: C_rr {s.crr} outside [0, 1]")
+    if start_mode is not None and start_mode not in MODES:
+        raise PlanError(f"start mode {start_mode!r}: choose roll, fly or any")
+    if max_time_s is not None and not (math.isfinite(max_time_s) and max_time_s > 0.0):
+        raise PlanError(f"--max-time must be a finite number of seconds > 0, got {max_time_s}")
+    start = None if start_mode is None else MODES.index(start_mode)
+    trans = transition_costs(model, docking)
+
+    lam = 0.0
+    sol = _solve(model, segs, lam, trans, start)
+    if not math.isfinite(sol[4]):
+        raise PlanError("no mode can cross every segment (rolling and flying both infeasible somewhere)")
+    if max_time_s is not None and sol[5] > max_time_s:
+        lo, hi = 0.0, 1.0
+        while True:
+            sol_hi = _solve(model, segs, hi, trans, start)
+            if sol_hi[5] <= max_time_s:
+                break
+            lo, hi = hi, hi * 4.0
+            if hi > _LAM_MAX_J_S:
+                raise PlanError(
+                    f"--max-time {max_time_s:g} s is out of reach: the fastest plan takes {sol_hi[5]:.1f} s"
+                )
+        for _ in range(_LAM_BISECTIONS):
+            mid = math.sqrt(lo * hi) if lo > 0.0 else 0.5 * hi
+            sol_mid = _solve(model, segs, mid, trans, start)
+            if sol_mid[5] <= max_time_s:
+                hi, sol_hi = mid, sol_mid
+            else:
+                lo = mid
+        lam, sol = hi, sol_hi
+    modes, speeds, e_seg, t_seg, e_total, t_total = sol
+    always = [_solve(model, segs, lam, trans, start, allowed=(m,))[4] for m in (0, 1)]
+    planned = [
+        PlannedSegment(
+            start_ne=s.start_ne,
+            end_ne=s.end_ne,
+            mode=MODES[m],
+            speed_m_s=float(v),
+            distance_m=s.distance_m,
+            slope_deg=s.slope_deg,
+            crr=s.crr,
+            energy_J=float(e),
+            time_s=float(t),
+        )
+        for s, m, v, e, t in zip(segs, modes, speeds, e_seg, t_seg, strict=True)
+    ]
+    prev = start if start is not None else modes[0]
+    transitions: list[tuple[int, Transition]] = []
+    for i, m in enumerate(modes):
+        if m != prev:
+            transitions.append((i, trans[0] if m == 1 else trans[1]))
+        prev = m
+    return Plan(planned, transitions, e_total, t_total, always[0], always[1], lam, trans[0], trans[1])
