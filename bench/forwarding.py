@@ -20,6 +20,10 @@ server endpoint for the vehicle and a client endpoint for the GCS (``mavlink-rou
 3 s trials at 10,000 and 50,000 messages a second, and ``ratio_cpu_vs_mavlink_router`` (ours /
 mavlink-router's CPU per message at 10,000/s); without the binary those keys are null and
 ``mavlink_router`` says why. Prints one JSON object as its last line.
+
+``--signed``: the peer is the same companion unsigned, measured in the same run, against the
+companion with MAVLink 2 signing on every link (the sender signs each frame as a signing Cobot
+would; the companion checks it and re-signs it for the GCS); no MAVProxy, no mavlink-router.
 """
 
 from __future__ import annotations
@@ -42,6 +46,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from mavlink_dialect.loader import new_codec  # noqa: E402
+from mavlink_dialect.signing import LinkSigning, SigningState  # noqa: E402
 
 PY = ROOT / ".venv" / "bin" / "python"
 MAVPROXY_VENV = Path("/tmp/shapeshifter-bench-mavproxy")
@@ -96,9 +101,15 @@ def receiver(port: int, ready: Connection, results: Connection) -> None:
 
 
 def send_at(
-    sock: socket.socket, dest: tuple[str, int], frames: list[bytes], rate: float, seconds: float
+    sock: socket.socket,
+    dest: tuple[str, int],
+    frames: list[bytes],
+    rate: float,
+    seconds: float,
+    signing: LinkSigning | None = None,
 ) -> int:
-    """Send ATTITUDE frames at ``rate`` per second for ``seconds`` in 1 ms batches; returns count."""
+    """Send ATTITUDE frames at ``rate`` per second for ``seconds`` in 1 ms batches (each signed
+    as it goes with ``signing``); returns count."""
     n_total = int(rate * seconds)
     t0 = time.perf_counter()
     sent = 0
@@ -107,8 +118,9 @@ def send_at(
         due = int((time.perf_counter() - t0) * rate) + 1
         due = min(due, n_total)
         while sent < due:
+            frame = frames[k] if signing is None else signing.sign(frames[k]) or frames[k]
             try:
-                sock.sendto(frames[k], dest)
+                sock.sendto(frame, dest)
             except BlockingIOError:
                 time.sleep(0.0002)
                 continue
@@ -130,11 +142,12 @@ class Harness:
         self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, 8 << 20)
         self.sock.bind(("127.0.0.1", 0))
         self.frames = attitude_frames()
+        self.signing: LinkSigning | None = None  # set: the sender signs (--signed)
 
     def trial(self, dest: tuple[str, int], rate: float, seconds: float = TRIAL_S) -> tuple[int, int]:
         self.parent.send("reset")
         time.sleep(0.05)
-        sent = send_at(self.sock, dest, self.frames, rate, seconds)
+        sent = send_at(self.sock, dest, self.frames, rate, seconds, self.signing)
         # Count once the output has stopped growing (a forwarder may lag behind under load).
         got, stable_since, end = -1, time.monotonic(), time.monotonic() + 5.0
         while time.monotonic() < end:
@@ -194,11 +207,11 @@ def ensure_mavproxy() -> Path:
     return exe
 
 
-def start_companion(in_port: int, out_port: int) -> subprocess.Popen[bytes]:
+def start_companion(in_port: int, out_port: int, *extra: str) -> subprocess.Popen[bytes]:
     other = free_port()
     proc = subprocess.Popen(
         [str(PY), "-m", "shapeshifter.cli", "companion", "--cobot0", f"udpin:127.0.0.1:{in_port}",
-         "--cobot1", f"udpin:127.0.0.1:{other}", "--gcs", f"udpout:127.0.0.1:{out_port}"],
+         "--cobot1", f"udpin:127.0.0.1:{other}", "--gcs", f"udpout:127.0.0.1:{out_port}", *extra],
         cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
     )  # fmt: skip
     time.sleep(1.5)
@@ -272,10 +285,13 @@ def stop(proc: subprocess.Popen[bytes]) -> None:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="shorter trials (1 s), for a smoke run")
+    ap.add_argument("--signed", action="store_true", help="peer: the companion unsigned, vs signed")
     args = ap.parse_args()
     global TRIAL_S
     if args.quick:
         TRIAL_S = 1.0
+    if args.signed:
+        return signed_main()
     h = Harness()
     result: dict[str, object] = {}
     try:
@@ -341,6 +357,53 @@ def main() -> int:
         }
     finally:
         h.close()
+    print(json.dumps(result))
+    return 0
+
+
+def measure_companion(h: Harness, *extra: str) -> tuple[float, float, dict[str, object]]:
+    """Lossless rate, CPU us per message at 10,000/s, and the trials, of one companion configuration."""
+    in_port = free_port()
+    comp = start_companion(in_port, h.out_port, *extra)
+    dest = ("127.0.0.1", in_port)
+    try:
+        h.trial(dest, 1000.0, 0.5)  # warm-up: the companion learns the vehicle's address
+        rate, log = max_rate_no_loss(lambda r: h.trial(dest, r, TRIAL_S), 4000.0, 200000.0)
+        c0 = cpu_s(comp.pid)
+        sent, got = h.trial(dest, 10000.0, 3.0)
+        c1 = cpu_s(comp.pid)
+    finally:
+        stop(comp)
+    cpu_us = (c1 - c0) / max(got, 1) * 1e6
+    return rate, cpu_us, {"cpu_at_10k_sent_received": [sent, got], "trials": log}
+
+
+def signed_main() -> int:
+    """The companion unsigned (the peer) and with every link signed, in the same run."""
+    import tempfile
+
+    h = Harness()
+    try:
+        plain_rate, plain_cpu, plain = measure_companion(h)
+        with tempfile.TemporaryDirectory() as tmp:
+            key = Path(tmp) / "bench.key"
+            secret = bytes(range(32))
+            key.write_text(secret.hex())
+            h.signing = LinkSigning(secret, 1, SigningState())
+            signed_rate, signed_cpu, signed = measure_companion(h, "--key", str(key))
+    finally:
+        h.close()
+    result = {
+        "signed_msg_s": round(signed_rate),
+        "unsigned_msg_s": round(plain_rate),
+        "ratio_signed_vs_unsigned": round(signed_rate / plain_rate, 2) if plain_rate > 0 else None,
+        "signed_cpu_us_per_msg": round(signed_cpu, 2),
+        "unsigned_cpu_us_per_msg": round(plain_cpu, 2),
+        "signed": signed,
+        "unsigned": plain,
+        "trial_s": TRIAL_S,
+        "machine": f"{platform.machine()} {os.cpu_count()} cpu, load {os.getloadavg()[0]:.2f}",
+    }
     print(json.dumps(result))
     return 0
 

@@ -38,6 +38,14 @@ def _config_args(args: argparse.Namespace) -> list[str]:
     return out
 
 
+def _signing_args(args: argparse.Namespace, out: Path, program: str) -> list[str]:
+    """``--key`` for a child, its signing state in the output folder (not beside the key)."""
+    key = getattr(args, "key", None)
+    if key is None:
+        return []
+    return ["--key", str(key), "--signing-state", str(out / f"{program}.signing.state")]
+
+
 def start_children(
     children: ChildProcesses,
     args: argparse.Namespace,
@@ -63,6 +71,7 @@ def start_children(
             "--gcs", f"udpout:127.0.0.1:{gcs_port}", "--lockstep",
             "--duration", f"{args.wall_limit_s + 120.0:.0f}",  # a backstop if the demo is SIGKILLed
             "--stats", str(out / "logs" / "companion_stats.json"), *companion_args,
+            *_signing_args(args, out, "companion"),
         ]  # fmt: skip
         try:
             children.start("companion", argv, lambda line: line.startswith("shapeshifter companion: sysid"))
@@ -78,7 +87,7 @@ def start_children(
         "--seed", str(args.seed), "--lockstep", "--speed", "1", "--no-gcs-link",
         "--host", "127.0.0.1", "--remote-host", "127.0.0.1",
         "--api-bind-ports", "0,0", "--api-remote-ports", ",".join(str(p) for p in sitl_ports),
-        "--duration", f"{sim_limit_s:.0f}", *sitl_args,
+        "--duration", f"{sim_limit_s:.0f}", *sitl_args, *_signing_args(args, out, "sitl"),
     ]  # fmt: skip
     # The first run after a change of the physics compiles it with numba (10-40 s).
     children.start("sitl", argv, lambda line: '"event": "ready"' in line, timeout_s=180.0)

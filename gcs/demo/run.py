@@ -34,6 +34,7 @@ from gcs.fleet.events import Kind, Level
 from gcs.fleet.fleet import Fleet
 from gcs.operator.mission_file import Mission, MissionError, Step, StepResult, run_mission
 from gcs.session.session import GcsSession
+from mavlink_dialect.signing_key import load_key
 from shapeshifter.stop_signals import StopSignals, signal_name
 
 from .ending import RunState, clean_up, outcome_of
@@ -61,6 +62,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--wall-limit-s", type=float, default=900.0, help="give up after this much wall time (900 s)"
     )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar (phase lines only)")
+    parser.add_argument(
+        "--key",
+        type=Path,
+        metavar="FILE",
+        help="MAVLink 2 signing on every link (SITL, companion, GCS) with this key (shapeshifter keygen)",
+    )
 
 
 def _failure(results: tuple[StepResult, ...], n_steps: int, session: GcsSession, wall0: float) -> str:
@@ -88,6 +95,8 @@ def run(args: argparse.Namespace) -> int:
     try:
         cfg = load_airframe(args.world, args.overrides)
         mission = fit_mission(load_demo_mission(args.mission), args.roll_distance_m, args.roll_rate_rad_s)
+        if args.key is not None:
+            load_key(args.key)  # a bad key file is refused before anything starts
         out.mkdir(parents=True, exist_ok=True)
     except (ConfigError, MissionError, ValueError, OSError) as exc:
         print(f"shapeshifter demo: {exc}", file=sys.stderr)
@@ -176,6 +185,7 @@ def _fly(
 ) -> None:
     """Start the GCS and the children, then fly the phases; raises whatever stops the run."""
     children, say = st.children, st.say
+    signing_key = load_key(args.key) if args.key is not None else None
     st.session = session = open_gcs(
         cfg,
         GcsOptions(
@@ -185,6 +195,8 @@ def _fly(
             viewer="none",
             terrain=TERRAIN,
             cobots=SYSIDS,
+            signing_key=signing_key,
+            signing_state=st.out / "gcs.signing.state" if signing_key is not None else None,
         ),
     )
     say(f"demo: GCS on udp 127.0.0.1:{session.link.local_address[1]}, recording into {st.out}/")

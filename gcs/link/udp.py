@@ -1,8 +1,9 @@
 """The GCS's UDP endpoint: ``udpin`` (bind and listen, as QGroundControl on 14550) or ``udpout``.
 
 A link is handed to ``GcsSession``; nothing here decodes MAVLink. Replies go to the address each
-system was last heard from (``peer_for``), so one endpoint serves a companion that forwards both
-Cobots and vehicles that send to 14550 directly.
+system was last heard from, so one endpoint serves a companion that forwards both Cobots and
+vehicles that send to 14550 directly. A sender becomes a peer (``add_peer``: broadcasts and the
+heartbeat go to every peer) only once the session accepted a frame of it.
 """
 
 from __future__ import annotations
@@ -78,12 +79,15 @@ class UdpLink:
                 break
             except ConnectionRefusedError:  # an ICMP error for an earlier send (udpout)
                 continue
-            peer = (str(addr[0]), int(addr[1]))
-            if peer not in self.peers:
-                self.peers.append(peer)
-            out.append((data, peer))
+            out.append((data, (str(addr[0]), int(addr[1]))))
         self.datagrams_in += len(out)
         return out
+
+    def add_peer(self, peer: Address) -> None:
+        """Send to ``peer`` too from now on (the session calls it for a sender of accepted frames:
+        junk, unsigned or forged datagrams never make their source a peer)."""
+        if peer not in self.peers:
+            self.peers.append(peer)
 
     def send(self, data: bytes, peer: Address | None = None) -> int:
         """Send to ``peer``, else to every known peer; returns how many datagrams left."""

@@ -169,6 +169,8 @@ class GcsSession:
         path; the benchmark drives it too)."""
         t_wall_s = t_us * 1e-6
         msgs = self.decoder.decode(datagram)
+        if msgs and addr is not None:
+            self.link.add_peer(addr)
         tlog = self.tlog
         fleet, sink, on_event = self.fleet, self.sink, self.on_event
         for msg in msgs:

@@ -180,11 +180,11 @@ class DemoRun:
         pytest.fail(f"no line {prefix!r} within {timeout_s} s; output:\n{''.join(self.lines)[-3000:]}")
 
 
-def _start_demo(out: Path) -> DemoRun:
+def _start_demo(out: Path, *extra: str) -> DemoRun:
     proc = subprocess.Popen(
         [
             sys.executable, "-m", "shapeshifter.cli", "demo", "--out", str(out),
-            "--roll-distance-m", str(ROLL_M), "--no-progress", "--wall-limit-s", "200",
+            "--roll-distance-m", str(ROLL_M), "--no-progress", "--wall-limit-s", "200", *extra,
         ],
         cwd=ROOT,
         stdout=subprocess.PIPE,
@@ -246,7 +246,14 @@ def _gone(procs: set[tuple[int, str]]) -> list[int]:
 
 @pytest.fixture(scope="module")
 def finished(tmp_path_factory: pytest.TempPathFactory) -> Iterator[DemoRun]:
-    run = _start_demo(tmp_path_factory.mktemp("demo") / "mission_out")
+    """The short demo with MAVLink 2 signing on every link (``--key``)."""
+    d = tmp_path_factory.mktemp("demo")
+    key = d / "demo.key"
+    assert (
+        subprocess.run([sys.executable, "-m", "shapeshifter.cli", "keygen", str(key)], check=False).returncode
+        == 0
+    )
+    run = _start_demo(d / "mission_out", "--key", str(key))
     try:
         run.wait_line("demo: started sitl", 200)
         kids = _descendants(run.proc.pid)
@@ -305,6 +312,17 @@ def test_demo_mission_report_invariants(finished: DemoRun) -> None:
 @pytest.mark.slow
 @pytest.mark.sitl
 @pytest.mark.timeout(300)
+def test_demo_signed_every_link_and_rejected_nothing(finished: DemoRun) -> None:
+    stats = json.loads((finished.out / "logs" / "companion_stats.json").read_text())
+    assert set(stats["signing"]) == {"cobot0", "cobot1", "gcs"}
+    for name, s in stats["signing"].items():
+        assert s["accepted"] > 10, (name, s)
+        assert s["unsigned_rejected"] + s["bad_signature"] + s["replayed"] + s["stale"] == 0, (name, s)
+    for program in ("gcs", "companion", "sitl"):
+        state = json.loads((finished.out / f"{program}.signing.state").read_text())
+        assert state["streams"], program  # each persisted the streams it accepted
+
+
 def test_demo_recording_reads_back_with_rrd_reader(finished: DemoRun) -> None:
     rrd = finished.out / "mission.rrd"
     entities = {chunk.entity_path for chunk in RrdReader(rrd).stream()}

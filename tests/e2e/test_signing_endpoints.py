@@ -355,6 +355,14 @@ def test_gcs_rejects_and_counts_and_remembers_across_a_restart(tmp_path: Path) -
             s = g.signing.stats
             assert (s.unsigned_rejected, s.bad_signature, s.replayed, s.stale) == (1, 1, 1, 1)
             assert g.decoder.counters.signature_rejected == 4
+            intruder = Peer(1, 1, 0)
+            intruder.sent.append(vehicle.sent[-1])  # captured on the way
+            for raw in intruder.hostile(vehicle.codec.heartbeat_encode(2, 12, 0, 0, 3)).values():
+                intruder.send(raw, addr)
+            vehicle.send(vehicle.signed(vehicle.codec.statustext_encode(6, b"second", 0, 0)), addr)
+            assert g.wait_until(lambda f: any("second" in t for *_, t in f.texts), 10.0, wall_timeout_s=10.0)
+            assert ("127.0.0.1", intruder.port) not in g.link.peers  # never sent to
+            intruder.close()
         captured = list(vehicle.sent)
         with open_gcs(load_airframe(), options) as g:
             addr = ("127.0.0.1", g.link.local_address[1])

@@ -157,3 +157,52 @@ def test_mavsdk_flies_both_cobots() -> None:
         assert c.get("command_22", 0) == 1
         assert c.get("command_21", 0) == 1
     assert stopped["world"]["hard_landings"] == 0
+
+
+async def _arm_and_disarm(port: int) -> bool:
+    """Connect MAVSDK to one Cobot and arm it; True if the vehicle accepted (then disarmed again)."""
+    mav = Mavsdk(Configuration.create_with_component_type(ComponentType.GROUND_STATION))
+    try:
+        await mav.add_any_connection(f"udpin://127.0.0.1:{port}")
+        system = None
+        for _ in range(200):
+            for s in await mav.get_systems():
+                if await s.has_autopilot():
+                    system = s
+            if system is not None:
+                break
+            await asyncio.sleep(0.05)
+        assert system is not None, "MAVSDK never saw the (signed) vehicle"
+        tel, act = TelemetryAsync(system), ActionAsync(system)
+        await first(tel.subscribe_health(), lambda h: h.is_armable)
+        try:
+            await act.arm()
+        except Exception:  # ActionError: no ack (our unsigned COMMAND_LONG was dropped)
+            return False
+        assert await first(tel.subscribe_armed(), bool) is True
+        await act.disarm()
+        return True
+    finally:
+        mav.destroy()
+
+
+@pytest.mark.parametrize("open_api", [True, False], ids=["accept-unsigned api", "strict"])
+def test_mavsdk_on_a_signed_sitl(tmp_path: Any, open_api: bool) -> None:
+    """MAVSDK cannot sign: on a signed SITL it reads the (signed) telemetry either way, and its
+    commands are obeyed only where ``--accept-unsigned api`` opens the API link (counted)."""
+    key = tmp_path / "k.key"
+    key.write_text(bytes(range(32)).hex())
+    port = free_udp_port()
+    extra = ["--key", str(key), *(["--accept-unsigned", "api"] if open_api else [])]
+    with SitlProcess(cobots=1, speed=1.0, api_remote_ports=[port], gcs_link=False, extra_args=extra) as sitl:
+        accepted = asyncio.run(asyncio.wait_for(_arm_and_disarm(port), 120.0))
+        stopped = sitl.stop()
+    s = stopped["vehicles"][0]["signing"]["cobot0-api"]
+    assert s["signed_out"] > 100  # the vehicle signs what it sends; MAVSDK reads it unchecked
+    assert accepted is open_api
+    if open_api:
+        assert s["unsigned_accepted"] > 5
+        assert s["unsigned_rejected"] == 0
+    else:
+        assert s["unsigned_rejected"] > 5
+        assert s["unsigned_accepted"] == 0
