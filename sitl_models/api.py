@@ -27,12 +27,8 @@ if TYPE_CHECKING:
     from .terrain import Terrain
 
 
-TERRAIN_NAMES = (
-    "flat",
-    "slope",
-    "sotra",
-    "sotra-flank",
-)  # sitl_models.terrain.TERRAIN_NAMES (a test keeps them equal)
+# sitl_models.terrain.TERRAIN_NAMES (a test keeps them equal)
+TERRAIN_NAMES = ("flat", "slope", "sotra", "sotra-flank", "sotra-mixed")
 
 
 def terrain_by_name(name: str, slope_deg: float = 5.0) -> Terrain:

@@ -14,6 +14,15 @@ shift, and the datum rises to the ground there, so the height at the origin stay
 Each terrain packs itself into a small float array (``params``) that the compiled physics step
 evaluates with ``terrain_eval``; the Python methods call the same function, so the physics and
 every reader see one surface.
+
+Ground: ``GroundedTerrain(base, CrrField)`` lays a rolling-resistance field (``ground.py``: a
+background C_rr with circular patches) on any terrain. Its packed array is the base's ``NTP``
+floats followed by ``[k, background_crr, (north, east, radius, crr) x k]``; ``ground_crr`` reads it
+in the compiled rolling step (a terrain without a field gives the airframe's
+``pair.rolling_resistance``). ``sotra-mixed`` is the demo's flank with firm plains (C_rr 0.01-0.03)
+and soft patches (0.08-0.2) along the way north, where the flank steepens from 0.3 deg at the
+Home-base to about 6.7 deg 10 km on. The operator never reads this field: the planner takes C_rr
+from ``--crr`` or ``--crr-map`` only.
 """
 
 from __future__ import annotations
@@ -25,6 +34,7 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import NDArray
 
+from .ground import CrrField, CrrPatch
 from .physics.jit import jit
 
 KIND_FLAT = 0.0
@@ -64,6 +74,23 @@ def terrain_eval(tp: NDArray[np.float64], north_m: float, east_m: float) -> tupl
     h1, n1, e1 = _raised_cosine(north_m, east_m, tp[1], tp[2], tp[3], tp[4])
     h2, n2, e2 = _raised_cosine(north_m, east_m, tp[5], tp[6], tp[7], -tp[8])
     return h1 + h2 - tp[9], n1 + n2, e1 + e2
+
+
+@jit
+def ground_crr(tp: NDArray[np.float64], north_m: float, east_m: float, default_crr: float) -> float:
+    """C_rr of the packed terrain's ground field at a point (the last patch containing it wins);
+    ``default_crr`` where the terrain carries no field."""
+    if tp.shape[0] <= NTP:
+        return default_crr
+    k = int(tp[NTP])
+    crr: float = tp[NTP + 1]
+    for i in range(k):
+        o = NTP + 2 + 4 * i
+        dn = north_m - tp[o]
+        de = east_m - tp[o + 1]
+        if dn * dn + de * de < tp[o + 2] * tp[o + 2]:
+            crr = tp[o + 3]
+    return float(crr)
 
 
 @jit
@@ -186,18 +213,51 @@ class SotraPatera(_Packed):
         )
 
 
+@dataclass(frozen=True, slots=True)
+class GroundedTerrain(_Packed):
+    """A terrain with a rolling-resistance field laid on it (module doc)."""
+
+    base: FlatTerrain | SlopeTerrain | SotraPatera
+    ground: CrrField
+
+    @property
+    def params(self) -> NDArray[np.float64]:
+        field = [float(len(self.ground.patches)), self.ground.background_crr]
+        for p in self.ground.patches:
+            field += [p.north_m, p.east_m, p.radius_m, p.crr]
+        return np.concatenate([self.base.params, np.array(field)])
+
+    def crr_at(self, north_m: float, east_m: float) -> float:
+        return float(ground_crr(self.params, float(north_m), float(east_m), math.nan))
+
+
 # The demo's Home-base on the synthetic dome's southern flank, 280 m inside its foot: the ground
 # rises 0.30 deg to the north there and 0.40 deg 100 m further on (a gentle slope to roll up toward
 # the summit), below the rolling resistance C_rr = 0.01 (0.57 deg), so the docked pair rests when
 # its rotors stop (docs/physics.md, static rolling resistance).
 SOTRA_FLANK_NORTH_M = 2_280.0
 
-TERRAIN_NAMES = ("flat", "slope", "sotra", "sotra-flank")
+# The mixed flank's ground (TRUE field, for the SITL only): firm plains at 0.02 with a firmer
+# 0.01 stretch and a 0.03 one, soft patches of 0.08, 0.2 (a 400 m dune field) and 0.12 north.
+SOTRA_MIXED_GROUND = CrrField(
+    0.02,
+    (
+        CrrPatch(250.0, 0.0, 150.0, 0.01),
+        CrrPatch(700.0, 10.0, 40.0, 0.08),
+        CrrPatch(1_500.0, -20.0, 200.0, 0.2),
+        CrrPatch(2_400.0, 30.0, 80.0, 0.12),
+        CrrPatch(3_200.0, 0.0, 300.0, 0.03),
+        CrrPatch(4_200.0, -40.0, 250.0, 0.15),
+    ),
+)
+
+TERRAIN_NAMES = ("flat", "slope", "sotra", "sotra-flank", "sotra-mixed")
 
 
 def terrain_by_name(name: str, slope_deg: float = 5.0) -> Terrain:
     """``flat``, ``slope`` (``slope_deg`` uphill to the north), ``sotra`` (synthetic) or
-    ``sotra-flank`` (the same with the Home-base on its gentle southern flank)."""
+    ``sotra-flank`` (the same with the Home-base on its gentle southern flank) or ``sotra-mixed``
+    (that flank with its C_rr field)."""
     if name == "flat":
         return FlatTerrain()
     if name == "slope":
@@ -206,4 +266,6 @@ def terrain_by_name(name: str, slope_deg: float = 5.0) -> Terrain:
         return SotraPatera()
     if name == "sotra-flank":
         return SotraPatera().with_home_base_at(SOTRA_FLANK_NORTH_M, 0.0)
+    if name == "sotra-mixed":
+        return GroundedTerrain(SotraPatera().with_home_base_at(SOTRA_FLANK_NORTH_M, 0.0), SOTRA_MIXED_GROUND)
     raise ValueError(f"unknown terrain {name!r}; choose {', '.join(TERRAIN_NAMES)}")

@@ -23,6 +23,8 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
+from sitl_models.terrain import ground_crr
+
 from . import layout as L  # noqa: N812
 from .contact import terrain_plane
 from .jit import jit
@@ -158,7 +160,7 @@ def rolling_step(S: Arr, CP: Arr, PROT: Arr, PMAP: IArr, G: Arr, TP: Arr, dt: fl
     # torque about the ground-projected axis (tau is in P; y_P is within a step of the projection)
     tx, ty, tz = rotate(S[b, L.QW], S[b, L.QW + 1], S[b, L.QW + 2], S[b, L.QW + 3], tau[0], tau[1], tau[2])
     drive = tx * yx + ty * yy + tz * yz + l * (f[0] * ex + f[1] * ey + f[2] * ez)
-    resist = G[L.G_CRR] * normal_load * l
+    resist = ground_crr(TP, S[b, L.PX], S[b, L.PX + 1], G[L.G_CRR]) * normal_load * l  # local C_rr
     inertia = G[L.G_PJY] + m * l * l
     w = S[b, L.WX + 1]
     if abs(w) < G[L.G_STICK_RAD_S] and abs(drive) <= resist:

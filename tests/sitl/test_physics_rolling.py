@@ -10,9 +10,10 @@ import pytest
 from companion.airframe import Airframe, load_airframe
 from companion.airframe.geometry import pair_rotors_P
 from mavlink_dialect.pair_frames import PAIR_TO_BASE_PX4, PAIR_TO_TOP_PX4
+from sitl_models.ground import CrrField, CrrPatch
 from sitl_models.physics.pack import StepOptions, face_offset_m
 from sitl_models.physics.power import rotor_electrical_power_W
-from sitl_models.terrain import SlopeTerrain
+from sitl_models.terrain import FlatTerrain, GroundedTerrain, SlopeTerrain, terrain_by_name
 from sitl_models.world import World
 
 
@@ -188,3 +189,27 @@ def _matrix(q: tuple[float, float, float, float]) -> np.ndarray:
             [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
         ]
     )
+
+
+@pytest.mark.parametrize(("background", "patch"), [(0.2, None), (0.01, 0.15)])
+def test_undriven_pair_decelerates_with_the_local_ground_crr(background: float, patch: float | None) -> None:
+    """The terrain's C_rr field (not the airframe's constant 0.01) sets the rolling resistance."""
+    cfg = load_airframe("titan", ["cobot.drag_coefficient=0.0", "pair.rolling_resistance=0.01"])
+    patches = () if patch is None else (CrrPatch(0.0, 0.0, 50.0, patch),)
+    terrain = GroundedTerrain(FlatTerrain(), CrrField(background, patches))
+    w0 = 3.0
+    w = World(cfg, terrain=terrain, start_docked=True, initial_pair_roll_rate_rad_s=w0)
+    m, l, jy = cfg.pair_mass_kg(), cfg.pair.cylinder_radius_m, cfg.pair_inertia_kg_m2()[1]
+    crr = background if patch is None else patch
+    decel = crr * m * cfg.world.gravity_m_s2 * l / (jy + m * l * l)
+    w.step(0.5)
+    assert _pair_rate(w) == pytest.approx(w0 - 0.5 * decel, rel=1e-9)
+
+
+def test_mixed_terrain_carries_its_field() -> None:
+    t = terrain_by_name("sotra-mixed")
+    assert isinstance(t, GroundedTerrain)
+    for n, e in [(0.0, 0.0), (250.0, 0.0), (1_500.0, 0.0), (2_400.0, 30.0), (9_000.0, 0.0)]:
+        assert t.crr_at(n, e) == t.ground.crr_at(n, e)
+    assert t.height_m(1000.0, 0.0) == terrain_by_name("sotra-flank").height_m(1000.0, 0.0)
+    assert t.crr_at(1_500.0, -20.0) == 0.2
