@@ -8,8 +8,8 @@ free ports, the demo's terrain, each child in its own process group) and a GCS s
 process that records all telemetry (``gcs.app.open_gcs``: ``soak.tlog``, ``soak.rrd``); the
 top takes off once, then each cycle is a mission (``gcs.operator.mission_file``: the operator's
 own commands and conditions): dock, rest 2 s, roll ``--roll-m`` (the sign alternates, so the pair
-stays near the Home-base), undock, hover 2 s. A new cycle starts while time is left; the first
-step that fails ends the soak (counted in ``failures`` with its reason).
+stays near the Home-base), undock, hover 2 s. A new cycle starts while time is left (one at
+least); the first step that fails ends the soak (counted in ``failures`` with its reason).
 
 Last line, one JSON object: ``cycles``; ``messages_lost`` per link and direction (each Cobot to
 the companion and the companion's motor commands to each Cobot from sequence gaps, the companion
@@ -32,12 +32,12 @@ from typing import Any
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from companion.airframe.loader import load_airframe  # noqa: E402
 from gcs.app import GcsOptions, open_gcs  # noqa: E402
 from gcs.demo.launch import SYSIDS, TERRAIN, start_children  # noqa: E402
 from gcs.demo.processes import ChildProcesses  # noqa: E402
 from gcs.operator.mission_file import MissionResult, parse_mission, run_mission  # noqa: E402
 from gcs.session.session import GcsSession  # noqa: E402
-from sitl_models.config.loader import load_config  # noqa: E402
 
 SETUP = """
 [mission]
@@ -153,7 +153,7 @@ def _losses(children: ChildProcesses, out: Path, gcs_in: int, gcs_out: int) -> d
 def soak(args: argparse.Namespace) -> dict[str, Any]:
     out = Path(args.out)
     (out / "logs").mkdir(parents=True, exist_ok=True)
-    cfg = load_config(args.world, args.overrides)
+    cfg = load_airframe(args.world, args.overrides)
     wall0 = time.monotonic()
     limit_s = args.minutes * 60.0
     launch = argparse.Namespace(world=args.world, overrides=args.overrides, seed=args.seed,
@@ -184,7 +184,7 @@ def soak(args: argparse.Namespace) -> dict[str, Any]:
         if not setup.ok:
             failures.append("setup: " + _failure(setup, session))
         sign = 1.0
-        while not failures and time.monotonic() - wall0 < limit_s:
+        while not failures and (not cycles or time.monotonic() - wall0 < limit_s):  # one at least
             c0, v0 = time.monotonic(), session.fleet.t_vehicle_s
             text = CYCLE.format(distance=sign * args.roll_m, rate=args.rate)
             res = run_mission(session, parse_mission(text, "soak cycle"))
