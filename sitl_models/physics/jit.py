@@ -6,7 +6,7 @@ on scalar floats and float64 arrays, so they also run uncompiled (``SHAPESHIFTER
 is how a failing numba build is diagnosed. ``cache=True`` keeps compiled code in ``__pycache__``.
 
 numba's cache is keyed on the source file of each function only, so a kernel that inlines a
-function from another file would keep stale code after that file changes. ``_guard_cache`` hashes
+function from another file would keep stale code after that file changes. ``guard_cache`` hashes
 every source the compiled step uses and empties their numba cache files when the hash changes.
 """
 
@@ -15,7 +15,7 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, TypeVar, cast
 
@@ -35,21 +35,24 @@ _SOURCES = (*sorted(_PHYSICS.glob("*.py")), _PHYSICS.parent / "terrain.py")
 _CACHES = (_PHYSICS / "__pycache__", _PHYSICS.parent / "__pycache__")
 
 
-def _guard_cache() -> None:
-    """Drop this package's numba cache files when any compiled source changed (see module doc)."""
+def guard_cache(sources: Sequence[Path], caches: Sequence[Path]) -> None:
+    """Drop the numba cache files of ``sources`` in ``caches`` when any of them changed (module doc).
+
+    The hash of every source is kept in ``caches[0]/shapeshifter-jit.stamp``; another compiled
+    package (``vehicle.fc``) guards its own sources with its own cache folder."""
     digest = hashlib.sha256()
-    for src in _SOURCES:
+    for src in sources:
         with contextlib.suppress(OSError):
             digest.update(src.name.encode() + src.read_bytes())
     stamp_text = digest.hexdigest()
-    stamp = _CACHES[0] / "shapeshifter-jit.stamp"
+    stamp = caches[0] / "shapeshifter-jit.stamp"
     try:
         if stamp.read_text() == stamp_text:
             return
     except OSError:
         pass
-    names = {src.stem for src in _SOURCES}
-    for cache in _CACHES:
+    names = {src.stem for src in sources}
+    for cache in caches:
         if not cache.is_dir():
             continue
         for f in cache.iterdir():
@@ -57,14 +60,14 @@ def _guard_cache() -> None:
                 with contextlib.suppress(OSError):  # another process may have removed it
                     f.unlink()
     with contextlib.suppress(OSError):
-        _CACHES[0].mkdir(exist_ok=True)
+        caches[0].mkdir(exist_ok=True)
         tmp = stamp.with_suffix(f".{os.getpid()}.tmp")
         tmp.write_text(stamp_text)
         tmp.replace(stamp)
 
 
 if JIT_ENABLED:
-    _guard_cache()
+    guard_cache(_SOURCES, _CACHES)
 
 
 def jit(fn: F) -> F:

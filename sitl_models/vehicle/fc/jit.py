@@ -1,0 +1,19 @@
+"""``jit`` for the flight core, with its own cache guard (``physics.jit`` explains both).
+
+The compiled functions of ``vehicle.fc`` call each other across files, so a change to any of its
+sources empties the package's numba cache (``physics.jit.guard_cache``). ``SHAPESHIFTER_NO_JIT=1``
+runs them as plain Python, as for the physics.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from sitl_models.physics.jit import JIT_ENABLED, guard_cache, jit
+
+__all__ = ["JIT_ENABLED", "jit"]
+
+_FC = Path(__file__).resolve().parent
+
+if JIT_ENABLED:
+    guard_cache(sorted(_FC.glob("*.py")), (_FC / "__pycache__",))
