@@ -16,10 +16,11 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import NDArray
 
 from .world_api import Estimate, ImuSample, Quat, Vec3
 
-_BLOCK = 3 * 2048
+BLOCK = _BLOCK = 3 * 2048  # numbers per drawn block (a multiple of 3: every read takes three)
 
 
 @dataclass(frozen=True, slots=True)
@@ -58,27 +59,51 @@ def _perturb(q: Quat, rx: float, ry: float, rz: float) -> Quat:
 
 
 class _Stream:
-    """Standard normal numbers drawn in blocks from one seeded generator."""
+    """Standard normal numbers drawn in blocks from one seeded generator.
 
-    def __init__(self, seed: int, index: int, stream: int) -> None:
+    The block and the read position live in arrays the world hands in (``buf``: one row of
+    ``NZ[i, stream]``, ``pos``: a one-element view of ``NPOS``), so that the compiled
+    ``physics.sense.sense`` draws from the same stream, in the same order."""
+
+    def __init__(
+        self, seed: int, index: int, stream: int, buf: NDArray[np.float64], pos: NDArray[np.int64]
+    ) -> None:
         self._rng = np.random.default_rng([seed, index, stream])
-        self._buf: list[float] = []
-        self._pos = 0
+        self._buf = buf
+        self._pos = pos
+        self.refill()
+
+    def refill(self) -> None:
+        self._buf[:] = self._rng.standard_normal(_BLOCK)
+        self._pos[0] = 0
+
+    def left(self) -> int:
+        """Draws of three left in the block."""
+        return (_BLOCK - int(self._pos[0])) // 3
 
     def three(self) -> tuple[float, float, float]:
-        if self._pos + 3 > len(self._buf):
-            self._buf = self._rng.standard_normal(_BLOCK).tolist()
-            self._pos = 0
-        p = self._pos
-        self._pos = p + 3
+        p = int(self._pos[0])
+        if p + 3 > _BLOCK:
+            self.refill()
+            p = 0
+        self._pos[0] = p + 3
         b = self._buf
-        return b[p], b[p + 1], b[p + 2]
+        return float(b[p]), float(b[p + 1]), float(b[p + 2])
 
 
 class CobotSensors:
-    """The IMU and estimate of one Cobot."""
+    """The IMU and estimate of one Cobot. ``noise_blocks`` (5 x BLOCK) and ``positions`` (5) hold its
+    streams' numbers and read positions (own arrays unless the world shares them with
+    ``physics.sense``)."""
 
-    def __init__(self, noise: SensorNoise, seed: int, index: int) -> None:
+    def __init__(
+        self,
+        noise: SensorNoise,
+        seed: int,
+        index: int,
+        noise_blocks: NDArray[np.float64] | None = None,
+        positions: NDArray[np.int64] | None = None,
+    ) -> None:
         self.noise = noise
         bias = np.random.default_rng([seed, index, 0]).standard_normal(6)
         self.gyro_bias_B_rad_s: Vec3 = (
@@ -91,11 +116,19 @@ class CobotSensors:
             float(bias[4]) * noise.accel_bias_m_s2,
             float(bias[5]) * noise.accel_bias_m_s2,
         )
-        self._gyro = _Stream(seed, index, 1)
-        self._accel = _Stream(seed, index, 2)
-        self._pos = _Stream(seed, index, 3)
-        self._vel = _Stream(seed, index, 4)
-        self._att = _Stream(seed, index, 5)
+        blocks = np.empty((5, _BLOCK)) if noise_blocks is None else noise_blocks
+        pos = np.zeros(5, dtype=np.int64) if positions is None else positions
+        self.streams = [_Stream(seed, index, k + 1, blocks[k], pos[k : k + 1]) for k in range(5)]
+        self._gyro, self._accel, self._pos, self._vel, self._att = self.streams
+
+    def triples_left(self) -> int:
+        """Reads left before a stream needs a new block (``World.sense`` refills at 0)."""
+        return min(s.left() for s in self.streams)
+
+    def refill_exhausted(self) -> None:
+        for s in self.streams:
+            if s.left() == 0:
+                s.refill()
 
     def imu(self, t_s: float, omega_B_rad_s: Vec3, specific_force_B_m_s2: Vec3) -> ImuSample:
         n = self.noise

@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 from mavlink_dialect.generated import shapeshifter as mavlink
 from sitl_models.vehicle.mavlink.link import UdpMavLink
 
+from .vehicle.fleet import Fleet
 from .vehicle.vehicle import Vehicle
 from .world_api import WorldLike
 
@@ -99,6 +100,7 @@ class SimLoop:
     ) -> None:
         self.world = world
         self.vehicles = list(vehicles)
+        self.fleet = Fleet(world, self.vehicles)
         self.opt = options
         self._clock = clock
         self.stats = LoopStats()
@@ -187,11 +189,10 @@ class SimLoop:
     # ---- the loop ------------------------------------------------------------------------
     def tick(self) -> None:
         dt = self.opt.tick_s
-        for v in self.vehicles:
-            v.control(dt)
+        self.fleet.control(dt)
         self.world.step(dt)
+        self.fleet.sample()
         for v in self.vehicles:
-            v.sample()
             v.publish()
         self.stats.ticks += 1
 

@@ -16,6 +16,7 @@ from collections.abc import Sequence
 from math import isfinite as _isfinite
 
 import numpy as np
+from numpy.typing import NDArray
 
 from companion.airframe import Airframe
 
@@ -27,6 +28,8 @@ from .physics.kernel import advance
 from .physics.pack import StepOptions, cobot_params, cobot_rotor_table, global_params, pair_tables
 from .physics.quat import from_rotvec, rotate
 from .physics.requests import RequestLimits, refuse_dock_pose, refuse_release
+from .physics.sense import NSTREAM, sense
+from .sensors import BLOCK as SENSOR_BLOCK
 from .sensors import CobotSensors, SensorNoise
 from .terrain import FlatTerrain, Terrain
 from .world_api import (
@@ -111,7 +114,16 @@ class World:
         self._args = (self._S, self._CP, self._ROT, self._PROT, self._PMAP, self._G, self._TP, self._CNT)
         self.nan_commands = 0  # rotor commands with NaN/inf entries (treated as 0)
         noise = sensor_noise or SensorNoise()
-        self._sensors = [CobotSensors(noise, seed, i) for i in range(cobot_count)]
+        self._NZ = np.empty((cobot_count, NSTREAM, SENSOR_BLOCK))
+        self._NPOS = np.zeros((cobot_count, NSTREAM), dtype=np.int64)
+        self._sensors = [CobotSensors(noise, seed, i, self._NZ[i], self._NPOS[i]) for i in range(cobot_count)]
+        self._BIAS = np.array([[*c.gyro_bias_B_rad_s, *c.accel_bias_B_m_s2] for c in self._sensors])
+        self._SD = np.array(
+            [noise.gyro_noise_rad_s, noise.accel_noise_m_s2, noise.position_noise_m,
+             noise.velocity_noise_m_s, noise.attitude_noise_rad]
+        )  # fmt: skip
+        self._capacity_J = cfg.cobot.battery.energy_J
+        self._sense_left = 0  # sense() calls before a noise block may run out (0: check)
         self._place(initial_positions_ned_m, initial_yaw_rad)
         for i, speeds in enumerate(initial_rotor_speed_rad_s or ()):
             self.set_rotor_speed_cmd(i, speeds)
@@ -255,14 +267,43 @@ class World:
     def _partner(self, index: int) -> int:
         return self.base_index if index == self.top_index else self.top_index
 
+    @property
+    def S(self) -> NDArray[np.float64]:
+        """The flat state (``physics.layout``). The compiled vehicle tick writes the rotor commands
+        into its ``C0 .. C0+3`` columns, clamped as ``set_rotor_speed_cmd`` does; nothing else."""
+        return self._S
+
+    def sense(self, out: NDArray[np.float64], indices: NDArray[np.int64]) -> None:
+        """For each ``j``, what Cobot ``indices[j]``'s flight controller senses now into
+        ``out[j, :NSENSE]`` (``physics.sense``): the same draws as ``imu`` and ``estimate``."""
+        if self._sense_left <= 0:
+            for c in self._sensors:
+                c.refill_exhausted()
+            self._sense_left = min(c.triples_left() for c in self._sensors)
+        sense(
+            self._S,
+            self._G,
+            self._NZ,
+            self._NPOS,
+            self._SD,
+            self._BIAS,
+            indices,
+            out,
+            self.t_s,
+            self._capacity_J,
+        )
+        self._sense_left -= 1
+
     def imu(self, index: int) -> ImuSample:
         self._check(index)
+        self._sense_left = 0
         r = self._S[index].tolist()
         omega = (r[L.WX], r[L.WX + 1], r[L.WX + 2])
         return self._sensors[index].imu(self.t_s, omega, self._specific_force_B(r))
 
     def estimate(self, index: int) -> Estimate:
         self._check(index)
+        self._sense_left = 0
         r = self._S[index].tolist()
         return self._sensors[index].estimate(
             self.t_s,

@@ -12,6 +12,9 @@ from dataclasses import dataclass
 from enum import Enum
 from typing import Protocol
 
+import numpy as np
+from numpy.typing import NDArray
+
 Vec3 = tuple[float, float, float]
 Quat = tuple[float, float, float, float]
 Vec4 = tuple[float, float, float, float]
@@ -96,6 +99,16 @@ class Refusal:
 
 class WorldLike(Protocol):
     """What the vehicle face and the benchmarks call. ``World`` implements it; no I/O inside."""
+
+    nan_commands: int  # rotor commands with NaN/inf entries (treated as 0)
+
+    @property
+    def S(self) -> NDArray[np.float64]:
+        """The flat state (``physics.layout``); the compiled vehicle tick writes rotor commands
+        (columns C0..C3, clamped) into it, and nothing else."""
+
+    def sense(self, out: NDArray[np.float64], indices: NDArray[np.int64]) -> None:
+        """What Cobots ``indices`` sense now, into ``out[j, :physics.sense.NSENSE]`` (compiled)."""
 
     @property
     def t_s(self) -> float: ...

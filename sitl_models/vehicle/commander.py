@@ -18,16 +18,22 @@ preflight auto-disarm (COM_DISARM_PRFLT), battery warnings and COM_LOW_BAT_ACT, 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
 
 from mavlink_dialect.generated import shapeshifter as mavlink
+from sitl_models.vehicle.fc import layout as L  # noqa: N812
 from sitl_models.vehicle.fc.auto_reference import Limits, Reference, advance, reached, stopping_point
 from sitl_models.vehicle.fc.cascade import AttitudeSetpoint, Idle, RateSetpoint, Setpoint, Stop
-from sitl_models.vehicle.fc.land_detector import LandState, land_detect
-from sitl_models.vehicle.fc.position_control import FREE, NAN, Constraints, TrajectorySetpoint
+from sitl_models.vehicle.fc.land_detector import land_detect
+from sitl_models.vehicle.fc.position_control import FREE, NAN, TrajectorySetpoint
 from sitl_models.vehicle.fc.quat import Quat, Vec3, yaw_of
+from sitl_models.vehicle.fc.rows import Column, flag, integer, new_rows, number
 from sitl_models.vehicle.fc.takeoff import TakeoffPhase, TakeoffState, on_the_ground, takeoff_step
 
+from . import commander_row as cr
 from .params import ParamStore
 from .px4_modes import FlightMode
 
@@ -66,38 +72,43 @@ class Sensed:
     battery_fraction: float
 
 
-@dataclass(slots=True)
-class _Auto:
-    target: Vec3
-    ref: Reference
-    rtl_phase: str = ""  # "climb", "return", "land" in Return
-
-
-@dataclass(slots=True)
 class Commander:
-    params: ParamStore
-    hover_thrust_N: float
-    gravity_m_s2: float
-    home_ned_m: Vec3 = (0.0, 0.0, 0.0)
-    armed: bool = False
-    mode: FlightMode = FlightMode.HOLD
-    engaged: bool = False  # the flight controller flies (False: idle on the ground)
-    land: LandState = field(default_factory=LandState)
-    terminated: bool = False
-    flown_since_arming: bool = False
-    armed_t_s: float = 0.0
-    landed_t_s: float = 0.0
-    offboard_sp: OffboardSetpoint | None = None
-    offboard_t_s: float = -math.inf
-    failsafe: str = ""
-    battery_level: int = 0  # 0 ok, 1 low, 2 critical, 3 emergency
-    home_changed: bool = True
-    last_thrust_cmd_N: float = 0.0
-    takeoff_state: TakeoffState = field(default_factory=TakeoffState)
-    constraints: Constraints = FREE  # this tick's limits for the flight controller (take-off ramp)
-    outbox: list[tuple[int, str]] = field(default_factory=list)
-    _auto: _Auto | None = None
-    _last: Sensed | None = None
+    """Arming, modes and failsafes of one Cobot (module doc). The continuous state lives in ``row``
+    (the Cobot's flight-core row, ``commander_row``): ``update`` advances it in Python, the compiled
+    ``fc.jit_commander.commander_tick`` the same way on the ticks where nothing discrete happens."""
+
+    armed = flag(L.C_ARMED)
+    mode = cr.mode
+    engaged = flag(L.C_ENGAGED)  # the flight controller flies (False: idle on the ground)
+    land = cr.land
+    flown_since_arming = flag(L.C_FLOWN)
+    armed_t_s = number(L.C_ARMED_T)
+    landed_t_s = number(L.C_LANDED_T)
+    offboard_sp: Column[OffboardSetpoint | None] = cr.offboard_sp
+    offboard_t_s = number(L.C_OFB_T)
+    battery_level = integer(L.C_BAT_LEVEL)  # 0 ok, 1 low, 2 critical, 3 emergency
+    last_thrust_cmd_N = number(L.C_LAST_THRUST)
+    takeoff_state = cr.takeoff_state
+    constraints = cr.constraints  # this tick's limits for the flight controller (take-off ramp)
+    _auto = cr.auto
+
+    def __init__(
+        self,
+        params: ParamStore,
+        hover_thrust_N: float,
+        gravity_m_s2: float,
+        home_ned_m: Vec3 = (0.0, 0.0, 0.0),
+        row: NDArray[np.float64] | None = None,
+    ) -> None:
+        self.row = new_rows(1)[0][0] if row is None else row
+        self.params = params
+        self.hover_thrust_N = hover_thrust_N
+        self.gravity_m_s2 = gravity_m_s2
+        self.home_ned_m = home_ned_m
+        self.terminated = False
+        self.failsafe = ""
+        self.home_changed = True
+        self.outbox: list[tuple[int, str]] = []
 
     # ---- helpers -------------------------------------------------------------------------
     @property
@@ -224,18 +235,17 @@ class Commander:
         if mode is FlightMode.TAKEOFF:
             alt = self.params.get("MIS_TAKEOFF_ALT")
             z = z_target_ned_m if z_target_ned_m is not None else min(self.home_ned_m[2], p[2]) - alt
-            self._auto = _Auto((p[0], p[1], z), Reference(p, (0.0, 0.0, 0.0) if self.landed else v))
+            self._auto = cr.Auto((p[0], p[1], z), Reference(p, (0.0, 0.0, 0.0) if self.landed else v))
         elif mode in (FlightMode.HOLD, FlightMode.LAND):
-            self._auto = _Auto(stopping_point(p, v, lim), Reference(p, v))
+            self._auto = cr.Auto(stopping_point(p, v, lim), Reference(p, v))
         elif mode is FlightMode.RTL:
             climb_z = min(p[2], self.home_ned_m[2] - self.params.get("RTL_RETURN_ALT"))
-            self._auto = _Auto((p[0], p[1], climb_z), Reference(p, v), rtl_phase="climb")
+            self._auto = cr.Auto((p[0], p[1], climb_z), Reference(p, v), rtl_phase="climb")
         else:
             self._auto = None
 
     # ---- the tick ------------------------------------------------------------------------
     def update(self, s: Sensed, dt_s: float) -> Setpoint:
-        self._last = s
         self._battery(s)
         lost = s.t_s - self.offboard_t_s > self.params.get("COM_OF_LOSS_T")
         if self.armed and self.mode is FlightMode.OFFBOARD and lost:

@@ -1,10 +1,16 @@
 """The PX4-like MAVLink face of one simulated Cobot: messages in, rotor commands and telemetry out.
 
 A ``Vehicle`` is handed its world, its index and its links (``UdpMavLink``, opened by the caller).
-Per vehicle tick the loop calls ``control(dt)`` (commander -> flight controller or direct motor
-commands -> ``world.set_rotor_speed_cmd``) before the physics steps and ``publish()`` after them;
-``handle(msg, link)`` is called for every message as it arrives. Commands are in ``commands.py``,
-parameters in ``param_protocol.py``.
+Per vehicle tick the loop calls ``control(dt)`` before the physics steps and ``sample()`` and
+``publish()`` after them; ``handle(msg, link)`` is called for every message as it arrives. Commands
+are in ``mavlink/commands.py``, parameters in ``mavlink/param_protocol.py``.
+
+The per-tick work runs compiled on the Cobot's flight-core row (``fc.layout``): ``world.sense``
+fills the sensed columns, ``fc.jit_tick.vehicle_tick`` runs the commander's tick, the cascade (or
+the direct motor commands) and writes the rotor command into the world. When the commander has
+something discrete to do that tick (``fc.jit_commander``), the vehicle runs ``Commander.update`` in
+Python instead and finishes the tick compiled. ``SimLoop`` ticks all vehicles in one call
+(``fleet.Fleet``); ``control`` ticks this one alone.
 """
 
 from __future__ import annotations
@@ -15,14 +21,29 @@ from collections import Counter
 from collections.abc import Callable
 from typing import Any
 
+import numpy as np
+from numpy.typing import NDArray
+
 from companion.airframe.params import Airframe
 from mavlink_dialect.generated import shapeshifter as mavlink
-from sitl_models.vehicle.fc.cascade import ControlOutput, ControlState, Stop, control_step, gyro_lowpass
+from sitl_models.vehicle.fc import layout as L  # noqa: N812
+from sitl_models.vehicle.fc.cascade import ControlOutput, ControlState
+from sitl_models.vehicle.fc.jit_cascade import reset_state
+from sitl_models.vehicle.fc.jit_tick import finish, vehicle_tick
+from sitl_models.vehicle.fc.rows import (
+    new_rows,
+    pack_gains,
+    pack_params,
+    read_output,
+    read_state,
+    write_setpoint,
+)
 from sitl_models.vehicle.mavlink.link import UdpMavLink
 from sitl_models.vehicle.mavlink.motor_direct import MotorDirect
 from sitl_models.vehicle.mavlink.streams import StreamTable
 from sitl_models.vehicle.mavlink.telemetry import API_RATES_HZ, BUILDERS, GCS_RATES_HZ, Snapshot
-from sitl_models.world_api import WorldLike
+from sitl_models.vehicle.px4_modes import FlightMode
+from sitl_models.world_api import CobotState, DockStatus, WorldLike
 
 from . import energy_range
 from .commander import Commander, Sensed
@@ -31,6 +52,12 @@ from .mavlink import inbound
 from .vehicle_params import build_gains, make_store
 
 log = logging.getLogger("shapeshifter.sitl.vehicle")
+
+Arr = NDArray[np.float64]
+_STATUSTEXT = mavlink.MAVLINK_MSG_ID_STATUSTEXT
+_ENERGY = mavlink.MAVLINK_MSG_ID_SHAPESHIFTER_ENERGY_STATUS
+_HOME = mavlink.MAVLINK_MSG_ID_HOME_POSITION
+_COMM_ERRORS = ("bad_crc", "signature_rejected", "bad_prefix", "bad_length", "malformed", "truncated")
 
 _TARGETED = {
     "COMMAND_LONG",
@@ -72,53 +99,79 @@ class Vehicle:
         self.links = [lk for lk in (api, gcs) if lk is not None]
         self.tick_s = tick_s
         self.reversed_spin = reversed_spin
+        self._V, self._K = new_rows(1)  # this Cobot's rows (``attach`` moves them into a fleet's)
+        self.row, self.krow = self._V[0], self._K[0]
+        self._idx = np.array([index], dtype=np.int64)
         self.params = make_store(cfg, self.sysid)
         for name, value in (extra_params or {}).items():
             self.params.set(name, value, force=True)
         self._gains_version = -1
-        self.gains = build_gains(self.params, cfg, reversed_spin)
+        self.refresh_gains()
         self.hover_N = cfg.cobot.mass_kg * cfg.world.gravity_m_s2
         self.max_thrust_N = cfg.cobot.max_thrust_total_N
         self.geo = GeoOrigin.of(cfg.world)
+        self.cells = cfg.cobot.battery.cells_in_series
         self.sample()
         self.commander = Commander(
-            self.params, self.hover_N, cfg.world.gravity_m_s2, home_ned_m=self._est.p_ned_m
+            self.params, self.hover_N, cfg.world.gravity_m_s2, home_ned_m=self.sensed.p_ned_m, row=self.row
         )
-        self.ctrl = ControlState()
-        self.ctrl_out = ControlOutput((0.0, 0.0, 0.0, 0.0), 0.0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), None)
         energy_range.warm_up(cfg)
-        self.motors = MotorDirect(cfg.cobot.max_rotor_speed_rad_s(cfg.world))
+        self.motors = MotorDirect(cfg.cobot.max_rotor_speed_rad_s(cfg.world), row=self.row)
         self.streams = {id(api): StreamTable(API_RATES_HZ, BUILDERS, tick_s)}
         if gcs is not None:
             self.streams[id(gcs)] = StreamTable(GCS_RATES_HZ, BUILDERS, tick_s)
+        self._tables = [(lk, self.streams[id(lk)]) for lk in self.links]
         self.counters: Counter[str] = Counter()
         self.on_timesync_reply = on_timesync_reply
         self._said: dict[str, float] = {}
+
+    def attach(self, V: Arr, K: Arr, j: int) -> None:
+        """Move this Cobot's rows to row ``j`` of a fleet's arrays (values kept)."""
+        V[j], K[j] = self.row, self.krow
+        self._V, self._K = V[j : j + 1], K[j : j + 1]
+        self.row, self.krow = V[j], K[j]
+        self.commander.row = self.row
+        self.motors.row = self.row
+
+    def refresh_gains(self) -> None:
+        """Repack the gains and parameters into the K row after a parameter changed."""
+        if self.params.version == self._gains_version:
+            return
+        self.gains = build_gains(self.params, self.cfg, self.reversed_spin)
+        pack_gains(self.krow, self.gains)
+        pack_params(self.krow, self.params, self.cfg)
+        self.krow[L.K_INDEX] = self.index
+        self._gains_version = self.params.version
 
     # ---- sensing -------------------------------------------------------------------------
     def sample(self) -> None:
         """Read the world once for this tick (the IMU and estimate draw seeded noise per call, so
         the number of reads per tick must not depend on what arrives on the links)."""
-        w, i = self.world, self.index
-        self._st = w.cobot_state(i)
-        self._imu = w.imu(i)
-        self._est = w.estimate(i)
-        self._dock = w.dock_status(i)
-        st, est = self._st, self._est
-        self._sensed = Sensed(
-            t_s=w.t_s,
-            p_ned_m=est.p_ned_m,
-            v_ned_m_s=est.v_ned_m_s,
-            q_ned_frd=est.q_ned_frd,
-            on_ground=st.on_ground,
-            docked=st.docked,
-            dock_pose=st.dock_pose,
-            battery_fraction=st.battery.remaining_fraction,
-        )
+        self.world.sense(self._V, self._idx)
 
     @property
     def sensed(self) -> Sensed:
-        return self._sensed
+        r = self.row.tolist()
+        return Sensed(
+            t_s=r[L.S_T],
+            p_ned_m=(r[L.S_P], r[L.S_P + 1], r[L.S_P + 2]),
+            v_ned_m_s=(r[L.S_V], r[L.S_V + 1], r[L.S_V + 2]),
+            q_ned_frd=(r[L.S_Q], r[L.S_Q + 1], r[L.S_Q + 2], r[L.S_Q + 3]),
+            on_ground=r[L.S_ON_GROUND] != 0.0,
+            docked=r[L.S_DOCKED] != 0.0,
+            dock_pose=r[L.S_DOCK_POSE] != 0.0,
+            battery_fraction=r[L.S_BATTERY],
+        )
+
+    @property
+    def ctrl(self) -> ControlState:
+        """The cascade's state (read from the row)."""
+        return read_state(self.row)
+
+    @property
+    def ctrl_out(self) -> ControlOutput:
+        """The cascade's output of the last tick (read from the row)."""
+        return read_output(self.row)
 
     # ---- operator messages ---------------------------------------------------------------
     def statustext(
@@ -139,9 +192,8 @@ class Vehicle:
             self.counters["statustext_id"] = (self.counters["statustext_id"] % 65535) + 1
             text_id = self.counters["statustext_id"]
         for seq, chunk in enumerate(chunks):
-            msg = mavlink.MAVLink_statustext_message(severity, chunk, text_id, seq)
             for lk in self.links:
-                lk.send(msg)
+                lk.send_values(_STATUSTEXT, (severity, chunk, text_id, seq))
 
     def _flush_commander(self) -> None:
         for sev, text in self.commander.outbox:
@@ -198,53 +250,43 @@ class Vehicle:
         if not self.motors.active:
             return
         self.motors.release()
-        self.ctrl = ControlState(gyro_lp_rad_s=self.ctrl.gyro_lp_rad_s)
+        reset_state(self.row)
         self.counters["motors_released"] += 1
         log.info("sysid %d: direct motor control released (%s)", self.sysid, why)
 
     # ---- the tick ------------------------------------------------------------------------
     def control(self, dt_s: float) -> None:
         """Commander and controller for this tick; sets the rotor speed command in the world."""
-        if self.params.version != self._gains_version:
-            self.gains = build_gains(self.params, self.cfg, self.reversed_spin)
-            self._gains_version = self.params.version
-        s = self._sensed
+        self.refresh_gains()
+        bad = vehicle_tick(self._V, self._K, self.world.S, dt_s)
+        self.after_tick(dt_s, bad)
+
+    def after_tick(self, dt_s: float, bad: int) -> None:
+        """What the compiled tick left to Python: this Cobot's tick if it needed the commander, the
+        operator messages, the count of non-finite rotor commands."""
+        if self.row[L.T_PYTHON] != 0.0:
+            bad += self.python_tick(dt_s)
+        elif self.commander.outbox:
+            self._flush_commander()
+        if bad:
+            self.world.nan_commands += bad
+
+    def python_tick(self, dt_s: float) -> int:
+        """The tick with ``Commander.update`` in Python (its events), then the compiled rest."""
         c = self.commander
         mode_before, armed_before = c.mode, c.armed
-        sp = c.update(s, dt_s)
+        sp = c.update(self.sensed, dt_s)
         if c.mode is not mode_before or not c.armed:
             self.reclaim_rotors("mode change" if c.armed else "disarmed")
-        if armed_before != c.armed or (c.landed and not c.engaged):
-            self.ctrl = ControlState(gyro_lp_rad_s=self.ctrl.gyro_lp_rad_s)
-        msg = self.motors.tick(s.t_s, self.params.get("SIM_MOTOR_TO"))
+        msg = self.motors.tick(float(self.row[L.S_T]), self.params.get("SIM_MOTOR_TO"))
         if msg is not None:
             self.statustext(mavlink.MAV_SEVERITY_CRITICAL, msg)
-        imu = self._imu
-        if self.motors.active and c.armed:
-            n = self.motors.speeds_rad_s
-            self.ctrl_out = ControlOutput(n, 0.0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), None)
-            # the cascade does not run, but the gyro filter must (rate telemetry, next hand-back)
-            lp = gyro_lowpass(self.ctrl.gyro_lp_rad_s, imu.gyro_B_rad_s, dt_s, self.gains.gyro_cutoff_hz)
-            self.ctrl = ControlState(gyro_lp_rad_s=lp)
-        else:
-            if not c.armed:
-                sp = Stop()
-            self.ctrl, self.ctrl_out = control_step(
-                self.gains,
-                self.ctrl,
-                sp,
-                s.p_ned_m,
-                s.v_ned_m_s,
-                s.q_ned_frd,
-                imu.gyro_B_rad_s,
-                dt_s,
-                c.constraints,
-                c.landed,
-            )
-        c.last_thrust_cmd_N = self.ctrl_out.thrust_sp_N
-        self.world.set_rotor_speed_cmd(self.index, self.ctrl_out.rotor_speed_rad_s)
+        write_setpoint(self.row, sp)
+        bad = int(finish(self.row, self.krow, self.world.S, self.index, dt_s, armed_before != c.armed))
         self._flush_commander()
+        return bad
 
+    # ---- telemetry -----------------------------------------------------------------------
     def system_status(self) -> int:
         c = self.commander
         if c.terminated or c.battery_level >= 3:
@@ -253,71 +295,72 @@ class Vehicle:
             return int(mavlink.MAV_STATE_CRITICAL)
         return int(mavlink.MAV_STATE_ACTIVE if c.armed else mavlink.MAV_STATE_STANDBY)
 
-    def snapshot(self, with_ranges: bool = False) -> Snapshot:
-        """Everything the telemetry reads (``with_ranges``: also the energy ranges, 7 us each)."""
-        w, c = self.world, self.commander
-        dock = self._dock
-        rr = rf = math.nan
-        if with_ranges:
-            mate = w.cobot_state(dock.partner_index) if dock.docked and dock.partner_index >= 0 else None
-            rr, rf = energy_range.ranges_m(self.cfg, w, self._st, mate)
-        partner = self._sysid_of(dock.partner_index) if dock.partner_index >= 0 else 0
+    @property
+    def mode(self) -> FlightMode:
+        return self.commander.mode
+
+    @property
+    def armed(self) -> bool:
+        return self.commander.armed
+
+    @property
+    def home_ned_m(self) -> tuple[float, float, float]:
+        return self.commander.home_ned_m
+
+    def landed_state(self) -> int:
+        return self.commander.landed_state()
+
+    def cobot_state(self) -> CobotState:
+        return self.world.cobot_state(self.index)
+
+    def dock_status(self) -> DockStatus:
+        return self.world.dock_status(self.index)
+
+    def partner_sysid(self, dock: DockStatus) -> int:
+        return self._sysid_of(dock.partner_index) if dock.partner_index >= 0 else 0
+
+    def comm_errors(self) -> tuple[int, int]:
+        """(SYS_STATUS drop_rate_comm in 1/100 %, errors_comm) from the links' counters."""
         rx = sum(lk.counters["rx_messages"] for lk in self.links)
-        bad = sum(
-            lk.counters[k]
-            for lk in self.links
-            for k in ("bad_crc", "signature_rejected", "bad_prefix", "bad_length", "malformed", "truncated")
-        )
+        bad = sum(lk.counters[k] for lk in self.links for k in _COMM_ERRORS)
         drop = int(10000 * bad / (rx + bad)) if rx + bad else 0
-        return Snapshot(
-            t_s=w.t_s,
-            sysid=self.sysid,
-            state=self._st,
-            imu=self._imu,
-            est=self._est,
-            dock=dock,
-            mode=c.mode,
-            armed=c.armed,
-            system_status=self.system_status(),
-            landed_state=c.landed_state(),
-            geo=self.geo,
-            home_ned_m=c.home_ned_m,
-            gyro_lp_B_rad_s=self.ctrl.gyro_lp_rad_s or (0.0, 0.0, 0.0),
-            q_sp_ned_frd=self.ctrl_out.q_sp_ned_frd,
-            rate_sp_B_rad_s=self.ctrl_out.rate_sp_B_rad_s,
-            thrust_sp_frac=self.ctrl_out.thrust_sp_N / self.max_thrust_N,
-            partner_sysid=partner,
-            cells=self.cfg.cobot.battery.cells_in_series,
-            drop_rate_comm=min(drop, 10000),
-            errors_comm=bad,
-            range_roll_m=rr,
-            range_fly_m=rf,
-        )
+        return min(drop, 10000), bad
+
+    def energy_ranges(self, state: CobotState) -> tuple[float, float]:
+        """(range rolling, range flying) for SHAPESHIFTER_ENERGY_STATUS (7 us: when it is due)."""
+        w = self.world
+        dock = self.dock_status()
+        mate = w.cobot_state(dock.partner_index) if dock.docked and dock.partner_index >= 0 else None
+        return energy_range.ranges_m(self.cfg, w, state, mate)
+
+    def max_thrust(self) -> float:
+        return self.max_thrust_N
 
     def publish(self) -> None:
         """Send the streams due now on each link."""
         t = self.world.t_s
-        due = {lk_id: table.due(t) for lk_id, table in self.streams.items()}
+        due = [(lk, table.due(t)) for lk, table in self._tables]
         if self.commander.home_changed:
             self.commander.home_changed = False
-            for ids in due.values():
-                if mavlink.MAVLINK_MSG_ID_HOME_POSITION not in ids:
-                    ids.append(mavlink.MAVLINK_MSG_ID_HOME_POSITION)
-        if not any(due.values()):
-            return
-        energy = mavlink.MAVLINK_MSG_ID_SHAPESHIFTER_ENERGY_STATUS
-        snap = self.snapshot(with_ranges=any(energy in ids for ids in due.values()))
-        built: dict[int, Any] = {}
-        for lk in self.links:
-            for mid in due[id(lk)]:
-                m = built.get(mid)
-                if m is None:
-                    m = built[mid] = BUILDERS[mid](snap)
-                lk.send(m)
+            for _, ids in due:
+                if _HOME not in ids:
+                    ids.append(_HOME)
+        snap: Snapshot | None = None
+        built: dict[int, tuple[Any, ...]] = {}
+        for lk, ids in due:
+            for mid in ids:
+                vals = built.get(mid)
+                if vals is None:
+                    if snap is None:
+                        snap = Snapshot(
+                            self, self.row.tolist(), with_ranges=any(_ENERGY in i for _, i in due)
+                        )
+                    vals = built[mid] = BUILDERS[mid](snap)
+                lk.send_values(mid, vals)
 
     def send_message_now(self, link: UdpMavLink, msg_id: int) -> bool:
         """One message on request (MAV_CMD_REQUEST_MESSAGE); False if it cannot be built."""
         if msg_id not in BUILDERS:
             return False
-        link.send(BUILDERS[msg_id](self.snapshot(with_ranges=True)))
+        link.send_values(msg_id, BUILDERS[msg_id](Snapshot(self, self.row.tolist(), with_ranges=True)))
         return True

@@ -160,7 +160,7 @@ def test_heartbeat_and_default_streams_on_both_links(rig: Rig) -> None:
         assert hb[0].base_mode & mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
         assert hb[0].custom_mode == (4 << 16) | (3 << 24)  # AUTO.LOITER (Hold) at boot
         imu = [m for m in api if m.get_type() == "HIGHRES_IMU"]
-        assert 245 <= len(imu) <= 252  # 250 Hz of vehicle time
+        assert 49 <= len(imu) <= 51  # 50 Hz of vehicle time (PX4's onboard default)
         assert imu[-1].zacc == pytest.approx(-CFG.world.gravity_m_s2, abs=0.2)  # resting: specific force
         kinds = {m.get_type() for m in api}
         for k in ("ATTITUDE", "ATTITUDE_QUATERNION", "LOCAL_POSITION_NED", "GLOBAL_POSITION_INT",

@@ -367,7 +367,7 @@ def test_stream_intervals() -> None:
         for mid in tab.due(k * 0.004):
             if mid in counts:
                 counts[mid] += 1
-    assert counts[imu] == 2500
+    assert counts[imu] == 500  # PX4's default on the onboard (API) link: 50 Hz
     assert counts[hb] == 10
     assert tab.set_interval(imu, 100_000)
     assert tab.interval_us(imu) == 100_000
@@ -376,7 +376,7 @@ def test_stream_intervals() -> None:
     assert tab.set_interval(imu, -1)
     assert tab.interval_us(imu) == -1
     assert tab.set_interval(imu, 0)
-    assert tab.interval_us(imu) == 4000
+    assert tab.interval_us(imu) == 20_000  # back to the default
     assert not tab.set_interval(99999, 1000)
     assert tab.interval_us(99999) == 0
     assert not tab.set_interval(imu, NAN)

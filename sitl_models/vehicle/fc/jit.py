@@ -1,7 +1,8 @@
 """``jit`` for the flight core, with its own cache guard (``physics.jit`` explains both).
 
-The compiled functions of ``vehicle.fc`` call each other across files, so a change to any of its
-sources empties the package's numba cache (``physics.jit.guard_cache``). ``SHAPESHIFTER_NO_JIT=1``
+The compiled functions of ``vehicle.fc`` call each other across files and read the physics' column
+layout, so a change to any of those sources empties the package's numba cache
+(``physics.jit.guard_cache``). ``SHAPESHIFTER_NO_JIT=1``
 runs them as plain Python, as for the physics.
 """
 
@@ -16,4 +17,6 @@ __all__ = ["JIT_ENABLED", "jit"]
 _FC = Path(__file__).resolve().parent
 
 if JIT_ENABLED:
-    guard_cache(sorted(_FC.glob("*.py")), (_FC / "__pycache__",))
+    guard_cache(
+        (*sorted(_FC.glob("*.py")), _FC.parent.parent / "physics" / "layout.py"), (_FC / "__pycache__",)
+    )

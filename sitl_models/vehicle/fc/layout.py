@@ -172,4 +172,5 @@ K_LAND_SPEED = 102
 K_MOTOR_TO = 103
 K_N_MIN = 104  # the physics' rotor speed limits (World.set_rotor_speed_cmd clamps to them)
 K_N_MAX = 105
-NK = 106
+K_INDEX = 106  # the Cobot's index in the world (its row of the physics' S)
+NK = 107

@@ -4,17 +4,21 @@
 row; the ``write_*`` / ``read_*`` pairs turn ``ControlState``, setpoints, ``Constraints`` and
 ``ControlOutput`` into the V row's columns and back (``fc.layout``). Used where Python meets the
 compiled tick (the commander's properties, the telemetry's look at the cascade, the tests), never
-per tick on the fast path.
+per tick on the fast path. ``Column`` (``flag``, ``number``, ``integer``) is an attribute of a Python
+object stored in the object's ``row``: how the commander and the direct motor commands keep their
+state where the compiled tick reads it.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import Any, Generic, Protocol, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
 
-from sitl_models.config.params import SimConfig
+from companion.airframe.params import Airframe
 from sitl_models.vehicle.params import ParamStore
 
 from . import layout as L  # noqa: N812
@@ -33,6 +37,45 @@ from .rate_control import RateState
 
 Arr = NDArray[np.float64]
 NAN = math.nan
+T = TypeVar("T")
+
+
+class HasRow(Protocol):
+    row: Arr
+
+
+class Column(Generic[T]):
+    """An attribute stored in ``obj.row``: ``read(row)`` / ``write(row, value)``."""
+
+    def __init__(self, read: Callable[[Arr], T], write: Callable[[Arr, T], None]) -> None:
+        self._read, self._write = read, write
+
+    def __get__(self, obj: HasRow, owner: Any = None) -> T:
+        return self._read(obj.row)
+
+    def __set__(self, obj: HasRow, value: T) -> None:
+        self._write(obj.row, value)
+
+
+def flag(col: int) -> Column[bool]:
+    def write(r: Arr, v: bool) -> None:
+        r[col] = 1.0 if v else 0.0
+
+    return Column(lambda r: bool(r[col] != 0.0), write)
+
+
+def number(col: int) -> Column[float]:
+    def write(r: Arr, v: float) -> None:
+        r[col] = v
+
+    return Column(lambda r: float(r[col]), write)
+
+
+def integer(col: int) -> Column[int]:
+    def write(r: Arr, v: int) -> None:
+        r[col] = float(v)
+
+    return Column(lambda r: int(r[col]), write)
 
 
 def new_rows(count: int) -> tuple[Arr, Arr]:
@@ -76,7 +119,7 @@ def pack_gains(k: Arr, g: ControlGains) -> None:
     k[L.K_IDLE_N], k[L.K_GYRO_CUTOFF] = g.idle_speed_rad_s, g.gyro_cutoff_hz
 
 
-def pack_params(k: Arr, params: ParamStore, cfg: SimConfig) -> None:
+def pack_params(k: Arr, params: ParamStore, cfg: Airframe) -> None:
     """The commander's parameters (and the hover thrust, the rotor limits) into K_HOVER_N .. K_N_MAX."""
     g = params.get
     c, w = cfg.cobot, cfg.world

@@ -20,11 +20,13 @@ from __future__ import annotations
 import logging
 import socket
 from collections import Counter
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from typing import Any
 
 from mavlink_dialect.generated import shapeshifter as mavlink
 from mavlink_dialect.signing import LinkSigning, Verdict
+
+from .frames import packer
 
 log = logging.getLogger("shapeshifter.sitl.link")
 
@@ -158,6 +160,20 @@ class UdpMavLink:
             return
         buf = msg.pack(self._mav)
         self._mav.seq = (self._mav.seq + 1) % 256
+        self._transmit(buf)
+
+    def send_values(self, msg_id: int, values: Sequence[Any]) -> None:
+        """``send(mavlink_map[msg_id](*values))`` without the message object (``frames``): the same
+        bytes and sequence, about a sixth of pymavlink's packing cost."""
+        if self.remote is None:
+            self.counters["tx_no_remote"] += 1
+            return
+        buf = packer(msg_id).pack(self._mav, values)
+        self._mav.seq = (self._mav.seq + 1) % 256
+        self._transmit(buf)
+
+    def _transmit(self, buf: bytes) -> None:
+        assert self.remote is not None
         if self.signing is not None:
             signed = self.signing.sign(buf)
             if signed is None:

@@ -12,10 +12,17 @@ in [0, 1] linearly onto [0, n_max] (PX4's SITL motor model: speed proportional t
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+from numpy.typing import NDArray
+
+from sitl_models.vehicle.fc import layout as L  # noqa: N812
+from sitl_models.vehicle.fc.rows import Column, flag, new_rows, number
+
 Vec4 = tuple[float, float, float, float]
+Arr = NDArray[np.float64]
 
 
 @dataclass(frozen=True, slots=True)
@@ -24,18 +31,30 @@ class MotorRefusal:
     well_formed: bool = False  # valid values, refused for the vehicle's state (still an offboard signal)
 
 
-@dataclass(slots=True)
+def _write_speeds(r: Arr, n: Vec4) -> None:
+    r[L.M_N : L.M_N + 4] = n
+
+
 class MotorDirect:
-    n_max_rad_s: float
-    active: bool = False  # direct commands own the rotors
-    stopped: bool = False  # timed out: rotors held at zero
-    speeds_rad_s: Vec4 = (0.0, 0.0, 0.0, 0.0)
-    last_t_s: float = -math.inf
-    last_seq: int | None = None
-    lost: int = 0  # gaps in SHAPESHIFTER_MOTOR_COMMAND.seq
-    accepted: int = 0
-    timeouts: int = 0
-    counters: dict[str, int] = field(default_factory=dict)
+    """Direct rotor commands of one Cobot. ``active``, ``stopped``, ``speeds_rad_s`` and ``last_t_s``
+    live in the Cobot's flight-core row (M_* columns), where the compiled tick applies them."""
+
+    active = flag(L.M_ACTIVE)  # direct commands own the rotors
+    stopped = flag(L.M_STOPPED)  # timed out: rotors held at zero
+    speeds_rad_s: Column[Vec4] = Column(
+        lambda r: (float(r[L.M_N]), float(r[L.M_N + 1]), float(r[L.M_N + 2]), float(r[L.M_N + 3])),
+        _write_speeds,
+    )
+    last_t_s = number(L.M_LAST_T)
+
+    def __init__(self, n_max_rad_s: float, row: Arr | None = None) -> None:
+        self.row = new_rows(1)[0][0] if row is None else row
+        self.n_max_rad_s = n_max_rad_s
+        self.last_seq: int | None = None
+        self.lost = 0  # gaps in SHAPESHIFTER_MOTOR_COMMAND.seq
+        self.accepted = 0
+        self.timeouts = 0
+        self.counters: dict[str, int] = {}
 
     def _check(self, speeds: tuple[float, ...], armed: bool, allowed_mode: bool) -> MotorRefusal | None:
         if len(speeds) != 4 or not all(math.isfinite(x) for x in speeds):

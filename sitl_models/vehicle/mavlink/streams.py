@@ -21,6 +21,7 @@ class StreamTable:
         }
         self.interval_s: dict[int, float | None] = dict(self._default)
         self._next: dict[int, float] = {}
+        self._soonest = -math.inf  # no stream is due before this vehicle time
 
     def known(self, msg_id: int) -> bool:
         return msg_id in self._known
@@ -36,6 +37,7 @@ class StreamTable:
         else:
             self.interval_s[msg_id] = max(interval_us * 1e-6, self._tick_s)
         self._next.pop(msg_id, None)
+        self._soonest = -math.inf
         return True
 
     def interval_us(self, msg_id: int) -> int:
@@ -47,8 +49,11 @@ class StreamTable:
 
     def due(self, t_s: float) -> list[int]:
         """Ids due at vehicle time ``t_s`` (advances their schedule)."""
-        out = []
         eps = 1e-9
+        if t_s + eps < self._soonest:
+            return []
+        out = []
+        soonest = math.inf
         for mid, iv in self.interval_s.items():
             if iv is None:
                 continue
@@ -59,4 +64,6 @@ class StreamTable:
                 if nxt <= t_s:  # fell behind (time jumped): restart from now
                     nxt = t_s + iv
                 self._next[mid] = nxt
+            soonest = min(soonest, nxt)
+        self._soonest = soonest
         return out
