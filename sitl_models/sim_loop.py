@@ -2,15 +2,17 @@
 
 One vehicle tick is the IMU period (4 ms of simulation time): every vehicle runs its commander
 and controller, the world steps (in its own fixed physics steps), every vehicle samples its
-sensors once and sends the telemetry due. Between ticks the loop waits on the links' sockets
-(``select``), handling messages as they arrive; this is the only place that waits.
+sensors once and sends the telemetry due, one datagram per link. Between ticks the loop waits on
+the links' sockets (``epoll``, or ``select``), handling messages as they arrive; this is the only
+place that waits.
 
 * Real time (``speed`` 1) or ``speed`` N: tick k is due at wall time t0 + k tick / N. When the CPU
   cannot keep up by more than ``max_lag_s`` the schedule restarts from now (counted as an
   overrun) instead of racing to catch up. ``speed`` <= 0 runs as fast as the CPU allows.
-* Lockstep: after each tick the loop sends TIMESYNC(tc1=0, ts1=t_sim_ns) on every API link and
-  does not tick again until each *active* link has answered TIMESYNC(tc1 != 0, ts1=that value)
-  (MAVLink timesync reply semantics). A link that stays silent for ``lockstep_timeout_s`` of wall
+* Lockstep: each tick's datagram on every API link ends with TIMESYNC(tc1=0, ts1=t_sim_ns) (one
+  round trip per tick: the telemetry goes out with the request), and the loop does not tick
+  again until each *active* link has answered TIMESYNC(tc1 != 0, ts1=that value) (MAVLink
+  timesync reply semantics). A link that stays silent for ``lockstep_timeout_s`` of wall
   time (``lockstep_start_timeout_s`` before its first reply, resending every 0.2 s meanwhile) is
   logged and dropped from the wait; with no active link the loop free-runs at ``speed``. A
   dropped link becomes active again with its next valid reply. Messages that the client sent
@@ -36,6 +38,7 @@ from .vehicle.vehicle import Vehicle
 from .world_api import WorldLike
 
 log = logging.getLogger("shapeshifter.sitl.loop")
+_TIMESYNC = mavlink.MAVLINK_MSG_ID_TIMESYNC
 
 
 @dataclass(frozen=True, slots=True)
@@ -114,13 +117,23 @@ class SimLoop:
                 self._lock[id(v.api)] = _LockstepLink(v.api)
                 v.on_timesync_reply = self._on_reply
         self._fds = list(self._routes)
+        # epoll where there is one: a poll per tick costs ~1 us instead of select's ~4 (24 sockets)
+        self._epoll = select.epoll() if hasattr(select, "epoll") else None
+        if self._epoll is not None:
+            for fd in self._fds:
+                self._epoll.register(fd, select.EPOLLIN)
+        self._t_ns = 0
+        self._waiting: list[_LockstepLink] = []
         self.stop_requested = False
 
     # ---- sockets -------------------------------------------------------------------------
     def poll(self, timeout_s: float) -> None:
         """Wait up to ``timeout_s`` for datagrams and handle everything that is there."""
         try:
-            ready, _, _ = select.select(self._fds, [], [], max(timeout_s, 0.0))
+            if self._epoll is not None:
+                ready = [fd for fd, _ in self._epoll.poll(max(timeout_s, 0.0))]
+            else:
+                ready, _, _ = select.select(self._fds, [], [], max(timeout_s, 0.0))
         except InterruptedError:
             return
         for fd in ready:
@@ -143,16 +156,21 @@ class SimLoop:
             ls.active = True
             log.warning("lockstep: %s answers again, locking to it", link.name)
 
-    def _lockstep_wait(self) -> bool:
-        """Send TIMESYNC and wait for the active links; False if none is active (free-run)."""
+    def _request_timesync(self) -> None:
+        """Queue this tick's TIMESYNC request on every API link (it leaves with the telemetry)."""
         t_ns = round(self.world.t_s * 1e9)
-        waiting = []
+        self._t_ns = t_ns
+        self._waiting = []
         for ls in self._lock.values():
             ls.recent_ns.append(t_ns)
             if ls.active:
                 ls.pending_ns = t_ns
-                waiting.append(ls)
-            ls.link.send(mavlink.MAVLink_timesync_message(0, t_ns))
+                self._waiting.append(ls)
+            ls.link.queue_values(_TIMESYNC, (0, t_ns))
+
+    def _lockstep_wait(self) -> bool:
+        """Wait for the active links' replies to this tick's TIMESYNC; False if none is active."""
+        t_ns, waiting = self._t_ns, self._waiting
         if not waiting:
             return False
         self.stats.lockstep_waits += 1
@@ -192,8 +210,10 @@ class SimLoop:
         self.fleet.control(dt)
         self.world.step(dt)
         self.fleet.sample()
-        for v in self.vehicles:
-            v.publish()
+        self.fleet.publish()
+        if self.opt.lockstep:
+            self._request_timesync()
+        self.fleet.flush()
         self.stats.ticks += 1
 
     def run(

@@ -30,7 +30,7 @@ from sitl_models.vehicle.fc.cascade import AttitudeSetpoint, Idle, RateSetpoint,
 from sitl_models.vehicle.fc.land_detector import land_detect
 from sitl_models.vehicle.fc.position_control import FREE, NAN, TrajectorySetpoint
 from sitl_models.vehicle.fc.quat import Quat, Vec3, yaw_of
-from sitl_models.vehicle.fc.rows import Column, flag, integer, new_rows, number
+from sitl_models.vehicle.fc.rows import Column, flag, integer, new_rows, number, vec3
 from sitl_models.vehicle.fc.takeoff import TakeoffPhase, TakeoffState, on_the_ground, takeoff_step
 
 from . import commander_row as cr
@@ -91,6 +91,7 @@ class Commander:
     takeoff_state = cr.takeoff_state
     constraints = cr.constraints  # this tick's limits for the flight controller (take-off ramp)
     _auto = cr.auto
+    home_ned_m = vec3(L.C_HOME)
 
     def __init__(
         self,

@@ -40,4 +40,18 @@ def ranges_m(
     own = st.battery.energy_remaining_J
     slope = slope_along_heading_deg(world, st)
     pair = own + (partner.battery.energy_remaining_J if partner is not None else own)
-    return range_remaining_m(cfg, pair, "roll", slope), range_remaining_m(cfg, own, "fly", slope)
+    return _range_m(cfg, pair, "roll", slope), _range_m(cfg, own, "fly", slope)
+
+
+_PER_JOULE: dict[tuple[Airframe, str], tuple[float, float]] = {}  # (cfg, mode) -> (slope, m/J)
+
+
+def _range_m(cfg: Airframe, energy_J: float, mode: str, slope_deg: float) -> float:
+    """``range_remaining_m(cfg, energy_J, mode, slope_deg)``, the metres per joule of the last
+    slope kept (a Cobot's slope changes slowly; on flat ground never): the same numbers."""
+    if not (math.isfinite(energy_J) and math.isfinite(slope_deg)) or energy_J <= 0.0:
+        return range_remaining_m(cfg, energy_J, mode, slope_deg)
+    last = _PER_JOULE.get((cfg, mode))
+    if last is None or last[0] != slope_deg:
+        last = _PER_JOULE[(cfg, mode)] = (slope_deg, range_remaining_m(cfg, 1.0, mode, slope_deg))
+    return energy_J * last[1]

@@ -2,8 +2,10 @@
 
 ``Fleet`` gives every vehicle a row of shared arrays (``Vehicle.attach``); per tick ``control``
 runs ``fc.jit_tick.vehicle_tick`` over all rows and lets each vehicle do what was left to Python
-(a commander event, operator messages), and ``sample`` reads every Cobot's sensors
-(``World.sense``). A vehicle ticked on its own (``Vehicle.control``) does the same on its one row.
+(a commander event, operator messages), ``sample`` reads every Cobot's sensors
+(``World.sense``) and ``publish`` packs the high-rate telemetry of every link in one call
+(``jit_telemetry.pack_hot``), queued with the rest until ``flush``. A vehicle ticked on its own
+(``Vehicle.control``, ``publish``) does the same on its own rows.
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ import numpy as np
 
 from sitl_models.vehicle.fc.jit_tick import vehicle_tick
 from sitl_models.vehicle.fc.rows import new_rows
+from sitl_models.vehicle.mavlink.jit_telemetry import Telemetry
 from sitl_models.world_api import WorldLike
 
 from .vehicle import Vehicle
@@ -31,6 +34,13 @@ class Fleet:
         for j, v in enumerate(self.vehicles):
             v.attach(self.V, self.K, j)
         self.indices = np.array([v.index for v in self.vehicles], dtype=np.int64)
+        self.links = [lk for v in self.vehicles for lk in v.links]
+        self.tel = Telemetry(len(self.links))
+        self._lj = np.array([j for j, v in enumerate(self.vehicles) for _ in v.links], dtype=np.int64)
+        start = 0
+        for v in self.vehicles:
+            v.attach_links(self.tel.rows(start, start + len(v.links)))
+            start += len(v.links)
 
     def control(self, dt_s: float) -> None:
         """Every vehicle's ``control`` in one compiled call (and Python where a tick needs it)."""
@@ -40,6 +50,17 @@ class Fleet:
         for v in self.vehicles:
             v.after_tick(dt_s, 0)
         self.world.nan_commands += bad
+
+    def publish(self) -> None:
+        """Every vehicle's ``publish``, the hot messages of all links in one compiled call; the
+        frames stay queued on the links (``flush``)."""
+        self.tel.pack(self.links, self.V, self.K, self.world.S, self._lj, self.world.t_s)
+        for v in self.vehicles:
+            v.publish(flush=False, hot_packed=True)
+
+    def flush(self) -> None:
+        for lk in self.links:
+            lk.flush()
 
     def sample(self) -> None:
         """Every vehicle's ``sample``: the same noise draws, in one compiled call."""

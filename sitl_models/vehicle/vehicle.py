@@ -38,6 +38,7 @@ from sitl_models.vehicle.fc.rows import (
     read_state,
     write_setpoint,
 )
+from sitl_models.vehicle.mavlink.jit_telemetry import HOT, Telemetry
 from sitl_models.vehicle.mavlink.link import UdpMavLink
 from sitl_models.vehicle.mavlink.motor_direct import MotorDirect
 from sitl_models.vehicle.mavlink.streams import StreamTable
@@ -105,22 +106,24 @@ class Vehicle:
         self.params = make_store(cfg, self.sysid)
         for name, value in (extra_params or {}).items():
             self.params.set(name, value, force=True)
-        self._gains_version = -1
-        self.refresh_gains()
         self.hover_N = cfg.cobot.mass_kg * cfg.world.gravity_m_s2
         self.max_thrust_N = cfg.cobot.max_thrust_total_N
         self.geo = GeoOrigin.of(cfg.world)
         self.cells = cfg.cobot.battery.cells_in_series
+        self._gains_version = -1
+        self.refresh_gains()
         self.sample()
         self.commander = Commander(
             self.params, self.hover_N, cfg.world.gravity_m_s2, home_ned_m=self.sensed.p_ned_m, row=self.row
         )
         energy_range.warm_up(cfg)
         self.motors = MotorDirect(cfg.cobot.max_rotor_speed_rad_s(cfg.world), row=self.row)
-        self.streams = {id(api): StreamTable(API_RATES_HZ, BUILDERS, tick_s)}
+        self.streams = {id(api): StreamTable(API_RATES_HZ, BUILDERS, tick_s, HOT)}
         if gcs is not None:
-            self.streams[id(gcs)] = StreamTable(GCS_RATES_HZ, BUILDERS, tick_s)
+            self.streams[id(gcs)] = StreamTable(GCS_RATES_HZ, BUILDERS, tick_s, HOT)
         self._tables = [(lk, self.streams[id(lk)]) for lk in self.links]
+        self._LJ = np.zeros(len(self.links), dtype=np.int64)  # each link's row of this Cobot's V: 0
+        self.attach_links(Telemetry(len(self.links)))
         self.counters: Counter[str] = Counter()
         self.on_timesync_reply = on_timesync_reply
         self._said: dict[str, float] = {}
@@ -133,6 +136,13 @@ class Vehicle:
         self.commander.row = self.row
         self.motors.row = self.row
 
+    def attach_links(self, tel: Telemetry) -> None:
+        """Keep this vehicle's links' hot-telemetry arrays in ``tel`` (views into a fleet's)."""
+        for (_, table), iv, nx in zip(self._tables, tel.IV, tel.NX, strict=True):
+            table.attach(iv, nx)
+        tel.attach(self.links)
+        self._tel = tel
+
     def refresh_gains(self) -> None:
         """Repack the gains and parameters into the K row after a parameter changed."""
         if self.params.version == self._gains_version:
@@ -140,7 +150,11 @@ class Vehicle:
         self.gains = build_gains(self.params, self.cfg, self.reversed_spin)
         pack_gains(self.krow, self.gains)
         pack_params(self.krow, self.params, self.cfg)
-        self.krow[L.K_INDEX] = self.index
+        k, geo = self.krow, self.geo
+        k[L.K_INDEX], k[L.K_SYSID], k[L.K_COMPID] = self.index, self.sysid, self.compid
+        k[L.K_LAT0], k[L.K_LON0] = geo.lat_deg, geo.lon_deg
+        k[L.K_ALT0], k[L.K_RADIUS] = geo.alt_m, geo.radius_m
+        k[L.K_MAX_THRUST] = self.max_thrust_N
         self._gains_version = self.params.version
 
     # ---- sensing -------------------------------------------------------------------------
@@ -336,27 +350,35 @@ class Vehicle:
     def max_thrust(self) -> float:
         return self.max_thrust_N
 
-    def publish(self) -> None:
-        """Send the streams due now on each link."""
+    def publish(self, flush: bool = True, hot_packed: bool = False) -> None:
+        """Send the streams due now on each link: the hot ones packed compiled (``jit_telemetry``;
+        ``hot_packed``: the fleet did that already), the others from ``BUILDERS``, all of a link in
+        one datagram (``flush=False``: queued, the loop flushes after adding its own)."""
         t = self.world.t_s
-        due = [(lk, table.due(t)) for lk, table in self._tables]
+        tel = self._tel
+        if not hot_packed:
+            tel.pack(self.links, self._V, self._K, self.world.S, self._LJ, t)
+        due = [table.due_cold(t) for _, table in self._tables]
         if self.commander.home_changed:
             self.commander.home_changed = False
-            for _, ids in due:
+            for ids in due:
                 if _HOME not in ids:
                     ids.append(_HOME)
         snap: Snapshot | None = None
         built: dict[int, tuple[Any, ...]] = {}
-        for lk, ids in due:
-            for mid in ids:
+        for i, (lk, _) in enumerate(self._tables):
+            nf = int(tel.NF[i])
+            if nf:
+                lk.queue(tel.OUT[i, : tel.NB[i]].tobytes(), nf)
+            for mid in due[i]:
                 vals = built.get(mid)
                 if vals is None:
                     if snap is None:
-                        snap = Snapshot(
-                            self, self.row.tolist(), with_ranges=any(_ENERGY in i for _, i in due)
-                        )
+                        snap = Snapshot(self, self.row.tolist(), with_ranges=any(_ENERGY in d for d in due))
                     vals = built[mid] = BUILDERS[mid](snap)
-                lk.send_values(mid, vals)
+                lk.queue_values(mid, vals)
+            if flush:
+                lk.flush()
 
     def send_message_now(self, link: UdpMavLink, msg_id: int) -> bool:
         """One message on request (MAV_CMD_REQUEST_MESSAGE); False if it cannot be built."""

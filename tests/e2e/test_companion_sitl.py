@@ -282,13 +282,11 @@ def test_killing_the_companion_lets_the_vehicle_timeout_stop_the_motors(tmp_path
                 data = watch.recv(65535)
             except TimeoutError:
                 continue
-            msg = dec.parse_char(data)
-            if msg is None:
-                continue
-            if msg.get_type() == "STATUSTEXT" and "Motor command timeout" in msg.text:
-                timeouts.add(msg.get_srcSystem())
-            elif msg.get_type() == "ACTUATOR_OUTPUT_STATUS" and msg.get_srcSystem() in timeouts:
-                rotors[msg.get_srcSystem()] = list(msg.actuator[:4])
+            for msg in dec.parse_buffer(data) or []:  # a tick's telemetry shares one datagram
+                if msg.get_type() == "STATUSTEXT" and "Motor command timeout" in msg.text:
+                    timeouts.add(msg.get_srcSystem())
+                elif msg.get_type() == "ACTUATOR_OUTPUT_STATUS" and msg.get_srcSystem() in timeouts:
+                    rotors[msg.get_srcSystem()] = list(msg.actuator[:4])
         assert timeouts == {1, 2}
         assert len(rotors) == 2
         assert all(max(v) < 1.0 for v in rotors.values()), rotors

@@ -88,7 +88,8 @@ M_N = 120  # (4) rad/s
 
 # --- what the tick did ----------------------------------------------------------------------------
 T_PYTHON = 124  # 1.0: this tick needs the Python commander (an event); nothing else was changed
-NV = 125
+C_HOME = 125  # (3) the commander's home, NED m (HOME_POSITION, GLOBAL_POSITION_INT.relative_alt)
+NV = 128
 
 # --- modes (the order of px4_modes.FlightMode), setpoint kinds, RTL phases, take-off phases -------
 MODE_HOLD = 0
@@ -173,4 +174,12 @@ K_MOTOR_TO = 103
 K_N_MIN = 104  # the physics' rotor speed limits (World.set_rotor_speed_cmd clamps to them)
 K_N_MAX = 105
 K_INDEX = 106  # the Cobot's index in the world (its row of the physics' S)
-NK = 107
+# telemetry constants (vehicle.Vehicle): the geodesy origin (geodesy.GeoOrigin), the maximum thrust
+K_LAT0 = 107
+K_LON0 = 108
+K_ALT0 = 109
+K_RADIUS = 110
+K_MAX_THRUST = 111
+K_SYSID = 112
+K_COMPID = 113
+NK = 114

@@ -78,6 +78,13 @@ def integer(col: int) -> Column[int]:
     return Column(lambda r: int(r[col]), write)
 
 
+def vec3(col: int) -> Column[tuple[float, float, float]]:
+    def write(r: Arr, v: tuple[float, float, float]) -> None:
+        r[col : col + 3] = v
+
+    return Column(lambda r: (float(r[col]), float(r[col + 1]), float(r[col + 2])), write)
+
+
 def new_rows(count: int) -> tuple[Arr, Arr]:
     """(V, K) for ``count`` Cobots: nothing sensed, disarmed, no setpoint (a stop), state reset."""
     v = np.zeros((count, L.NV))

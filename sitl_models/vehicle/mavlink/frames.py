@@ -4,8 +4,8 @@ The vehicle streams ~400 telemetry messages per Cobot per second of vehicle time
 pymavlink message object and packing it costs ~12 us, the payload's ``struct`` and the frame
 around it ~2 us (docs/benchmarks.md). A ``FramePacker`` knows one message type from the dialect's
 generated class (its ``struct``, the wire order of its fields, CRC_EXTRA) and packs the field
-values given in the class's constructor order, with the link's sequence number and ids
-(``pymavlink.MAVLink``), so the link can mix these frames with pymavlink's
+values given in the class's constructor order, with the link's sequence number and ids, so the
+link can mix these frames with pymavlink's
 (``tests/sitl/test_vehicle_frames.py``); signing is the link's, on the packed frame
 (``mavlink_dialect.signing``).
 
@@ -30,7 +30,7 @@ _HEADER = struct.Struct("<BBBBBBBHB")
 
 
 class FramePacker:
-    """Frames of one message type; ``pack(mav, values)`` with ``values`` in constructor order."""
+    """Frames of one message type; ``pack(values, ...)`` with ``values`` in constructor order."""
 
     __slots__ = ("_arrays", "_crc_extra", "_getter", "_msgid_hi", "_msgid_lo", "_plan", "_struct", "msgid")
 
@@ -63,15 +63,19 @@ class FramePacker:
             return self._struct.pack(values[0])
         return self._struct.pack(*self._getter(values))
 
-    def pack(self, mav: Any, values: Sequence[Any]) -> bytes:
-        """The frame, with ``mav``'s seq (not advanced: the link does that)."""
-        return frame(mav, self._msgid_lo, self._msgid_hi, self._crc_extra, self.payload(values))
+    def pack(self, values: Sequence[Any], seq: int, sysid: int, compid: int) -> bytes:
+        """The frame of these values with this sequence number and sender."""
+        return frame(
+            seq, sysid, compid, self._msgid_lo, self._msgid_hi, self._crc_extra, self.payload(values)
+        )
 
 
-def frame(mav: Any, msgid_lo: int, msgid_hi: int, crc_extra: bytes, payload: bytes) -> bytes:
+def frame(
+    seq: int, sysid: int, compid: int, msgid_lo: int, msgid_hi: int, crc_extra: bytes, payload: bytes
+) -> bytes:
     """Wrap a payload as pymavlink's ``MAVLink_message._pack`` does (MAVLink 2, unsigned)."""
     body = payload.rstrip(b"\x00") or payload[:1]
-    head = _HEADER.pack(0xFD, len(body), 0, 0, mav.seq, mav.srcSystem, mav.srcComponent, msgid_lo, msgid_hi)
+    head = _HEADER.pack(0xFD, len(body), 0, 0, seq, sysid, compid, msgid_lo, msgid_hi)
     msg = head + body
     crc: int = _crc16(msg[1:] + crc_extra)
     return msg + bytes((crc & 0xFF, crc >> 8))

@@ -1,10 +1,13 @@
 """One MAVLink endpoint over a UDP socket that the caller opened (injected, never opened here).
 
 As PX4's ``mavlink start -u BIND -o REMOTE``: the vehicle sends to ``default_remote`` until a
-valid message arrives, then to whoever sent last. Each datagram is parsed on its own (a frame
-cut short at the end of a datagram is counted as truncated and discarded, never glued onto the
-next datagram). Everything dropped is counted by reason in ``counters`` and logged (first few of
-each kind, then every 1000th).
+valid message arrives, then to whoever sent last. Replies (acks, parameters, text) leave one frame
+per datagram; the telemetry of a vehicle tick is queued and leaves in one datagram per link
+(``queue`` / ``flush``, split at frame boundaries beyond ``MAX_DATAGRAM``), as MAVLink over UDP
+allows and every MAVLink parser reads; PX4 sends one frame per datagram. Each datagram received
+is parsed on its own (a frame cut short at the end of a datagram is counted as truncated and
+discarded, never glued onto the next datagram). Everything dropped is counted by reason in
+``counters`` and logged (first few of each kind, then every 1000th).
 
 MAVLink 2 signing (``signing``, a :class:`mavlink_dialect.signing.LinkSigning`): every frame sent
 is signed with the link's key, link id and timestamp; an incoming frame is used only if the
@@ -23,6 +26,9 @@ from collections import Counter
 from collections.abc import Iterable, Sequence
 from typing import Any
 
+import numpy as np
+from numpy.typing import NDArray
+
 from mavlink_dialect.generated import shapeshifter as mavlink
 from mavlink_dialect.signing import LinkSigning, Verdict
 
@@ -31,6 +37,17 @@ from .frames import packer
 log = logging.getLogger("shapeshifter.sitl.link")
 
 Address = tuple[str, int]
+MAX_DATAGRAM = 1472  # bytes of frames per datagram (an Ethernet MTU's UDP payload)
+
+
+def _split(data: bytes) -> list[bytes]:
+    """Unsigned MAVLink 2 frames laid end to end, one by one (length: 12 + the payload's)."""
+    out, i = [], 0
+    while i < len(data):
+        n = 12 + data[i + 1]
+        out.append(data[i : i + n])
+        i += n
+    return out
 
 
 def _reason_kind(reason: str) -> str:
@@ -68,6 +85,25 @@ class UdpMavLink:
         self.signing = signing
         self._mav = mavlink.MAVLink(None, srcSystem=sysid, srcComponent=compid)
         self._mav.robust_parsing = True  # no key in the codec: signatures are checked on raw frames
+        self._pending: list[bytes] = []
+        self._pending_count = 0
+        self.seq_cell: NDArray[np.int64] = np.zeros(1, dtype=np.int64)
+        self.sysid, self.compid = sysid, compid
+
+    @property
+    def seq(self) -> int:
+        """The sequence number of the next frame sent (kept in ``seq_cell``)."""
+        return int(self.seq_cell[0])
+
+    @seq.setter
+    def seq(self, value: int) -> None:
+        self.seq_cell[0] = value % 256
+
+    def attach_seq(self, cell: NDArray[np.int64]) -> None:
+        """Keep the sequence number in ``cell`` (a one-element view the compiled telemetry numbers
+        its frames from and advances); the value is kept."""
+        cell[0] = self.seq_cell[0]
+        self.seq_cell = cell
 
     def fileno(self) -> int:
         return self.sock.fileno()
@@ -158,8 +194,10 @@ class UdpMavLink:
         if self.remote is None:
             self.counters["tx_no_remote"] += 1
             return
+        seq = self.seq
+        self._mav.seq = seq
         buf = msg.pack(self._mav)
-        self._mav.seq = (self._mav.seq + 1) % 256
+        self.seq = seq + 1
         self._transmit(buf)
 
     def send_values(self, msg_id: int, values: Sequence[Any]) -> None:
@@ -168,8 +206,9 @@ class UdpMavLink:
         if self.remote is None:
             self.counters["tx_no_remote"] += 1
             return
-        buf = packer(msg_id).pack(self._mav, values)
-        self._mav.seq = (self._mav.seq + 1) % 256
+        seq = self.seq
+        buf = packer(msg_id).pack(values, seq, self.sysid, self.compid)
+        self.seq = seq + 1
         self._transmit(buf)
 
     def _transmit(self, buf: bytes) -> None:
@@ -180,13 +219,63 @@ class UdpMavLink:
                 self.counters["tx_unsignable"] += 1
                 return
             buf = signed
+        self._sendto(buf, 1)
+
+    def queue(self, frames: bytes, count: int) -> None:
+        """Frames to send with the next ``flush`` (one datagram: the tick's telemetry)."""
+        if count:
+            self._pending.append(frames)
+            self._pending_count += count
+
+    def queue_values(self, msg_id: int, values: Sequence[Any]) -> None:
+        """``send_values`` into the queue (the link's sequence advances now)."""
+        if self.remote is None:
+            self.counters["tx_no_remote"] += 1
+            return
+        seq = self.seq
+        self.queue(packer(msg_id).pack(values, seq, self.sysid, self.compid), 1)
+        self.seq = seq + 1
+
+    def flush(self) -> None:
+        """Send what was queued: one datagram, or several split at frame boundaries beyond
+        ``MAX_DATAGRAM`` bytes; each frame signed on a signing link."""
+        if not self._pending:
+            return
+        data, count = b"".join(self._pending), self._pending_count
+        self._pending.clear()
+        self._pending_count = 0
+        if self.remote is None:
+            self.counters["tx_no_remote"] += count
+            return
+        if self.signing is None and len(data) <= MAX_DATAGRAM:
+            self._sendto(data, count)
+            return
+        frames = _split(data)
+        if self.signing is not None:
+            signed = [self.signing.sign(f) for f in frames]
+            self.counters["tx_unsignable"] += sum(f is None for f in signed)
+            frames = [f for f in signed if f is not None]
+        chunk: list[bytes] = []
+        size = 0
+        for f in frames:
+            if chunk and size + len(f) > MAX_DATAGRAM:
+                self._sendto(b"".join(chunk), len(chunk))
+                chunk, size = [], 0
+            chunk.append(f)
+            size += len(f)
+        if chunk:
+            self._sendto(b"".join(chunk), len(chunk))
+
+    def _sendto(self, data: bytes, count: int) -> None:
+        assert self.remote is not None
         try:
-            self.sock.sendto(buf, self.remote)
-            self.counters["tx_messages"] += 1
+            self.sock.sendto(data, self.remote)
+            self.counters["tx_messages"] += count
+            self.counters["tx_datagrams"] += 1
         except (BlockingIOError, InterruptedError):
-            self.counters["tx_dropped_busy"] += 1
+            self.counters["tx_dropped_busy"] += count
         except OSError:
-            self.counters["tx_error"] += 1
+            self.counters["tx_error"] += count
 
     def send_all(self, msgs: Iterable[Any]) -> None:
         for m in msgs:
