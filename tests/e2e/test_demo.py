@@ -304,7 +304,9 @@ def test_demo_mission_report_invariants(finished: DemoRun) -> None:
         assert abs(north) < 0.6
         assert abs(east - (c["sysid"] - 1)) < 0.6
     assert report["meta"]["processes"]["sitl"]["exit_code"] == 0
-    assert report["meta"]["processes"]["sitl"]["loop"]["realtime_factor"] > 1.0
+    loop = report["meta"]["processes"]["sitl"]["loop"]  # how fast in wall time: bench/, not here
+    assert loop["sim_s"] > 100.0
+    assert loop["ticks"] == pytest.approx(loop["sim_s"] / 0.004, abs=1)
     md = (finished.out / "mission_report.md").read_text()
     assert "**Completed**: 5 of 5 phases ok." in md
 

@@ -9,7 +9,6 @@ dialect commands, as the real companion's pair_controller does. Everything cross
 
 from __future__ import annotations
 
-import itertools
 import math
 import socket
 import threading
@@ -260,9 +259,7 @@ def test_retries_follow_mavsdk(gcs: tuple[GcsSession, Peer]) -> None:
     assert res.accepted
     assert res.attempts == 3
     confirmations = [m.confirmation for _, m in peer.of("COMMAND_LONG")]
-    assert confirmations == [0, 1, 2]
-    times = [t for t, _ in peer.of("COMMAND_LONG")]
-    assert all(0.45 < b - a < 0.75 for a, b in itertools.pairwise(times))
+    assert confirmations == [0, 1, 2]  # the gaps between them: bench/gcs_command_timing.py
 
 
 def test_no_ack_after_four_attempts(gcs: tuple[GcsSession, Peer]) -> None:
@@ -272,7 +269,6 @@ def test_no_ack_after_four_attempts(gcs: tuple[GcsSession, Peer]) -> None:
     assert not res.accepted
     assert res.result == NO_ACK
     assert res.attempts == 4
-    assert res.elapsed_s >= 1.95
     assert len(peer.of("COMMAND_LONG")) == 4
 
 
@@ -281,8 +277,7 @@ def test_in_progress_extends_the_wait(gcs: tuple[GcsSession, Peer]) -> None:
     peer.in_progress.add(mavlink.MAV_CMD_COMPONENT_ARM_DISARM)
     res = session.command("arm", 1)
     assert res.accepted
-    assert res.attempts == 1
-    assert res.elapsed_s > 0.7
+    assert res.attempts == 1  # the final ack came 0.8 s later, beyond one 0.5 s timeout: no retry
 
 
 def test_takeoff_altitude_is_amsl_from_home(gcs: tuple[GcsSession, Peer]) -> None:
@@ -348,10 +343,11 @@ def test_velocity_streams_before_offboard_and_land_stops_it(gcs: tuple[GcsSessio
     assert m.type_mask & 0b111 == 0b111  # velocity, not position
     assert m.type_mask & 0b111000 == 0
     assert session.wait_until(lambda f: f.cobot(1).mode == "OFFBOARD", 3.0)
-    t_a, n_a = time.monotonic(), len(peer.of("SET_POSITION_TARGET_LOCAL_NED"))
-    time.sleep(1.0)
-    rate = (len(peer.of("SET_POSITION_TARGET_LOCAL_NED")) - n_a) / (time.monotonic() - t_a)
-    assert 15.0 < rate < 25.0  # the 20 Hz stream
+    n_a = len(peer.of("SET_POSITION_TARGET_LOCAL_NED"))
+    deadline = time.monotonic() + 10.0  # the stream goes on (its 20 Hz: bench/gcs_command_timing.py)
+    while len(peer.of("SET_POSITION_TARGET_LOCAL_NED")) < n_a + 10:
+        assert time.monotonic() < deadline, "the setpoint stream stopped"
+        time.sleep(0.02)
     assert session.command("land", 1).accepted
     assert "offboard:1" not in session.streams()
     time.sleep(0.1)
@@ -373,9 +369,10 @@ def test_a_command_that_needs_a_mode_always_asks_for_it(gcs: tuple[GcsSession, P
     # A second setpoint while the stream runs: asked again, without waiting for a pre-stream.
     res = session.command("velocity", 1, 0.0, 0.5, 0.0)
     assert res.accepted, res
-    assert res.elapsed_s < 0.25
-    modes = [m for _, m in peer.of("COMMAND_LONG") if m.command == mavlink.MAV_CMD_DO_SET_MODE]
-    assert [int(m.param2) for m in modes] == [px4_modes.MAIN_OFFBOARD] * 2
+    modes = [(t, m) for t, m in peer.of("COMMAND_LONG") if m.command == mavlink.MAV_CMD_DO_SET_MODE]
+    assert [int(m.param2) for _, m in modes] == [px4_modes.MAIN_OFFBOARD] * 2
+    before = [m for t, m in peer.of("SET_POSITION_TARGET_LOCAL_NED") if t < modes[1][0]]
+    assert sum(m.vy == pytest.approx(0.5) for m in before) < 3  # no pre-stream (3 setpoints) first
     deadline = time.monotonic() + 1.0
     while peer.of("SET_POSITION_TARGET_LOCAL_NED")[-1][1].vy != pytest.approx(0.5):
         assert time.monotonic() < deadline, "the stream did not take the new setpoint"

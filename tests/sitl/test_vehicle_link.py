@@ -45,13 +45,17 @@ class Client:
     mav: Any
     peer: tuple[str, int]
     got: list[Any]
+    link: UdpMavLink  # the vehicle's end
+    sent: int = 0  # datagrams sent to the vehicle
+    received: int = 0  # datagrams read from it
 
     def send(self, msg: Any) -> None:
-        self.sock.sendto(msg.pack(self.mav), self.peer)
+        self.raw(msg.pack(self.mav))
         self.mav.seq = (self.mav.seq + 1) % 256
 
     def raw(self, data: bytes) -> None:
         self.sock.sendto(data, self.peer)
+        self.sent += 1
 
     def drain(self) -> list[Any]:
         while True:
@@ -59,8 +63,14 @@ class Client:
                 data, _ = self.sock.recvfrom(65535)
             except BlockingIOError:
                 break
+            self.received += 1
             self.got.extend(m for m in (self.mav.parse_buffer(data) or []) if m.get_type() != "BAD_DATA")
         return self.got
+
+    def settled(self) -> bool:
+        """Every datagram either way has arrived (and the vehicle has read the client's)."""
+        c = self.link.counters
+        return c["rx_datagrams"] == self.sent and self.received == c["tx_datagrams"]
 
     def of(self, kind: str) -> list[Any]:
         return [m for m in self.drain() if m.get_type() == kind]
@@ -83,11 +93,20 @@ class Rig:
                     c.drain()
         self.loop.poll(0.0)
 
-    def settle(self) -> None:
-        """Let datagrams cross loopback and be handled (no simulated time passes)."""
-        for _ in range(5):
-            time.sleep(0.005)
+    def settle(self, timeout_s: float = 10.0) -> None:
+        """Until every datagram sent either way has crossed loopback and been handled (no simulated
+        time passes): the vehicle's links have read what the clients sent, the clients what the
+        links sent. Waits on the sockets, never a fixed time."""
+        clients = (*self.api, *self.gcs)
+        end = time.monotonic() + timeout_s
+        while True:
             self.loop.poll(0.0)
+            for c in clients:
+                c.drain()
+            if all(c.settled() for c in clients):
+                return
+            assert time.monotonic() < end, "datagrams still missing after the timeout"
+            self.loop.poll(0.001)  # select on the vehicle's sockets, at most 1 ms
 
     def ack(self, client: Client, command: int) -> Any:
         self.settle()
@@ -122,7 +141,7 @@ def make_rig(signing_key: bytes | None = None, **world_kw: Any) -> Rig:
             mav.signing.sign_outgoing = True
             mav.signing.link_id = 9
             mav.signing.timestamp = int((time.time() - 1420070400) * 1e5)
-        return Client(sock, mav, ("127.0.0.1", link.local_port), [])
+        return Client(sock, mav, ("127.0.0.1", link.local_port), [], link)
 
     api_clients = [client(api_c[i], vehicles[i].api) for i in range(2)]
     gcs_clients = []
@@ -590,13 +609,12 @@ def test_signed_gcs_link_mixes_with_the_unsigned_api_link(tmp_path: Any) -> None
         assert ack.result == mavlink.MAV_RESULT_ACCEPTED
         # unsigned frames are dropped and counted, a HEARTBEAT too (it would steer the replies)
         unsigned = mavlink.MAVLink(None, srcSystem=250, srcComponent=190)
-        peer = r.gcs[0].peer
         cmd = mavlink.MAVLink_command_long_message(
             1, 1, mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 0, 0, 0, 0, 0, 0, 0, 0
         )
-        r.gcs[0].sock.sendto(cmd.pack(unsigned), peer)
+        r.gcs[0].raw(cmd.pack(unsigned))
         hb = mavlink.MAVLink_heartbeat_message(6, 8, 0, 0, 0, 3)
-        r.gcs[0].sock.sendto(hb.pack(unsigned), peer)
+        r.gcs[0].raw(hb.pack(unsigned))
         r.settle()
         gcs_link = r.vehicles[0].gcs
         assert gcs_link is not None
