@@ -193,7 +193,8 @@ def signing_from_args(args: argparse.Namespace) -> SitlSigning | None:
     return SitlSigning(state.start_autosave(), keys, frozenset(args.accept_unsigned))
 
 
-def _list(explicit: list[int] | None, base: int, n: int, what: str) -> list[int]:
+def port_list(explicit: list[int] | None, base: int, n: int, what: str) -> list[int]:
+    """Cobot N's port: ``explicit[N]``, else ``base + N`` (PX4 SITL's instance numbering)."""
     if explicit is None:
         return [base + i for i in range(n)]
     if len(explicit) != n:
@@ -229,9 +230,9 @@ def build(
         base_index=args.base_index if n >= 2 else 1,
         top_index=(0 if args.base_index != 0 else 1) if n >= 2 else 0,
     )
-    api_bind = _list(args.api_bind_ports, args.api_bind_base, n, "--api-bind-ports")
-    api_remote = _list(args.api_remote_ports, args.api_remote_base, n, "--api-remote-ports")
-    gcs_bind = _list(args.gcs_bind_ports, args.gcs_bind_base, n, "--gcs-bind-ports")
+    api_bind = port_list(args.api_bind_ports, args.api_bind_base, n, "--api-bind-ports")
+    api_remote = port_list(args.api_remote_ports, args.api_remote_base, n, "--api-remote-ports")
+    gcs_bind = port_list(args.gcs_bind_ports, args.gcs_bind_base, n, "--gcs-bind-ports")
     vehicles = []
     for i in range(n):
         name = f"cobot{i}-api"
