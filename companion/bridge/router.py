@@ -5,8 +5,10 @@ Rules (targets read from the frame by :mod:`companion.bridge.framing`, payloads 
 * From a Cobot: to the GCS, unless the frame targets the companion itself (then it is only
   handled locally) or is a message the companion answers in the vehicle's place
   (``local_msgids_from_cobots``, by default TIMESYNC: the companion is the vehicle's time-sync
-  peer, and a second responder could release a lockstep tick before the motor commands). A frame
-  that targets the other Cobot also goes to it.
+  peer, and a second responder could release a lockstep tick before the motor commands). Those
+  are counted per source (``withheld``) and reported to the GCS, which would otherwise count each
+  as a lost packet (a gap in the source's sequence). A frame that targets the other Cobot also
+  goes to it.
 * From the GCS: ``target_system`` 0 (or no target field) goes to both Cobots and is handled
   locally; the companion's own sysid is handled locally only; a Cobot's sysid goes to that Cobot.
   An unknown target is dropped and counted (``no_route``).
@@ -37,6 +39,9 @@ class RouterStats:
     to_cobot: list[int] = field(default_factory=lambda: [0, 0])
     no_route: int = 0
     local_only: int = 0
+    # Frames from a Cobot link not sent to the GCS on purpose, per source (sysid, compid): the GCS
+    # subtracts them from the sequence gaps it counts as lost (SHAPESHIFTER_CONFIGURATION).
+    withheld: dict[tuple[int, int], int] = field(default_factory=dict)
 
     def as_dict(self) -> dict[str, object]:
         return {
@@ -44,6 +49,7 @@ class RouterStats:
             "to_cobot": list(self.to_cobot),
             "no_route": self.no_route,
             "local_only": self.local_only,
+            "withheld": {f"{s}/{c}": n for (s, c), n in sorted(self.withheld.items())},
         }
 
 
@@ -73,6 +79,9 @@ class Router:
             self.stats.to_gcs += 1
         return ok
 
+    def withheld(self, sysid: int, compid: int) -> int:
+        return self.stats.withheld.get((sysid, compid), 0)
+
     def send_to_cobot(self, index: int, raw: bytes) -> bool:
         ok = self.cobots[index].send(raw)
         if ok:
@@ -84,11 +93,10 @@ class Router:
         if frame.sysid not in self.sysid_to_cobot and frame.sysid != self.own_sysid:
             self.sysid_to_cobot[frame.sysid] = index
         tsys = frame.target_system
-        if tsys == self.own_sysid:
+        if tsys == self.own_sysid or frame.msgid in self.local_msgids:
             self.stats.local_only += 1
-            return True
-        if frame.msgid in self.local_msgids:
-            self.stats.local_only += 1
+            key = (frame.sysid, frame.compid)
+            self.stats.withheld[key] = self.stats.withheld.get(key, 0) + 1
             return True
         self.send_to_gcs(frame.raw)
         if tsys:

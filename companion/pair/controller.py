@@ -136,6 +136,8 @@ class PairController:
             self.link_ok_bits(now_s),
             self.safety_stop,
             self.roll.distance_m,
+            [v.sysid for v in self.views],
+            [self.out.withheld(v.sysid, v.compid) & 0xFFFFFFFF for v in self.views],
         )
         self._to_all(raw)
 

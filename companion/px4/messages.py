@@ -54,7 +54,10 @@ class Encoder:
         link_ok_bits: int,
         safety_stop: bool,
         rolled_distance_m: float,
+        cobot_sysids: Sequence[int] = (0, 0),
+        frames_withheld: Sequence[int] = (0, 0),
     ) -> bytes:
+        """``cobot_sysids``/``frames_withheld``: per Cobot link (two), the MAVLink 2 extensions."""
         msg = self.mav.shapeshifter_configuration_encode(
             time_usec,
             configuration,
@@ -64,6 +67,8 @@ class Encoder:
             link_ok_bits,
             1 if safety_stop else 0,
             rolled_distance_m,
+            list(cobot_sysids)[:2] + [0] * (2 - len(cobot_sysids)),
+            list(frames_withheld)[:2] + [0] * (2 - len(frames_withheld)),
         )
         return self._pack(msg)
 

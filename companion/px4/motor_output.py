@@ -29,6 +29,10 @@ class Outbox(Protocol):
 
     def send_to_gcs(self, raw: bytes) -> object: ...
 
+    def withheld(self, sysid: int, compid: int) -> int:
+        """Frames from (sysid, compid) not forwarded to the GCS on purpose (reported to it)."""
+        ...
+
 
 class MotorOutput:
     def __init__(self, enc: Encoder, motor_message: str, echo_hz: float, n_max_rad_s: float) -> None:

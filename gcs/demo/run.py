@@ -233,6 +233,7 @@ def _fly(
         progress.phase = f"{i + 1}/{len(plan)} {key}"
         st.current = (key, time.time())
         session.operator_event(Kind.OPERATOR, Level.INFO, f"demo phase {i + 1}/{len(plan)} {key}: begin")
+        session.mission_phase(f"{i + 1} {key}")
         meter.begin(key)
         result = run_mission(session, mission, steps=steps)
         why = _failure(result.steps, len(steps), session, st.current[1])
@@ -251,6 +252,7 @@ def _fly(
             Level.INFO if rec.ok else Level.ERROR,
             f"demo phase {i + 1}/{len(plan)} {key}: {'ok' if rec.ok else 'FAILED: ' + rec.reason}",
         )
+        session.mission_phase("")
         progress.line(_phase_line(i + 1, len(plan), rec))
         if why:
             st.failed = True

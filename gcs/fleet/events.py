@@ -27,6 +27,7 @@ class Kind(Enum):
     CONFIG = "config"
     DOCK = "dock"
     LINK = "link"
+    ALARM = "alarm"  # raised by the GCS itself (alarms.py) or a companion's safety stop
     COMMAND = "command"  # a command the GCS sent (from the outgoing stream)
     OPERATOR = "operator"  # live-only: results the operator code decided (timeouts, local refusals)
 

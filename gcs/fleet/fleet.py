@@ -18,6 +18,7 @@ from typing import Any
 from mavlink_dialect import px4_modes
 from mavlink_dialect.generated import shapeshifter as mavlink
 
+from .alarms import AlarmMonitor
 from .events import Event, Kind, Level, severity_level
 from .names import command_name, config_name, landed_name, result_name
 from .statustext import TextJoiner
@@ -66,6 +67,8 @@ class Fleet:
         self.messages_seen = 0
         self._texts = TextJoiner()
         self._last_command_wall: dict[int, float] = {}
+        self.alarms = AlarmMonitor()  # the GCS's own alarms, checked by check_alarms
+        self._next_alarm_check_wall = -math.inf
         self._handlers: dict[int, Callable[[Any, CobotTrack], None]] = {
             mavlink.MAVLINK_MSG_ID_HEARTBEAT: self._heartbeat,
             mavlink.MAVLINK_MSG_ID_EXTENDED_SYS_STATE: self._extended_sys_state,
@@ -124,6 +127,14 @@ class Fleet:
             if handler is not None:
                 handler(msg, track)
         return track
+
+    def check_alarms(self, t_wall_s: float, period_s: float = 0.5) -> None:
+        """The GCS's own alarms (``alarms.py``), at most every ``period_s`` of wall time; their
+        events join ``events``. The session's loop calls it (replay: every record)."""
+        if t_wall_s < self._next_alarm_check_wall:
+            return
+        self._next_alarm_check_wall = t_wall_s + period_s
+        self.events.extend(self.alarms.evaluate(self, t_wall_s))
 
     def drain_events(self) -> list[Event]:
         out, self.events = self.events, []
@@ -302,7 +313,11 @@ class Fleet:
                     f"configuration {config_name(comp.configuration)} -> {config_name(msg.configuration)}",
                 )
             if msg.safety_stop and not comp.safety_stop:
-                self._event(sysid, Kind.FAILSAFE, Level.ERROR, "companion safety stop: zero torque")
+                self._event(
+                    sysid, Kind.ALARM, Level.CRITICAL, "companion safety stop: the pair holds zero torque"
+                )
+            elif comp.safety_stop and not msg.safety_stop:
+                self._event(sysid, Kind.ALARM, Level.INFO, "companion safety stop cleared")
             lost = comp.link_ok & ~msg.link_ok
             for i in range(8):
                 if lost >> i & 1:
@@ -317,3 +332,9 @@ class Fleet:
         comp.link_ok = msg.link_ok
         comp.safety_stop = bool(msg.safety_stop)
         comp.rolled_distance_m = msg.rolled_distance
+        comp.cobot_sysid = tuple(msg.cobot_sysid)
+        comp.frames_withheld = tuple(msg.frames_withheld)
+        for cobot, withheld in zip(comp.cobot_sysid, comp.frames_withheld, strict=True):
+            stats = self.links.get((cobot, AUTOPILOT_COMPID)) if cobot else None
+            if stats is not None:
+                stats.withheld_report(withheld)

@@ -55,22 +55,43 @@ class GeoOrigin:
 
 
 class LinkStats:
-    """Per (sysid, compid): packets, packets lost from sequence gaps, arrival times for the rate."""
+    """Per (sysid, compid): packets, packets lost (sequence gaps), arrival times for the rate.
 
-    __slots__ = ("arrivals", "last_seq", "last_wall_s", "lost", "received")
+    A gap in a source's sequence is a lost packet only if nothing withheld it on purpose: the
+    companion, as a router, answers the Cobots' TIMESYNC itself (250 a second each in lockstep)
+    and keeps the frames addressed to it, and reports how many per source in
+    SHAPESHIFTER_CONFIGURATION (``withheld_report``). Once a report came, ``lost`` is the gaps
+    less the frames withheld since the first report, updated on each report (2 Hz); without a
+    router (a direct link) every gap counts. Gaps before the first report are not counted lost.
+    """
+
+    __slots__ = ("_base", "_lost_reported", "arrivals", "gaps", "last_seq", "last_wall_s", "received")
 
     def __init__(self) -> None:
         self.received = 0
-        self.lost = 0
+        self.gaps = 0  # every missing sequence number, withheld or lost
         self.last_seq = -1
         self.last_wall_s = math.nan
         self.arrivals: deque[float] = deque(maxlen=4096)
+        self._base: tuple[int, int] | None = None  # (gaps, withheld) at the first report
+        self._lost_reported = 0
+
+    @property
+    def lost(self) -> int:
+        return self.gaps if self._base is None else self._lost_reported
+
+    def withheld_report(self, withheld: int) -> None:
+        """A router says it withheld ``withheld`` frames of this source so far (cumulative)."""
+        if self._base is None:
+            self._base = (self.gaps, withheld)
+        gaps0, withheld0 = self._base
+        self._lost_reported = max(0, (self.gaps - gaps0) - (withheld - withheld0))
 
     def packet(self, seq: int, t_wall_s: float) -> None:
         if self.last_seq >= 0:
             gap = (seq - self.last_seq - 1) & 0xFF
             if gap < 128:  # larger gaps are duplicates or reordering, not loss
-                self.lost += gap
+                self.gaps += gap
         self.last_seq = seq
         self.received += 1
         self.last_wall_s = t_wall_s
@@ -200,8 +221,10 @@ class CompanionTrack:
 
     __slots__ = (
         "base_sysid",
+        "cobot_sysid",
         "compid",
         "configuration",
+        "frames_withheld",
         "imu_sysid",
         "last_heartbeat_wall_s",
         "link_ok",
@@ -226,6 +249,8 @@ class CompanionTrack:
         self.safety_stop = False
         self.rolled_distance_m = 0.0
         self.t_vehicle_s = 0.0
+        self.cobot_sysid: tuple[int, ...] = (0, 0)  # per link i, as the companion reports it
+        self.frames_withheld: tuple[int, ...] = (0, 0)  # per link i: not forwarded to the GCS
 
 
 @dataclass(frozen=True, slots=True)

@@ -225,10 +225,12 @@ def run_mission(
     """Run the steps in order; stops at the first failure of a step that is not optional."""
     done: list[StepResult] = []
     for step in steps if steps is not None else mission.steps:
+        session.mission_phase(f"{step.index} {step.name}", "step")
         r = run_step(session, step)
         done.append(r)
         if on_step is not None:
             on_step(r)
         if not r.ok and not step.optional:
             break
+    session.mission_phase("", "step")
     return MissionResult(mission, tuple(done))

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from gcs.link.decode import DecodeCounters, FrameDecoder
+from gcs.session.sink import tick
 from gcs.viz.recorder import TelemetryRecorder
 
 from .tlog import read_tlog
@@ -48,6 +49,6 @@ def replay_tlog(path: str | Path, recorder: TelemetryRecorder) -> ReplayStats:
         for msg in decoder.decode(rec.frame):
             recorder.handle(msg, rec.t_wall_s)
             messages += 1
-        recorder.tick(rec.t_wall_s)
+        tick(recorder.fleet, recorder, rec.t_wall_s)  # the alarms and the recorder's periodic work
     recorder.flush()
     return ReplayStats(records, messages, decoder.counters, first, last, bad_time)

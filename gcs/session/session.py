@@ -33,7 +33,7 @@ from mavlink_dialect.signing import LinkSigning
 
 from .command_protocol import run_command
 from .result import LOCAL, NO_ACK, CommandResult, refused
-from .sink import EventCallback, NoSink, SinkFactory, TelemetrySink, feed
+from .sink import EventCallback, NoSink, SinkFactory, TelemetrySink, feed, tick
 from .streams import Build, StreamTable
 from .vehicle_wait import wait_on_vehicle_time
 
@@ -159,7 +159,7 @@ class GcsSession:
             for data, addr in datagrams:
                 self.ingest(data, now_us, addr)
             self._send_due(time.monotonic())
-            self.sink.tick(now_us * 1e-6)
+            tick(self.fleet, self.sink, now_us * 1e-6, self.on_event)
             if self.tlog is not None:
                 self.tlog.tick()
             self._cond.notify_all()
@@ -245,6 +245,12 @@ class GcsSession:
             self.sink.log_events([ev])
             for cb in self.on_event:
                 cb(ev)
+
+    def mission_phase(self, name: str, lane: str = "phase") -> None:
+        """Mark the mission's phase (``lane`` "phase": the demo's; "step": a mission file's steps)
+        on the timeline of the recording, live only; "" ends it."""
+        with self._lock:
+            self.sink.log_phase(name, lane, wall_time_us() * 1e-6)
 
     # -- commands ----------------------------------------------------------------------------
 

@@ -2,9 +2,10 @@
 
 ``GcsSession`` owns its :class:`~gcs.fleet.fleet.Fleet`; every message, received or sent, goes
 through :func:`feed`: into the fleet, then to the sink with the Cobot track it concerned, then the
-fleet's new events to the sink and to the session's event callbacks. Replay feeds a tlog through
-the same function (``TelemetryRecorder.handle``), so the live and the replayed recording are made
-by one code path. A session without a sink records nothing and imports no rerun.
+fleet's new events to the sink and to the session's event callbacks; :func:`tick` does the
+periodic work (the GCS's own alarms, then the sink's). Replay feeds a tlog through the same
+functions (``TelemetryRecorder.handle``, ``replay_tlog``), so the live and the replayed recording
+are made by one code path. A session without a sink records nothing and imports no rerun.
 """
 
 from __future__ import annotations
@@ -26,6 +27,9 @@ class TelemetrySink(Protocol):
 
     def log_events(self, events: Sequence[Event]) -> None: ...
 
+    def log_phase(self, name: str, lane: str, t_wall_s: float) -> None:
+        """The mission's phase or step (live only); "" ends it."""
+
     def tick(self, t_wall_s: float) -> None:
         """Periodic work (the session's I/O loop; replay: every record)."""
 
@@ -45,6 +49,9 @@ class NoSink:
         pass
 
     def log_events(self, events: Sequence[Event]) -> None:
+        pass
+
+    def log_phase(self, name: str, lane: str, t_wall_s: float) -> None:
         pass
 
     def tick(self, t_wall_s: float) -> None:
@@ -69,3 +76,16 @@ def feed(
         for ev in events:
             for cb in on_event:
                 cb(ev)
+
+
+def tick(fleet: Fleet, sink: TelemetrySink, t_wall_s: float, on_event: Sequence[EventCallback] = ()) -> None:
+    """Periodic work (the session's loop; replay: every record): the GCS's own alarms
+    (``Fleet.check_alarms``) to ``sink`` and ``on_event``, then the sink's own tick."""
+    fleet.check_alarms(t_wall_s)
+    if fleet.events:
+        events = fleet.drain_events()
+        sink.log_events(events)
+        for ev in events:
+            for cb in on_event:
+                cb(ev)
+    sink.tick(t_wall_s)

@@ -1,5 +1,7 @@
-"""The GCS's rerun layout, written in code: the 3D scene and the event log on the left, tabs of
-time series on the right (rates against setpoints, motors, power and battery, energy, link)."""
+"""The GCS's rerun layout, written in code: on the left the status panels (each Cobot, the pair),
+the 3D scene and the events (warnings and alarms, all events); tabs on the right: the state lanes
+(mode, arming, configuration, phases) and the time series (rates against setpoints, motors, power
+and battery, energy, flight, link)."""
 
 from __future__ import annotations
 
@@ -67,7 +69,22 @@ def build_blueprint(sysids: Iterable[int], companions: Iterable[int] = (191,)) -
         *_per_cobot(ids, "altitude [m] and speed [m/s]", ["altitude_m", "speed_m_s"]),
         name="Flight",
     )
+    status = rrb.Horizontal(
+        *[rrb.TextDocumentView(name=f"Cobot {s}", origin=ent.status(f"cobot/{s}")) for s in ids],
+        rrb.TextDocumentView(name="Pair", origin=ent.status("pair")),
+    )
+    columns = rrb.TextLogColumns(text_log_columns=["loglevel", "body"])
+    events = rrb.Tabs(
+        rrb.TextLogView(
+            name="Warnings and alarms",
+            origin=ent.EVENTS,
+            columns=columns,
+            rows=rrb.TextLogRows(filter_by_log_level=["WARN", "ERROR", "CRITICAL"]),
+        ),
+        rrb.TextLogView(name="All events", origin=ent.EVENTS, columns=columns),
+    )
     left = rrb.Vertical(
+        status,
         rrb.Spatial3DView(
             name="Titan scene",
             origin=ent.WORLD,
@@ -76,13 +93,20 @@ def build_blueprint(sysids: Iterable[int], companions: Iterable[int] = (191,)) -
                 position=[-8.0, -8.0, -9.0], look_target=[4.0, 4.0, -1.0], eye_up=[0.0, 0.0, -1.0]
             ),
         ),
-        rrb.TextLogView(name="Events", origin=ent.EVENTS),
-        row_shares=[3, 1],
+        events,
+        row_shares=[1.3, 3, 1.4],
     )
-    right = rrb.Tabs(rates, motors, power, energy, flight, link)
+    states = rrb.Vertical(
+        rrb.StateTimelineView(
+            name="Mode, arming, landed state, configuration, mission phase",
+            origin=ent.STATE,
+        ),
+        name="States",
+    )
+    right = rrb.Tabs(states, rates, motors, power, energy, flight, link)
     return rrb.Blueprint(
         rrb.Horizontal(left, right, column_shares=[3, 2]),
-        rrb.TimePanel(timeline=VEHICLE_TIME, state="collapsed"),
+        rrb.TimePanel(timeline=VEHICLE_TIME, state="collapsed", play_state="following"),
         rrb.SelectionPanel(state="collapsed"),
         rrb.BlueprintPanel(state="collapsed"),
         auto_views=False,

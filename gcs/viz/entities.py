@@ -6,7 +6,24 @@ from __future__ import annotations
 WORLD = "world"
 TERRAIN = "world/terrain"
 HOME = "world/home"
-EVENTS = "events"
+EVENTS = "events"  # the events' root: one child per level (events/WARN, ...)
+STATUS = "status"
+STATE = "state"
+
+
+def events(level: str) -> str:
+    """The TextLog of one level (``Level.value``: DEBUG, INFO, WARN, ERROR, CRITICAL)."""
+    return f"events/{level}"
+
+
+def status(name: str) -> str:
+    """A status panel (TextDocument, markdown): ``cobot/N`` or ``pair``."""
+    return f"status/{name}"
+
+
+def state(owner: str, name: str) -> str:
+    """A state lane (StateChange): ``state("cobot/1", "mode")``, ``state("pair", "configuration")``."""
+    return f"state/{owner}/{name}"
 
 
 def cobot_frame(sysid: int) -> str:

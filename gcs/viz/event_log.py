@@ -15,25 +15,30 @@ from gcs.link.decode import DecodeCounters
 from . import entities as ent
 from .scene import at
 
-LEVEL_COLOURS = {
-    Level.DEBUG: (150, 150, 150),
-    Level.INFO: (220, 220, 220),
-    Level.WARN: (255, 190, 60),
-    Level.ERROR: (255, 80, 60),
-    Level.CRITICAL: (255, 40, 200),
+# Readable on the viewer's light and dark themes alike: INFO and DEBUG take the theme's own text
+# colour (none logged; DEBUG is filtered out of the Warnings view anyway), the rest are saturated
+# and dark enough for a white background.
+LEVEL_COLOURS: dict[Level, tuple[int, int, int] | None] = {
+    Level.DEBUG: None,
+    Level.INFO: None,
+    Level.WARN: (200, 110, 0),
+    Level.ERROR: (215, 40, 30),
+    Level.CRITICAL: (190, 0, 150),
 }
 
 
 def log_events(
     rec: rr.RecordingStream, events: Iterable[Event], callbacks: list[Callable[[Event], None]]
 ) -> int:
-    """Log each event at its own times, then hand it to ``callbacks``; returns how many."""
+    """Log each event at its own times into ``events/<level>``, then hand it to ``callbacks``;
+    returns how many. One entity per level: rerun 0.41's text log view shows the level and colour
+    of one row for every row of a chunk, so a chunk must never mix levels."""
     n = 0
     for ev in events:
         at(rec, ev.t_vehicle_s, ev.t_wall_s)
         who = f"[{ev.sysid}] " if ev.sysid else ""
         rec.log(
-            ent.EVENTS,
+            ent.events(ev.level.value),
             rr.TextLog(
                 f"{who}{ev.kind.value}: {ev.text}", level=ev.level.value, color=LEVEL_COLOURS[ev.level]
             ),

@@ -52,6 +52,22 @@ class Recording:
     def entities(self) -> set[str]:
         return set(self.temporal) | set(self.static)
 
+    def events(self) -> list[tuple[float, str, str]]:
+        """Every event as (vehicle time s, level, text), in time order, from ``/events/<level>``."""
+        rows: list[tuple[float, float, str, str]] = []
+        for entity, comps in self.temporal.items():
+            if not entity.startswith("/events/") or "TextLog:text" not in comps:
+                continue
+            level = entity.rsplit("/", 1)[1]
+            texts = comps["TextLog:text"]
+            for t_v, t_w, value in zip(texts.t_vehicle_s, texts.t_wall_s, texts.values, strict=True):
+                rows.append((float(t_v), float(t_w), level, str(value[0])))
+        rows.sort(key=lambda r: (r[0], r[1]))
+        return [(t_v, level, text) for t_v, _t_w, level, text in rows]
+
+    def event_texts(self) -> list[str]:
+        return [text for _t, _level, text in self.events()]
+
 
 @dataclass(frozen=True, slots=True)
 class ChunkStats:

@@ -38,6 +38,7 @@ from .batching import LIVE, Batching, CompactError, compact_rrd
 from .cobot_views import COBOT_COLOURS, CobotViz, log_cobot_static
 from .columns import ColumnBatcher
 from .event_log import log_events, log_health
+from .status_views import StatusViews
 from .viewer import ViewerError, rerun_executable
 
 _DOCKED = (mavlink.SHAPESHIFTER_CONFIG_DOCKED, mavlink.SHAPESHIFTER_CONFIG_ROLLING)  # a pair exists
@@ -86,6 +87,7 @@ class TelemetryRecorder:
         self.events_logged = 0
         self._thrust_origins = geometry.rotor_origins_B(cfg)
         self.energy_estimate = EnergyEstimator(cfg, terrain)
+        self.status = StatusViews(rec)
         self._handlers: dict[int, Callable[[Any, CobotTrack, float], None]] = {
             mavlink.MAVLINK_MSG_ID_ATTITUDE_QUATERNION: self._attitude,
             mavlink.MAVLINK_MSG_ID_ATTITUDE: self._attitude_rates,
@@ -98,6 +100,8 @@ class TelemetryRecorder:
             mavlink.MAVLINK_MSG_ID_SHAPESHIFTER_DOCK_STATUS: self._dock,
             mavlink.MAVLINK_MSG_ID_ATTITUDE_TARGET: self._attitude_target,
             mavlink.MAVLINK_MSG_ID_HIGHRES_IMU: self._imu,
+            mavlink.MAVLINK_MSG_ID_HEARTBEAT: self._heartbeat,
+            mavlink.MAVLINK_MSG_ID_EXTENDED_SYS_STATE: self._extended_sys_state,
         }
 
     # -- set-up ------------------------------------------------------------------------------
@@ -105,6 +109,7 @@ class TelemetryRecorder:
     def log_static(self) -> None:
         """World frame, terrain and Home-base: once, at the start of a recording."""
         scene.log_world(self.rec, self._terrain, self._terrain_half_extent_m)
+        self.status.log_static([])
 
     def _cobot_viz(self, sysid: int) -> CobotViz:
         viz = self._viz.get(sysid)
@@ -113,6 +118,7 @@ class TelemetryRecorder:
         colour = COBOT_COLOURS[len(self._viz) % len(COBOT_COLOURS)]
         viz = self._viz[sysid] = CobotViz(self.batcher, sysid, colour, self.cfg)
         log_cobot_static(self.rec, self.cfg, sysid, colour, self._thrust_origins)
+        self.status.log_cobot_static(sysid)
         for cb in self.on_new_cobot:
             cb(sysid)
         return viz
@@ -160,6 +166,7 @@ class TelemetryRecorder:
         if t_wall_s >= self._next_health_wall:
             self._next_health_wall = t_wall_s + self._health_period_s
             self._log_health(t_wall_s)
+            self.status.refresh(self.fleet, self.fleet.alarms, t_wall_s)
         if self._last_flush_wall == -math.inf:  # the first tick starts the interval
             self._last_flush_wall = self._next_full_check_wall = t_wall_s
         if t_wall_s - self._last_flush_wall >= self.batching.flush_interval_s:
@@ -192,7 +199,11 @@ class TelemetryRecorder:
     def log_events(self, events: Sequence[Event]) -> None:
         """Events into the ``events`` TextLog: the fleet's, and the operator code's (a timeout, a
         local refusal: live only)."""
-        self.events_logged += log_events(self.rec, events, [])
+        self.events_logged += log_events(self.rec, events, [self.status.note_event])
+
+    def log_phase(self, name: str, lane: str, t_wall_s: float) -> None:
+        """The mission's phase (or step) on the timeline, live only; "" ends it."""
+        self.status.phase(name, lane, self.fleet.t_vehicle_s, t_wall_s)
 
     # -- per message -------------------------------------------------------------------------
 
@@ -232,6 +243,13 @@ class TelemetryRecorder:
         viz.gyro.add(t.t_vehicle_s, wall, gyro)
         self._imu_seen.add(t.sysid)
         self._pair_rate(t, gyro, t.t_vehicle_s, wall)
+
+    def _heartbeat(self, msg: Any, t: CobotTrack, wall: float) -> None:
+        self._viz.get(t.sysid) or self._cobot_viz(t.sysid)
+        self.status.cobot_states(t, wall)
+
+    def _extended_sys_state(self, msg: Any, t: CobotTrack, wall: float) -> None:
+        self.status.landed_state(t, wall)
 
     def _position(self, msg: Any, t: CobotTrack, wall: float) -> None:
         viz = self._viz.get(t.sysid) or self._cobot_viz(t.sysid)
@@ -294,6 +312,7 @@ class TelemetryRecorder:
         if comp is None:
             return
         vt = comp.t_vehicle_s or self.fleet.t_vehicle_s
+        self.status.pair_states(comp, vt, wall)
         self._pair_rolled.add(vt, wall, comp.rolled_distance_m)
         self._pair_config.add(vt, wall, float(comp.configuration))
         base = comp.base_sysid if comp.configuration in _DOCKED else 0

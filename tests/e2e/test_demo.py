@@ -43,6 +43,9 @@ from gcs.viz.readback import chunk_stats, read_recording
 ROOT = Path(__file__).resolve().parents[2]
 VENV_BIN = Path(sys.executable).parent
 ROLL_M = 10.0
+# Live-only entities: link health sampled on the loop's ticks, the demo's operator events, the
+# status panels refreshed on the ticks, and the mission phases (the demo's, not in the tlog).
+_LIVE_ONLY = ("/link", "/events", "/status", "/state/mission")
 
 # -- the mission -----------------------------------------------------------------------------
 
@@ -331,11 +334,12 @@ def test_demo_recording_reads_back_with_rrd_reader(finished: DemoRun) -> None:
     for sysid in (1, 2):
         for e in (f"/world/cobot/{sysid}", f"/cobot/{sysid}/power_W", f"/cobot/{sysid}/energy/model_J"):
             assert e in entities
-    assert {"/world/terrain", "/world/cobot/2/cylinder", "/pair/rolled_distance_m", "/events"} <= entities
+    assert {"/world/terrain", "/world/cobot/2/cylinder", "/pair/rolled_distance_m"} <= entities
+    assert "/events/INFO" in entities
     rec = read_recording(rrd)
     rolled = rec.series("/pair/rolled_distance_m", "Scalars:scalars").array()
     assert abs(float(rolled.max()) - ROLL_M) <= 0.05 * ROLL_M
-    events = [str(t) for t in rec.series("/events", "TextLog:text").values]
+    events = rec.event_texts()
     assert any("demo phase 3/5 roll: ok" in t for t in events)
     for sysid in (1, 2):  # the analytic model's estimate beside the measurement, not a copy of it
         model = rec.series(f"/cobot/{sysid}/energy/model_J", "Scalars:scalars").array()[:, 0]
@@ -376,8 +380,8 @@ def test_demo_recording_is_five_times_lighter_than_flushed_every_0_1_s(
     assert ratio >= 5.0
     assert heavy.total_chunks > 20 * lean.total_chunks
     mine, theirs = read_recording(rrd), read_recording(heavy_rrd)
-    series = {e for e in mine.temporal if not e.startswith(("/link", "/events", "/status"))}
-    assert series == {e for e in theirs.temporal if not e.startswith(("/link", "/events", "/status"))}
+    series = {e for e in mine.temporal if not e.startswith(_LIVE_ONLY)}
+    assert series == {e for e in theirs.temporal if not e.startswith(_LIVE_ONLY)}
     for entity in series:
         for comp, a in mine.temporal[entity].items():
             b = theirs.temporal[entity][comp]

@@ -223,6 +223,6 @@ def test_the_pair_is_in_the_recording(run: tuple[Path, str, dict[str, Any], dict
         assert (
             len(rec.temporal[f"/world/cobot/{s}/pem"]["Boxes3D:colors"]) >= 3
         )  # released, engaged, released
-    texts = " | ".join(t[0] for t in rec.series("/events", "TextLog:text").values)
+    texts = " | ".join(rec.event_texts())
     assert "configuration DOCKED -> ROLLING" in texts
     assert "PEMs engaged/engaged, docked to 1" in texts

@@ -211,7 +211,7 @@ def test_flight_values_are_physical(flight: tuple[Path, Path, Path, str]) -> Non
     assert 0.4 < (model[-1] - model[0]) / (measured[-1] - measured[0]) < 1.1
     battery = _values(rec, "/cobot/1/battery/remaining_pct")[:, 0]
     assert battery[-1] <= battery[0]
-    texts = " | ".join(t[0] for t in rec.series("/events", "TextLog:text").values)
+    texts = " | ".join(rec.event_texts())
     for expected in (
         "AUTO.TAKEOFF",
         "sent DO_REPOSITION",
@@ -242,7 +242,7 @@ def test_tlog_reads_in_mavlogdump(flight: tuple[Path, Path, Path, str]) -> None:
 def test_replay_reproduces_the_live_series(flight: tuple[Path, Path, Path, str]) -> None:
     live, again = read_recording(flight[0]), read_recording(flight[2])
     for entity, comps in live.temporal.items():
-        if entity.startswith(("/link", "/events")):
+        if entity.startswith(("/link", "/events", "/status")):
             continue
         for comp, series in comps.items():
             other = again.series(entity, comp)

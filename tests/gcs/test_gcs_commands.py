@@ -439,7 +439,7 @@ def test_refusals_and_acks_are_in_the_recording(gcs: tuple[GcsSession, Peer], tm
     session.command("takeoff", 1)
     session.command("arm", 1)
     session.close()
-    texts = [t[0] for t in read_recording(tmp_path / "cmd.rrd").series("/events", "TextLog:text").values]
+    texts = read_recording(tmp_path / "cmd.rrd").event_texts()
     assert any("refusal: NAV_TAKEOFF: DENIED" in t for t in texts)
     assert any("Please arm first" in t for t in texts)
     assert any("ack: COMPONENT_ARM_DISARM: ACCEPTED" in t for t in texts)

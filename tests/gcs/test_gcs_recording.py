@@ -121,7 +121,7 @@ def test_rrd_has_the_scene_series_and_events(run: Run) -> None:
             assert e in rec.entities, e
     assert "/world/terrain" in rec.static
     assert "/world" in rec.static
-    texts = [t[0] for t in rec.series("/events", "TextLog:text").values]
+    texts = rec.event_texts()
     assert any("Cobot 1 found" in t for t in texts)
     assert any("Cobot 2 found" in t for t in texts)
 
@@ -220,8 +220,8 @@ def test_tlog_reads_in_mavlogdump(run: Run) -> None:
 def _comparable(rec: Recording) -> dict[str, list[object]]:
     out: dict[str, list[object]] = {}
     for entity, comps in rec.temporal.items():
-        if entity.startswith(("/link", "/events")):
-            continue  # link health samples on the loop's ticks; operator events are live-only
+        if entity.startswith(("/link", "/events", "/status")):
+            continue  # link health and status panels on the loop's ticks; operator events are live-only
         for comp, series in comps.items():
             out[f"{entity} {comp}"] = [list(series.t_vehicle_s), list(series.t_wall_s), series.values]
     return out
@@ -239,9 +239,9 @@ def test_replay_reproduces_the_series(run: Run, tmp_path: Path) -> None:
     assert live.keys() == again.keys()
     for key in live:
         assert live[key] == again[key], key
-    live_events = list(read_recording(run.rrd).series("/events", "TextLog:text").values)
-    replay_events = list(read_recording(out).series("/events", "TextLog:text").values)
-    assert [e for e in live_events if "operator:" not in e[0]] == replay_events
+    live_events = read_recording(run.rrd).event_texts()
+    replay_events = read_recording(out).event_texts()
+    assert [e for e in live_events if "operator:" not in e] == replay_events
 
 
 def _replay(tlog: Path, out: Path, batching: Batching) -> Path:

@@ -147,9 +147,13 @@ static int pack(const char *name, char **cur, uint8_t sysid, uint8_t compid, mav
         uint8_t link_ok = (uint8_t)take_u(cur, UINT8_MAX, &ok);
         uint8_t stop = (uint8_t)take_u(cur, UINT8_MAX, &ok);
         float rolled = take_f(cur, &ok);
+        uint8_t cobot_sysid[2];
+        uint32_t withheld[2];
+        for (int i = 0; i < 2; i++) cobot_sysid[i] = (uint8_t)take_u(cur, UINT8_MAX, &ok);
+        for (int i = 0; i < 2; i++) withheld[i] = (uint32_t)take_u(cur, UINT32_MAX, &ok);
         if (ok) {
             mavlink_msg_shapeshifter_configuration_pack(sysid, compid, msg, time_usec, configuration, imu, base,
-                                                        top, link_ok, stop, rolled);
+                                                        top, link_ok, stop, rolled, cobot_sysid, withheld);
         }
     } else if (strcmp(name, "SHAPESHIFTER_ROLL_SETPOINT") == 0) {
         uint8_t ts = (uint8_t)take_u(cur, UINT8_MAX, &ok);
@@ -231,6 +235,8 @@ static int print_decoded(const mavlink_message_t *m)
                d.configuration, d.imu_sysid, d.base_sysid, d.top_sysid);
         printf(" link_ok=%u safety_stop=%u", d.link_ok, d.safety_stop);
         print_f("rolled_distance", d.rolled_distance);
+        print_u8_array("cobot_sysid", d.cobot_sysid, 2);
+        printf(" frames_withheld=%" PRIu32 ",%" PRIu32, d.frames_withheld[0], d.frames_withheld[1]);
         break;
     }
     case MAVLINK_MSG_ID_SHAPESHIFTER_ROLL_SETPOINT: {

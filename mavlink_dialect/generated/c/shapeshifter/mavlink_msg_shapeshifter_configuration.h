@@ -15,23 +15,26 @@ typedef struct __mavlink_shapeshifter_configuration_t {
  uint8_t top_sysid; /*<  System id of the top Cobot (0 if not chosen).*/
  uint8_t link_ok; /*<  Bit i set when the link to Cobot i (0-based) is healthy.*/
  uint8_t safety_stop; /*<  1 while the rolling controller holds zero torque after a fault.*/
+ uint8_t cobot_sysid[2]; /*<  System id of the Cobot on link i (0-based), 0 if none.*/
+ uint32_t frames_withheld[2]; /*<  Frames from the autopilot on link i that the companion did not forward to the GCS since it started (answered in its place, as TIMESYNC, or addressed to the companion): a GCS that counts sequence gaps as lost packets subtracts them.*/
 } mavlink_shapeshifter_configuration_t;
 
-#define MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN 18
+#define MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN 28
 #define MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_MIN_LEN 18
-#define MAVLINK_MSG_ID_54101_LEN 18
+#define MAVLINK_MSG_ID_54101_LEN 28
 #define MAVLINK_MSG_ID_54101_MIN_LEN 18
 
 #define MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_CRC 156
 #define MAVLINK_MSG_ID_54101_CRC 156
 
-
+#define MAVLINK_MSG_SHAPESHIFTER_CONFIGURATION_FIELD_COBOT_SYSID_LEN 2
+#define MAVLINK_MSG_SHAPESHIFTER_CONFIGURATION_FIELD_FRAMES_WITHHELD_LEN 2
 
 #if MAVLINK_COMMAND_24BIT
 #define MAVLINK_MESSAGE_INFO_SHAPESHIFTER_CONFIGURATION { \
     54101, \
     "SHAPESHIFTER_CONFIGURATION", \
-    8, \
+    10, \
     {  { "time_usec", NULL, MAVLINK_TYPE_UINT64_T, 0, 0, offsetof(mavlink_shapeshifter_configuration_t, time_usec) }, \
          { "configuration", NULL, MAVLINK_TYPE_UINT8_T, 0, 12, offsetof(mavlink_shapeshifter_configuration_t, configuration) }, \
          { "imu_sysid", NULL, MAVLINK_TYPE_UINT8_T, 0, 13, offsetof(mavlink_shapeshifter_configuration_t, imu_sysid) }, \
@@ -40,12 +43,14 @@ typedef struct __mavlink_shapeshifter_configuration_t {
          { "link_ok", NULL, MAVLINK_TYPE_UINT8_T, 0, 16, offsetof(mavlink_shapeshifter_configuration_t, link_ok) }, \
          { "safety_stop", NULL, MAVLINK_TYPE_UINT8_T, 0, 17, offsetof(mavlink_shapeshifter_configuration_t, safety_stop) }, \
          { "rolled_distance", NULL, MAVLINK_TYPE_FLOAT, 0, 8, offsetof(mavlink_shapeshifter_configuration_t, rolled_distance) }, \
+         { "cobot_sysid", NULL, MAVLINK_TYPE_UINT8_T, 2, 18, offsetof(mavlink_shapeshifter_configuration_t, cobot_sysid) }, \
+         { "frames_withheld", NULL, MAVLINK_TYPE_UINT32_T, 2, 20, offsetof(mavlink_shapeshifter_configuration_t, frames_withheld) }, \
          } \
 }
 #else
 #define MAVLINK_MESSAGE_INFO_SHAPESHIFTER_CONFIGURATION { \
     "SHAPESHIFTER_CONFIGURATION", \
-    8, \
+    10, \
     {  { "time_usec", NULL, MAVLINK_TYPE_UINT64_T, 0, 0, offsetof(mavlink_shapeshifter_configuration_t, time_usec) }, \
          { "configuration", NULL, MAVLINK_TYPE_UINT8_T, 0, 12, offsetof(mavlink_shapeshifter_configuration_t, configuration) }, \
          { "imu_sysid", NULL, MAVLINK_TYPE_UINT8_T, 0, 13, offsetof(mavlink_shapeshifter_configuration_t, imu_sysid) }, \
@@ -54,6 +59,8 @@ typedef struct __mavlink_shapeshifter_configuration_t {
          { "link_ok", NULL, MAVLINK_TYPE_UINT8_T, 0, 16, offsetof(mavlink_shapeshifter_configuration_t, link_ok) }, \
          { "safety_stop", NULL, MAVLINK_TYPE_UINT8_T, 0, 17, offsetof(mavlink_shapeshifter_configuration_t, safety_stop) }, \
          { "rolled_distance", NULL, MAVLINK_TYPE_FLOAT, 0, 8, offsetof(mavlink_shapeshifter_configuration_t, rolled_distance) }, \
+         { "cobot_sysid", NULL, MAVLINK_TYPE_UINT8_T, 2, 18, offsetof(mavlink_shapeshifter_configuration_t, cobot_sysid) }, \
+         { "frames_withheld", NULL, MAVLINK_TYPE_UINT32_T, 2, 20, offsetof(mavlink_shapeshifter_configuration_t, frames_withheld) }, \
          } \
 }
 #endif
@@ -72,10 +79,12 @@ typedef struct __mavlink_shapeshifter_configuration_t {
  * @param link_ok  Bit i set when the link to Cobot i (0-based) is healthy.
  * @param safety_stop  1 while the rolling controller holds zero torque after a fault.
  * @param rolled_distance [m] Distance rolled since the pair docked.
+ * @param cobot_sysid  System id of the Cobot on link i (0-based), 0 if none.
+ * @param frames_withheld  Frames from the autopilot on link i that the companion did not forward to the GCS since it started (answered in its place, as TIMESYNC, or addressed to the companion): a GCS that counts sequence gaps as lost packets subtracts them.
  * @return length of the message in bytes (excluding serial stream start sign)
  */
 static inline uint16_t mavlink_msg_shapeshifter_configuration_pack(uint8_t system_id, uint8_t component_id, mavlink_message_t* msg,
-                               uint64_t time_usec, uint8_t configuration, uint8_t imu_sysid, uint8_t base_sysid, uint8_t top_sysid, uint8_t link_ok, uint8_t safety_stop, float rolled_distance)
+                               uint64_t time_usec, uint8_t configuration, uint8_t imu_sysid, uint8_t base_sysid, uint8_t top_sysid, uint8_t link_ok, uint8_t safety_stop, float rolled_distance, const uint8_t *cobot_sysid, const uint32_t *frames_withheld)
 {
 #if MAVLINK_NEED_BYTE_SWAP || !MAVLINK_ALIGNED_FIELDS
     char buf[MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN];
@@ -87,7 +96,8 @@ static inline uint16_t mavlink_msg_shapeshifter_configuration_pack(uint8_t syste
     _mav_put_uint8_t(buf, 15, top_sysid);
     _mav_put_uint8_t(buf, 16, link_ok);
     _mav_put_uint8_t(buf, 17, safety_stop);
-
+    _mav_put_uint8_t_array(buf, 18, cobot_sysid, 2);
+    _mav_put_uint32_t_array(buf, 20, frames_withheld, 2);
         memcpy(_MAV_PAYLOAD_NON_CONST(msg), buf, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN);
 #else
     mavlink_shapeshifter_configuration_t packet;
@@ -99,7 +109,8 @@ static inline uint16_t mavlink_msg_shapeshifter_configuration_pack(uint8_t syste
     packet.top_sysid = top_sysid;
     packet.link_ok = link_ok;
     packet.safety_stop = safety_stop;
-
+    mav_array_memcpy(packet.cobot_sysid, cobot_sysid, sizeof(uint8_t)*2);
+    mav_array_memcpy(packet.frames_withheld, frames_withheld, sizeof(uint32_t)*2);
         memcpy(_MAV_PAYLOAD_NON_CONST(msg), &packet, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN);
 #endif
 
@@ -122,10 +133,12 @@ static inline uint16_t mavlink_msg_shapeshifter_configuration_pack(uint8_t syste
  * @param link_ok  Bit i set when the link to Cobot i (0-based) is healthy.
  * @param safety_stop  1 while the rolling controller holds zero torque after a fault.
  * @param rolled_distance [m] Distance rolled since the pair docked.
+ * @param cobot_sysid  System id of the Cobot on link i (0-based), 0 if none.
+ * @param frames_withheld  Frames from the autopilot on link i that the companion did not forward to the GCS since it started (answered in its place, as TIMESYNC, or addressed to the companion): a GCS that counts sequence gaps as lost packets subtracts them.
  * @return length of the message in bytes (excluding serial stream start sign)
  */
 static inline uint16_t mavlink_msg_shapeshifter_configuration_pack_status(uint8_t system_id, uint8_t component_id, mavlink_status_t *_status, mavlink_message_t* msg,
-                               uint64_t time_usec, uint8_t configuration, uint8_t imu_sysid, uint8_t base_sysid, uint8_t top_sysid, uint8_t link_ok, uint8_t safety_stop, float rolled_distance)
+                               uint64_t time_usec, uint8_t configuration, uint8_t imu_sysid, uint8_t base_sysid, uint8_t top_sysid, uint8_t link_ok, uint8_t safety_stop, float rolled_distance, const uint8_t *cobot_sysid, const uint32_t *frames_withheld)
 {
 #if MAVLINK_NEED_BYTE_SWAP || !MAVLINK_ALIGNED_FIELDS
     char buf[MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN];
@@ -137,7 +150,8 @@ static inline uint16_t mavlink_msg_shapeshifter_configuration_pack_status(uint8_
     _mav_put_uint8_t(buf, 15, top_sysid);
     _mav_put_uint8_t(buf, 16, link_ok);
     _mav_put_uint8_t(buf, 17, safety_stop);
-
+    _mav_put_uint8_t_array(buf, 18, cobot_sysid, 2);
+    _mav_put_uint32_t_array(buf, 20, frames_withheld, 2);
         memcpy(_MAV_PAYLOAD_NON_CONST(msg), buf, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN);
 #else
     mavlink_shapeshifter_configuration_t packet;
@@ -149,7 +163,8 @@ static inline uint16_t mavlink_msg_shapeshifter_configuration_pack_status(uint8_
     packet.top_sysid = top_sysid;
     packet.link_ok = link_ok;
     packet.safety_stop = safety_stop;
-
+    mav_array_memcpy(packet.cobot_sysid, cobot_sysid, sizeof(uint8_t)*2);
+    mav_array_memcpy(packet.frames_withheld, frames_withheld, sizeof(uint32_t)*2);
         memcpy(_MAV_PAYLOAD_NON_CONST(msg), &packet, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN);
 #endif
 
@@ -175,11 +190,13 @@ static inline uint16_t mavlink_msg_shapeshifter_configuration_pack_status(uint8_
  * @param link_ok  Bit i set when the link to Cobot i (0-based) is healthy.
  * @param safety_stop  1 while the rolling controller holds zero torque after a fault.
  * @param rolled_distance [m] Distance rolled since the pair docked.
+ * @param cobot_sysid  System id of the Cobot on link i (0-based), 0 if none.
+ * @param frames_withheld  Frames from the autopilot on link i that the companion did not forward to the GCS since it started (answered in its place, as TIMESYNC, or addressed to the companion): a GCS that counts sequence gaps as lost packets subtracts them.
  * @return length of the message in bytes (excluding serial stream start sign)
  */
 static inline uint16_t mavlink_msg_shapeshifter_configuration_pack_chan(uint8_t system_id, uint8_t component_id, uint8_t chan,
                                mavlink_message_t* msg,
-                                   uint64_t time_usec,uint8_t configuration,uint8_t imu_sysid,uint8_t base_sysid,uint8_t top_sysid,uint8_t link_ok,uint8_t safety_stop,float rolled_distance)
+                                   uint64_t time_usec,uint8_t configuration,uint8_t imu_sysid,uint8_t base_sysid,uint8_t top_sysid,uint8_t link_ok,uint8_t safety_stop,float rolled_distance,const uint8_t *cobot_sysid,const uint32_t *frames_withheld)
 {
 #if MAVLINK_NEED_BYTE_SWAP || !MAVLINK_ALIGNED_FIELDS
     char buf[MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN];
@@ -191,7 +208,8 @@ static inline uint16_t mavlink_msg_shapeshifter_configuration_pack_chan(uint8_t 
     _mav_put_uint8_t(buf, 15, top_sysid);
     _mav_put_uint8_t(buf, 16, link_ok);
     _mav_put_uint8_t(buf, 17, safety_stop);
-
+    _mav_put_uint8_t_array(buf, 18, cobot_sysid, 2);
+    _mav_put_uint32_t_array(buf, 20, frames_withheld, 2);
         memcpy(_MAV_PAYLOAD_NON_CONST(msg), buf, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN);
 #else
     mavlink_shapeshifter_configuration_t packet;
@@ -203,7 +221,8 @@ static inline uint16_t mavlink_msg_shapeshifter_configuration_pack_chan(uint8_t 
     packet.top_sysid = top_sysid;
     packet.link_ok = link_ok;
     packet.safety_stop = safety_stop;
-
+    mav_array_memcpy(packet.cobot_sysid, cobot_sysid, sizeof(uint8_t)*2);
+    mav_array_memcpy(packet.frames_withheld, frames_withheld, sizeof(uint32_t)*2);
         memcpy(_MAV_PAYLOAD_NON_CONST(msg), &packet, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN);
 #endif
 
@@ -221,7 +240,7 @@ static inline uint16_t mavlink_msg_shapeshifter_configuration_pack_chan(uint8_t 
  */
 static inline uint16_t mavlink_msg_shapeshifter_configuration_encode(uint8_t system_id, uint8_t component_id, mavlink_message_t* msg, const mavlink_shapeshifter_configuration_t* shapeshifter_configuration)
 {
-    return mavlink_msg_shapeshifter_configuration_pack(system_id, component_id, msg, shapeshifter_configuration->time_usec, shapeshifter_configuration->configuration, shapeshifter_configuration->imu_sysid, shapeshifter_configuration->base_sysid, shapeshifter_configuration->top_sysid, shapeshifter_configuration->link_ok, shapeshifter_configuration->safety_stop, shapeshifter_configuration->rolled_distance);
+    return mavlink_msg_shapeshifter_configuration_pack(system_id, component_id, msg, shapeshifter_configuration->time_usec, shapeshifter_configuration->configuration, shapeshifter_configuration->imu_sysid, shapeshifter_configuration->base_sysid, shapeshifter_configuration->top_sysid, shapeshifter_configuration->link_ok, shapeshifter_configuration->safety_stop, shapeshifter_configuration->rolled_distance, shapeshifter_configuration->cobot_sysid, shapeshifter_configuration->frames_withheld);
 }
 
 /**
@@ -235,7 +254,7 @@ static inline uint16_t mavlink_msg_shapeshifter_configuration_encode(uint8_t sys
  */
 static inline uint16_t mavlink_msg_shapeshifter_configuration_encode_chan(uint8_t system_id, uint8_t component_id, uint8_t chan, mavlink_message_t* msg, const mavlink_shapeshifter_configuration_t* shapeshifter_configuration)
 {
-    return mavlink_msg_shapeshifter_configuration_pack_chan(system_id, component_id, chan, msg, shapeshifter_configuration->time_usec, shapeshifter_configuration->configuration, shapeshifter_configuration->imu_sysid, shapeshifter_configuration->base_sysid, shapeshifter_configuration->top_sysid, shapeshifter_configuration->link_ok, shapeshifter_configuration->safety_stop, shapeshifter_configuration->rolled_distance);
+    return mavlink_msg_shapeshifter_configuration_pack_chan(system_id, component_id, chan, msg, shapeshifter_configuration->time_usec, shapeshifter_configuration->configuration, shapeshifter_configuration->imu_sysid, shapeshifter_configuration->base_sysid, shapeshifter_configuration->top_sysid, shapeshifter_configuration->link_ok, shapeshifter_configuration->safety_stop, shapeshifter_configuration->rolled_distance, shapeshifter_configuration->cobot_sysid, shapeshifter_configuration->frames_withheld);
 }
 
 /**
@@ -249,7 +268,7 @@ static inline uint16_t mavlink_msg_shapeshifter_configuration_encode_chan(uint8_
  */
 static inline uint16_t mavlink_msg_shapeshifter_configuration_encode_status(uint8_t system_id, uint8_t component_id, mavlink_status_t* _status, mavlink_message_t* msg, const mavlink_shapeshifter_configuration_t* shapeshifter_configuration)
 {
-    return mavlink_msg_shapeshifter_configuration_pack_status(system_id, component_id, _status, msg,  shapeshifter_configuration->time_usec, shapeshifter_configuration->configuration, shapeshifter_configuration->imu_sysid, shapeshifter_configuration->base_sysid, shapeshifter_configuration->top_sysid, shapeshifter_configuration->link_ok, shapeshifter_configuration->safety_stop, shapeshifter_configuration->rolled_distance);
+    return mavlink_msg_shapeshifter_configuration_pack_status(system_id, component_id, _status, msg,  shapeshifter_configuration->time_usec, shapeshifter_configuration->configuration, shapeshifter_configuration->imu_sysid, shapeshifter_configuration->base_sysid, shapeshifter_configuration->top_sysid, shapeshifter_configuration->link_ok, shapeshifter_configuration->safety_stop, shapeshifter_configuration->rolled_distance, shapeshifter_configuration->cobot_sysid, shapeshifter_configuration->frames_withheld);
 }
 
 /**
@@ -264,10 +283,12 @@ static inline uint16_t mavlink_msg_shapeshifter_configuration_encode_status(uint
  * @param link_ok  Bit i set when the link to Cobot i (0-based) is healthy.
  * @param safety_stop  1 while the rolling controller holds zero torque after a fault.
  * @param rolled_distance [m] Distance rolled since the pair docked.
+ * @param cobot_sysid  System id of the Cobot on link i (0-based), 0 if none.
+ * @param frames_withheld  Frames from the autopilot on link i that the companion did not forward to the GCS since it started (answered in its place, as TIMESYNC, or addressed to the companion): a GCS that counts sequence gaps as lost packets subtracts them.
  */
 #ifdef MAVLINK_USE_CONVENIENCE_FUNCTIONS
 
-static inline void mavlink_msg_shapeshifter_configuration_send(mavlink_channel_t chan, uint64_t time_usec, uint8_t configuration, uint8_t imu_sysid, uint8_t base_sysid, uint8_t top_sysid, uint8_t link_ok, uint8_t safety_stop, float rolled_distance)
+static inline void mavlink_msg_shapeshifter_configuration_send(mavlink_channel_t chan, uint64_t time_usec, uint8_t configuration, uint8_t imu_sysid, uint8_t base_sysid, uint8_t top_sysid, uint8_t link_ok, uint8_t safety_stop, float rolled_distance, const uint8_t *cobot_sysid, const uint32_t *frames_withheld)
 {
 #if MAVLINK_NEED_BYTE_SWAP || !MAVLINK_ALIGNED_FIELDS
     char buf[MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN];
@@ -279,7 +300,8 @@ static inline void mavlink_msg_shapeshifter_configuration_send(mavlink_channel_t
     _mav_put_uint8_t(buf, 15, top_sysid);
     _mav_put_uint8_t(buf, 16, link_ok);
     _mav_put_uint8_t(buf, 17, safety_stop);
-
+    _mav_put_uint8_t_array(buf, 18, cobot_sysid, 2);
+    _mav_put_uint32_t_array(buf, 20, frames_withheld, 2);
     _mav_finalize_message_chan_send(chan, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION, buf, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_MIN_LEN, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_CRC);
 #else
     mavlink_shapeshifter_configuration_t packet;
@@ -291,7 +313,8 @@ static inline void mavlink_msg_shapeshifter_configuration_send(mavlink_channel_t
     packet.top_sysid = top_sysid;
     packet.link_ok = link_ok;
     packet.safety_stop = safety_stop;
-
+    mav_array_memcpy(packet.cobot_sysid, cobot_sysid, sizeof(uint8_t)*2);
+    mav_array_memcpy(packet.frames_withheld, frames_withheld, sizeof(uint32_t)*2);
     _mav_finalize_message_chan_send(chan, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION, (const char *)&packet, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_MIN_LEN, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_CRC);
 #endif
 }
@@ -304,7 +327,7 @@ static inline void mavlink_msg_shapeshifter_configuration_send(mavlink_channel_t
 static inline void mavlink_msg_shapeshifter_configuration_send_struct(mavlink_channel_t chan, const mavlink_shapeshifter_configuration_t* shapeshifter_configuration)
 {
 #if MAVLINK_NEED_BYTE_SWAP || !MAVLINK_ALIGNED_FIELDS
-    mavlink_msg_shapeshifter_configuration_send(chan, shapeshifter_configuration->time_usec, shapeshifter_configuration->configuration, shapeshifter_configuration->imu_sysid, shapeshifter_configuration->base_sysid, shapeshifter_configuration->top_sysid, shapeshifter_configuration->link_ok, shapeshifter_configuration->safety_stop, shapeshifter_configuration->rolled_distance);
+    mavlink_msg_shapeshifter_configuration_send(chan, shapeshifter_configuration->time_usec, shapeshifter_configuration->configuration, shapeshifter_configuration->imu_sysid, shapeshifter_configuration->base_sysid, shapeshifter_configuration->top_sysid, shapeshifter_configuration->link_ok, shapeshifter_configuration->safety_stop, shapeshifter_configuration->rolled_distance, shapeshifter_configuration->cobot_sysid, shapeshifter_configuration->frames_withheld);
 #else
     _mav_finalize_message_chan_send(chan, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION, (const char *)shapeshifter_configuration, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_MIN_LEN, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_CRC);
 #endif
@@ -318,7 +341,7 @@ static inline void mavlink_msg_shapeshifter_configuration_send_struct(mavlink_ch
   is usually the receive buffer for the channel, and allows a reply to an
   incoming message with minimum stack space usage.
  */
-static inline void mavlink_msg_shapeshifter_configuration_send_buf(mavlink_message_t *msgbuf, mavlink_channel_t chan,  uint64_t time_usec, uint8_t configuration, uint8_t imu_sysid, uint8_t base_sysid, uint8_t top_sysid, uint8_t link_ok, uint8_t safety_stop, float rolled_distance)
+static inline void mavlink_msg_shapeshifter_configuration_send_buf(mavlink_message_t *msgbuf, mavlink_channel_t chan,  uint64_t time_usec, uint8_t configuration, uint8_t imu_sysid, uint8_t base_sysid, uint8_t top_sysid, uint8_t link_ok, uint8_t safety_stop, float rolled_distance, const uint8_t *cobot_sysid, const uint32_t *frames_withheld)
 {
 #if MAVLINK_NEED_BYTE_SWAP || !MAVLINK_ALIGNED_FIELDS
     char *buf = (char *)msgbuf;
@@ -330,7 +353,8 @@ static inline void mavlink_msg_shapeshifter_configuration_send_buf(mavlink_messa
     _mav_put_uint8_t(buf, 15, top_sysid);
     _mav_put_uint8_t(buf, 16, link_ok);
     _mav_put_uint8_t(buf, 17, safety_stop);
-
+    _mav_put_uint8_t_array(buf, 18, cobot_sysid, 2);
+    _mav_put_uint32_t_array(buf, 20, frames_withheld, 2);
     _mav_finalize_message_chan_send(chan, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION, buf, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_MIN_LEN, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_CRC);
 #else
     mavlink_shapeshifter_configuration_t *packet = (mavlink_shapeshifter_configuration_t *)msgbuf;
@@ -342,7 +366,8 @@ static inline void mavlink_msg_shapeshifter_configuration_send_buf(mavlink_messa
     packet->top_sysid = top_sysid;
     packet->link_ok = link_ok;
     packet->safety_stop = safety_stop;
-
+    mav_array_memcpy(packet->cobot_sysid, cobot_sysid, sizeof(uint8_t)*2);
+    mav_array_memcpy(packet->frames_withheld, frames_withheld, sizeof(uint32_t)*2);
     _mav_finalize_message_chan_send(chan, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION, (const char *)packet, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_MIN_LEN, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_CRC);
 #endif
 }
@@ -434,6 +459,26 @@ static inline float mavlink_msg_shapeshifter_configuration_get_rolled_distance(c
 }
 
 /**
+ * @brief Get field cobot_sysid from shapeshifter_configuration message
+ *
+ * @return  System id of the Cobot on link i (0-based), 0 if none.
+ */
+static inline uint16_t mavlink_msg_shapeshifter_configuration_get_cobot_sysid(const mavlink_message_t* msg, uint8_t *cobot_sysid)
+{
+    return _MAV_RETURN_uint8_t_array(msg, cobot_sysid, 2,  18);
+}
+
+/**
+ * @brief Get field frames_withheld from shapeshifter_configuration message
+ *
+ * @return  Frames from the autopilot on link i that the companion did not forward to the GCS since it started (answered in its place, as TIMESYNC, or addressed to the companion): a GCS that counts sequence gaps as lost packets subtracts them.
+ */
+static inline uint16_t mavlink_msg_shapeshifter_configuration_get_frames_withheld(const mavlink_message_t* msg, uint32_t *frames_withheld)
+{
+    return _MAV_RETURN_uint32_t_array(msg, frames_withheld, 2,  20);
+}
+
+/**
  * @brief Decode a shapeshifter_configuration message into a struct
  *
  * @param msg The message to decode
@@ -450,6 +495,8 @@ static inline void mavlink_msg_shapeshifter_configuration_decode(const mavlink_m
     shapeshifter_configuration->top_sysid = mavlink_msg_shapeshifter_configuration_get_top_sysid(msg);
     shapeshifter_configuration->link_ok = mavlink_msg_shapeshifter_configuration_get_link_ok(msg);
     shapeshifter_configuration->safety_stop = mavlink_msg_shapeshifter_configuration_get_safety_stop(msg);
+    mavlink_msg_shapeshifter_configuration_get_cobot_sysid(msg, shapeshifter_configuration->cobot_sysid);
+    mavlink_msg_shapeshifter_configuration_get_frames_withheld(msg, shapeshifter_configuration->frames_withheld);
 #else
         uint8_t len = msg->len < MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN? msg->len : MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN;
         memset(shapeshifter_configuration, 0, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN);

@@ -1,0 +1,106 @@
+"""The Link tab's lost packets against a link with known injected loss.
+
+The real SITL (lockstep) and companion as subprocesses, the GCS session in this process, and
+``NetemProxy`` on Cobot 1's link dropping 3 % of what the SITL sends to the companion (only that
+way: the companion's TIMESYNC answers go back untouched, so lockstep keeps its pace). Every frame
+on that link is Cobot 1's (sysid 1, compid 1), one a datagram, so the proxy's ``dropped`` is
+exactly what Cobot 1 lost on its way to the GCS.
+
+Before the fix the GCS counted every gap in Cobot 1's sequence: the 3 % plus the ~250 TIMESYNCs a
+second the companion answers itself in lockstep (and keeps), ~40 % of what Cobot 1 sends. Now the
+companion reports what it withheld per source and the GCS subtracts it; the companion's own count
+of what it lost on that link (its stats file) agrees too.
+"""
+
+from __future__ import annotations
+
+import json
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from companion.airframe import load_airframe
+from gcs.app import GcsOptions, open_gcs
+from sitl_models.netem import Direction, NetemProxy, NetemSettings
+
+pytestmark = [pytest.mark.sitl, pytest.mark.slow, pytest.mark.timeout(600)]
+ROOT = Path(__file__).resolve().parents[2]
+DROP_PCT = 3.0
+WINDOW_S = 20.0  # wall seconds of counted traffic
+
+
+def _ports(n: int) -> list[int]:
+    socks = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(n)]
+    for s in socks:
+        s.bind(("127.0.0.1", 0))
+    ports = [int(s.getsockname()[1]) for s in socks]
+    for s in socks:
+        s.close()
+    return ports
+
+
+def test_lost_packets_match_the_injected_loss(tmp_path: Path) -> None:
+    session = open_gcs(load_airframe("titan"), GcsOptions(connect="udpin:127.0.0.1:0", cobots=(1, 2)))
+    gcs_port = session.link.local_address[1]
+    c0, c1 = _ports(2)
+    proxy = NetemProxy(("127.0.0.1", c0), NetemSettings(drop_pct=DROP_PCT, impair_dir="up", seed=7)).start()
+    stats_file = tmp_path / "companion_stats.json"
+    py, procs = sys.executable, []
+    try:
+        procs.append(subprocess.Popen(
+            [py, "-m", "shapeshifter.cli", "companion", "--cobot0", f"udpin:127.0.0.1:{c0}",
+             "--cobot1", f"udpin:127.0.0.1:{c1}", "--gcs", f"udpout:127.0.0.1:{gcs_port}", "--lockstep",
+             "--stats", str(stats_file)],
+            cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True,
+        ))  # fmt: skip
+        time.sleep(1.0)  # its links open before the SITL's first frames
+        procs.append(subprocess.Popen(
+            [py, "-m", "sitl_models.cli", "--cobots", "2", "--lockstep", "--no-gcs-link", "--duration", "600",
+             "--api-remote-ports", f"{proxy.address[1]},{c1}", "--api-bind-ports", "0,0"],
+            cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True,
+        ))  # fmt: skip
+
+        def reported() -> bool:
+            comp = session.fleet.companion
+            return comp is not None and comp.frames_withheld[0] > 0 and (1, 1) in session.fleet.links
+
+        assert session.wait_until(lambda _f: reported(), 1e9, wall_timeout_s=240.0), (
+            "no report from the companion"
+        )
+        stats = session.fleet.links[(1, 1)]
+        with session.locked():
+            lost0, gaps0, dropped0 = stats.lost, stats.gaps, proxy.counters[Direction.UP].dropped
+            withheld0 = session.fleet.companion.frames_withheld[0]  # type: ignore[union-attr]
+        time.sleep(WINDOW_S)
+        with session.locked():
+            lost1, gaps1, dropped1 = stats.lost, stats.gaps, proxy.counters[Direction.UP].dropped
+            withheld1 = session.fleet.companion.frames_withheld[0]  # type: ignore[union-attr]
+            received = stats.received
+    finally:
+        for p in procs:
+            p.send_signal(signal.SIGTERM)
+        for p in procs:
+            try:
+                p.wait(20)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait(5)
+        proxy.stop()
+        session.close()
+    lost, gaps, dropped, withheld = lost1 - lost0, gaps1 - gaps0, dropped1 - dropped0, withheld1 - withheld0
+    print(
+        f"injected {dropped}, GCS lost {lost}, sequence gaps {gaps}, withheld {withheld}, received {received}"
+    )
+    assert dropped > 50, dropped  # enough traffic to tell
+    # Reports come at 2 Hz, so each end of the window may be off by what 0.5 s of loss is.
+    assert abs(lost - dropped) <= 0.1 * dropped + 10, (lost, dropped)
+    assert gaps > lost + 0.5 * withheld  # what the Link tab showed before: mostly TIMESYNC answered
+    comp_stats = json.loads(stats_file.read_text())
+    link0 = comp_stats["controller"]["links"][0]
+    assert link0["sysid"] == 1
+    assert abs(link0["lost"] - proxy.counters[Direction.UP].dropped) <= 5  # the companion's own count
