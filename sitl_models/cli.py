@@ -93,6 +93,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--lockstep-start-timeout", type=float, default=10.0, help="same, before the first reply"
     )
+    parser.add_argument(
+        "--lockstep-resend",
+        type=float,
+        default=0.05,
+        help="wall seconds before a TIMESYNC that got no reply is sent again (a lost one costs this)",
+    )
     parser.add_argument("--seed", type=int, default=0, help="sensor noise seed")
     sg = parser.add_argument_group("MAVLink 2 signing (docs/px4_emulation.md#signing)")
     sg.add_argument(
@@ -264,6 +270,7 @@ def build(
         lockstep=args.lockstep,
         lockstep_timeout_s=args.lockstep_timeout,
         lockstep_start_timeout_s=args.lockstep_start_timeout,
+        lockstep_resend_s=args.lockstep_resend,
     )
     return world, vehicles, SimLoop(world, vehicles, opts)
 

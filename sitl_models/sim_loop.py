@@ -12,8 +12,11 @@ place that waits.
 * Lockstep: each tick's datagram on every API link ends with TIMESYNC(tc1=0, ts1=t_sim_ns) (one
   round trip per tick: the telemetry goes out with the request), and the loop does not tick
   again until each *active* link has answered TIMESYNC(tc1 != 0, ts1=that value) (MAVLink
-  timesync reply semantics). A link that stays silent for ``lockstep_timeout_s`` of wall
-  time (``lockstep_start_timeout_s`` before its first reply, resending every 0.2 s meanwhile) is
+  timesync reply semantics). A request or reply lost on the way costs ``lockstep_resend_s``
+  (50 ms of wall time), not the timeout: the request is sent again each ``lockstep_resend_s``
+  while its link has not answered (counted ``lockstep_resends``; a late reply to an earlier copy
+  is accepted, a duplicate reply ignored). A link that stays silent for ``lockstep_timeout_s`` of
+  wall time (``lockstep_start_timeout_s`` before its first reply, asking every 0.2 s meanwhile) is
   logged and dropped from the wait; with no active link the loop free-runs at ``speed``. A
   dropped link becomes active again with its next valid reply. Messages that the client sent
   before its reply are handled before the next tick, so for a seed and an answering client the
@@ -38,6 +41,8 @@ from .vehicle.vehicle import Vehicle
 from .world_api import WorldLike
 
 log = logging.getLogger("shapeshifter.sitl.loop")
+
+STARTUP_RESEND_S = 0.2  # TIMESYNC resend period before a link's first reply (its client starting)
 _TIMESYNC = mavlink.MAVLINK_MSG_ID_TIMESYNC
 
 
@@ -48,6 +53,7 @@ class LoopOptions:
     lockstep: bool = False
     lockstep_timeout_s: float = 1.0
     lockstep_start_timeout_s: float = 10.0
+    lockstep_resend_s: float = 0.05
     max_lag_s: float = 0.25
 
     def __post_init__(self) -> None:
@@ -57,6 +63,10 @@ class LoopOptions:
             raise ValueError(f"speed must be finite, got {self.speed}")
         if not self.lockstep_timeout_s > 0.0 or not self.lockstep_start_timeout_s > 0.0:
             raise ValueError("lockstep timeouts must be > 0 s")
+        if not 0.0 < self.lockstep_resend_s <= self.lockstep_timeout_s:
+            raise ValueError(
+                f"lockstep resend must be > 0 s and <= the timeout, got {self.lockstep_resend_s}"
+            )
 
 
 @dataclass(slots=True)
@@ -67,6 +77,8 @@ class _LockstepLink:
     pending_ns: int | None = None
     recent_ns: deque[int] = field(default_factory=lambda: deque(maxlen=512))
     timeouts: int = 0
+    resends: int = 0
+    last_send_s: float = 0.0
 
 
 @dataclass(slots=True)
@@ -75,6 +87,7 @@ class LoopStats:
     overruns: int = 0
     lockstep_waits: int = 0
     lockstep_timeouts: int = 0
+    lockstep_resends: int = 0
     lockstep_wait_wall_s: float = 0.0
     wall_s: float = 0.0
     sim_s: float = 0.0
@@ -86,6 +99,7 @@ class LoopStats:
             "overruns": self.overruns,
             "lockstep_waits": self.lockstep_waits,
             "lockstep_timeouts": self.lockstep_timeouts,
+            "lockstep_resends": self.lockstep_resends,
             "lockstep_wait_wall_s": round(self.lockstep_wait_wall_s, 3),
             "wall_s": round(self.wall_s, 3),
             "sim_s": round(self.sim_s, 3),
@@ -175,7 +189,8 @@ class SimLoop:
             return False
         self.stats.lockstep_waits += 1
         start = self._clock()
-        last_send = start
+        for ls in waiting:
+            ls.last_send_s = start
         while not self.stop_requested:
             open_ = [ls for ls in waiting if ls.pending_ns is not None and ls.active]
             if not open_:
@@ -196,11 +211,21 @@ class SimLoop:
                     )
             if not any(ls.pending_ns is not None and ls.active for ls in waiting):
                 break
-            if now - last_send >= 0.2 and not all(ls.ever_replied for ls in open_):
-                for ls in open_:
+            for ls in open_:
+                # Before its first reply the client may not be up yet: ask every 0.2 s. After it,
+                # a request or its reply was lost (or the client is slow): ask again, counted.
+                every = self.opt.lockstep_resend_s if ls.ever_replied else STARTUP_RESEND_S
+                if now - ls.last_send_s >= every:
                     ls.link.send(mavlink.MAVLink_timesync_message(0, t_ns))
-                last_send = now
-            self.poll(0.05)
+                    ls.last_send_s = now
+                    if ls.ever_replied:
+                        ls.resends += 1
+                        self.stats.lockstep_resends += 1
+            due = min(
+                ls.last_send_s + (self.opt.lockstep_resend_s if ls.ever_replied else STARTUP_RESEND_S)
+                for ls in open_
+            )
+            self.poll(min(0.05, max(0.0, due - now)))
         self.stats.lockstep_wait_wall_s += self._clock() - start
         return any(ls.active for ls in self._lock.values())
 

@@ -1,14 +1,16 @@
 """Load ``Airframe`` from the TOML files shipped with the package, with ``--set`` overrides.
 
 Overrides are dotted paths into the merged TOML document, e.g. ``cobot.arm_length_m=0.12``,
-``cobot.battery.capacity_mAh=3000`` or ``world.air_density_kg_m3=5.3``. A path that does not exist
-or a value of the wrong type is an error naming the path, never silently ignored.
+``cobot.battery.capacity_mAh=3000`` or ``world.air_density_kg_m3=5.3``. A path that does not exist,
+a value of the wrong type or a number that is not finite (TOML reads ``inf`` and ``nan``) is an
+error naming the path, never silently ignored.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import tomllib
 from collections.abc import Iterable, Mapping
 from importlib import resources
@@ -98,7 +100,20 @@ def load_document(world: str = "titan", overrides: Iterable[str] = ()) -> dict[s
     doc.update(_read_toml(f"{world}.toml"))
     for assignment in overrides:
         apply_override(doc, assignment)
+    _check_finite(doc, "")
     return doc
+
+
+def _check_finite(node: Any, where: str) -> None:
+    """Every number in the document is finite: TOML (and so ``--set``) also reads inf and nan."""
+    if isinstance(node, dict):
+        for key, value in node.items():
+            _check_finite(value, f"{where}.{key}" if where else key)
+    elif isinstance(node, list):
+        for value in node:
+            _check_finite(value, where)
+    elif isinstance(node, float) and not math.isfinite(node):
+        raise ConfigError(f"{where} must be a finite number, got {node}")
 
 
 def from_document(doc: Mapping[str, Any]) -> Airframe:

@@ -34,9 +34,7 @@ def test_max_thrust_is_world_independent_and_speed_scales_with_density() -> None
     for cfg in (titan, earth):
         n = cfg.cobot.max_rotor_speed_rad_s(cfg.world)
         assert cfg.cobot.k_t(cfg.world) * n * n * 4 == pytest.approx(32.0)
-    ratio = earth.cobot.max_rotor_speed_rad_s(earth.world) / titan.cobot.max_rotor_speed_rad_s(
-        titan.world
-    )
+    ratio = earth.cobot.max_rotor_speed_rad_s(earth.world) / titan.cobot.max_rotor_speed_rad_s(titan.world)
     assert ratio == pytest.approx(math.sqrt(5.4 / 1.225))
 
 
@@ -54,6 +52,13 @@ def test_override_applies_and_flows_into_derived_values() -> None:
         ("nosuch.x=1", "no section"),
         ("cobot.mass_kg=heavy", "expected float"),
         ("cobot.mass_kg=-1", "must be > 0"),
+        ("cobot.mass_kg=inf", "cobot.mass_kg must be a finite number, got inf"),
+        ("cobot.mass_kg=+inf", "cobot.mass_kg must be a finite number, got inf"),
+        ("cobot.mass_kg=nan", "cobot.mass_kg must be a finite number, got nan"),
+        ("cobot.motor_time_constant_s=nan", "cobot.motor_time_constant_s must be a finite number"),
+        ("cobot.inertia_flying_kg_m2=[inf, 0.01, 0.01]", "cobot.inertia_flying_kg_m2 must be a finite"),
+        ("cobot.battery.internal_resistance_ohm=inf", "cobot.battery.internal_resistance_ohm must be"),
+        ("world.origin_lat_deg=-inf", "world.origin_lat_deg must be a finite number, got -inf"),
         ("cobot.battery=3", "is a section"),
         ("cobot.mass_kg", "KEY=VALUE"),
     ],

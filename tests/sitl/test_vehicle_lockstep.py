@@ -185,3 +185,42 @@ def test_speed_runs_for_its_duration_and_reports_counters() -> None:
     assert loop["ticks"] == 1000
     assert loop["realtime_factor"] > 0.0
     assert sitl.stopped["vehicles"][0]["links"]["cobot0-api"]["tx_messages"] > 1000
+
+
+def test_a_lost_timesync_reply_costs_a_resend_not_the_timeout() -> None:
+    """The client drops its replies to one request (as a lossy link would): the SITL asks again
+    after ``--lockstep-resend`` and goes on in lockstep, with no timeout (which here is 3 s)."""
+    client = LockstepClient(2)
+    sitl = SitlProcess(
+        cobots=2,
+        speed=1.0,
+        lockstep=True,
+        api_remote_ports=client.ports,
+        gcs_link=False,
+        extra_args=["--lockstep-timeout", "3.0", "--lockstep-resend", "0.05", "--seed", "1"],
+    )
+    lost_ns = 300 * TICK_NS
+    seen: dict[int, float] = {}  # request ts1 -> wall time it was first seen on link 0
+
+    def drop_once(i: int, ts1: int) -> None:
+        if i == 0:
+            seen.setdefault(ts1, time.monotonic())
+            client.answer = not (ts1 == lost_ns and client.requests[0].count(ts1) == 1)
+
+    try:
+        sitl.start()
+        client.pump(30.0, on_request=drop_once, until=400 * TICK_NS)
+        client.answer = True
+    finally:
+        stopped = sitl.stop()
+        client.close()
+    assert client.requests[0].count(lost_ns) >= 2  # asked again
+    distinct = sorted(set(client.requests[0]))
+    assert distinct[-1] >= 400 * TICK_NS
+    assert all(b - a == TICK_NS for a, b in itertools.pairwise(distinct))  # still one tick per reply
+    stall_s = seen[lost_ns + TICK_NS] - seen[lost_ns]
+    assert stall_s < 1.0, stall_s  # a resend, not the 3 s timeout
+    loop = stopped["loop"]
+    assert loop["lockstep_timeouts"] == 0
+    assert loop["lockstep_resends"] >= 1
+    print(f"lost reply: next tick {stall_s * 1000:.0f} ms later, {loop['lockstep_resends']} resends")
