@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import os
 import signal
 import sys
 from collections.abc import Sequence
@@ -105,9 +106,29 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--dock-descent-rate", type=float, default=0.2, help="the top's descent onto the base, m/s (0.2)"
     )
     r.add_argument(
-        "--link-timeout", type=float, default=0.2, help="rolling safety stop after this quiet time, s"
+        "--link-timeout",
+        type=float,
+        default=0.2,
+        help="safety stop: a Cobot quiet while the other's IMU went on this long (its time), s",
     )
-    r.add_argument("--imu-timeout", type=float, default=0.05, help="rolling safety stop on a stale IMU, s")
+    r.add_argument(
+        "--imu-timeout",
+        type=float,
+        default=0.2,
+        help="safety stop: the leading IMU missing while the other's went on this long (its time), s",
+    )
+    r.add_argument(
+        "--silence-timeout",
+        type=float,
+        default=2.0,
+        help="safety stop: nothing from a Cobot (or its IMU) for this long on the companion's clock, s",
+    )
+    r.add_argument(
+        "--rt-priority",
+        type=int,
+        metavar="N",
+        help="run the main loop at real-time priority N (SCHED_FIFO, 1..99; needs CAP_SYS_NICE)",
+    )
     t = parser.add_argument_group("time and output")
     t.add_argument(
         "--lockstep", action="store_true", help="run on vehicle time (HIGHRES_IMU), for a lockstep SITL"
@@ -189,7 +210,11 @@ def settings_from_args(args: argparse.Namespace, imu_default: int) -> CompanionS
         offboard_rate_hz=args.offboard_rate,
         gains=gains,
         guards=Guards(max_speed_m_s=args.max_speed, battery_reserve_pct=args.battery_reserve),
-        watchdog=WatchdogLimits(link_timeout_s=args.link_timeout, imu_timeout_s=args.imu_timeout),
+        watchdog=WatchdogLimits(
+            link_timeout_s=args.link_timeout,
+            imu_timeout_s=args.imu_timeout,
+            silence_s=args.silence_timeout,
+        ),
         docking=_docking(args.dock_descent_rate),
     )
 
@@ -198,6 +223,24 @@ def _docking(descent_rate_m_s: float) -> DockingParams:
     if not (0.0 < descent_rate_m_s <= 2.0):  # also refuses NaN
         raise ValueError(f"--dock-descent-rate must be in (0, 2] m/s, got {descent_rate_m_s}")
     return DockingParams(descent_rate_m_s=descent_rate_m_s)
+
+
+def set_rt_priority(priority: int) -> str | None:
+    """SCHED_FIFO at ``priority`` for this process; None, or why not (a message to act on)."""
+    lo, hi = os.sched_get_priority_min(os.SCHED_FIFO), os.sched_get_priority_max(os.SCHED_FIFO)
+    if not lo <= priority <= hi:
+        return f"--rt-priority {priority}: SCHED_FIFO priorities are {lo}..{hi}"
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+    except PermissionError:
+        return (
+            f"--rt-priority {priority}: not permitted to use SCHED_FIFO (needs CAP_SYS_NICE, or an "
+            f"RLIMIT_RTPRIO of at least {priority}: `ulimit -r {priority}`, or LimitRTPRIO={priority} "
+            "in the systemd unit); run without --rt-priority to use the normal scheduler"
+        )
+    except OSError as exc:
+        return f"--rt-priority {priority}: cannot set SCHED_FIFO: {exc.strerror}"
+    return None
 
 
 def run(args: argparse.Namespace) -> int:
@@ -225,6 +268,13 @@ def run(args: argparse.Namespace) -> int:
             state.close()
         print(f"shapeshifter companion: {exc}", file=sys.stderr)
         return 2
+    if args.rt_priority is not None:
+        refused = set_rt_priority(args.rt_priority)
+        if refused is not None:
+            for link in links:
+                link.close()
+            print(f"shapeshifter companion: {refused}", file=sys.stderr)
+            return 2
     clock: Clock = VehicleClock() if args.lockstep else WallClock()
     companion = Companion(links[:2], links[2], cfg, settings, clock)
     stop = {"flag": False}
@@ -239,7 +289,8 @@ def run(args: argparse.Namespace) -> int:
         f"shapeshifter companion: sysid {settings.own_sysid}, Cobots {settings.cobot_sysids} on "
         f"{args.cobot0} / {args.cobot1}, GCS {args.gcs}"
         f"{' (signed: ' + ', '.join(signing) + ')' if signing else ''}"
-        f"{', lockstep' if args.lockstep else ''}",
+        f"{', lockstep' if args.lockstep else ''}"
+        f"{f', SCHED_FIFO {args.rt_priority}' if args.rt_priority is not None else ''}",
         file=sys.stderr,
         flush=True,
     )

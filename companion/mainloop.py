@@ -57,6 +57,7 @@ COBOT_MSGIDS = THROTTLED_MSGIDS | frozenset(
 THROTTLE_S = 0.01
 TICK_PERIOD_S = 0.002  # periodic work (watchdog, streams, retries) at most this often
 READ_BATCH = 32  # datagrams read from one link before handling them
+GCS_DISCARD_MAX = 4096  # datagrams of a GCS flood dropped in one pass, at most
 GCS_MSGIDS = frozenset(
     {
         d.MAVLINK_MSG_ID_COMMAND_LONG,
@@ -148,6 +149,8 @@ class Companion:
         self._decode_after: dict[tuple[int, int], float] = {}
         self._next_tick_s = -1.0
         self.latency = LatencyLog()
+        self.gcs_per_pass = settings.gcs_datagrams_per_pass
+        self._gcs_capped = False  # the last pass read the GCS link's cap
         self._selector: selectors.BaseSelector | None = None
 
     def _decode(self, frame: Frame) -> Any | None:
@@ -208,29 +211,47 @@ class Companion:
         return self._selector
 
     def poll(self, max_wait_s: float = 0.005) -> int:
-        """Wait up to ``max_wait_s`` for input, handle it all, run periodic work; frames handled."""
+        """Wait up to ``max_wait_s`` for input, handle it, run periodic work; frames handled.
+
+        The Cobot links are served first, then the GCS link, at most ``gcs_datagrams_per_pass``
+        datagrams of it; when that cap is hit two passes in a row (a flood, not a burst), what
+        is still waiting is read and dropped unparsed (counted: ``links.gcs.rx_dropped``).
+        """
         n = 0
+        gcs_ready = False
         for key, _ in self._selector_for_links().select(max_wait_s):
             index = key.data
             if index < 0:
-                for frame in self.gcs.read_frames():
-                    self.handle_gcs_frame(frame)
-                    n += 1
-            else:
-                link = self.cobots[index]
-                frames = link.read_frames(READ_BATCH)
-                t_rx = time.perf_counter()
-                lead = index == self.pair.imu
-                for frame in frames:
-                    self.handle_cobot_frame(index, frame)
-                    if lead and frame.msgid == d.MAVLINK_MSG_ID_HIGHRES_IMU:
-                        self.latency.add(time.perf_counter() - t_rx)
-                    n += 1
+                gcs_ready = True
+                continue
+            link = self.cobots[index]
+            frames = link.read_frames(READ_BATCH)
+            t_rx = time.perf_counter()
+            lead = index == self.pair.imu
+            for frame in frames:
+                self.handle_cobot_frame(index, frame)
+                if lead and frame.msgid == d.MAVLINK_MSG_ID_HIGHRES_IMU:
+                    self.latency.add(time.perf_counter() - t_rx)
+                n += 1
+        if gcs_ready:
+            n += self._serve_gcs()
         now = self.clock.now_s()
         if now >= self._next_tick_s or now < self._next_tick_s - 1.0:
             self._next_tick_s = now + TICK_PERIOD_S
             self.pair.tick(now)
         return n
+
+    def _serve_gcs(self) -> int:
+        cap = self.gcs_per_pass
+        before = self.gcs.stats.rx_packets
+        frames = self.gcs.read_frames(cap)
+        for frame in frames:
+            self.handle_gcs_frame(frame)
+        capped = self.gcs.stats.rx_packets - before >= cap
+        if capped and self._gcs_capped:
+            self.gcs.discard(GCS_DISCARD_MAX)
+        self._gcs_capped = capped
+        return len(frames)
 
     def run(self, should_stop: Callable[[], bool], duration_s: float | None = None) -> None:
         end = None if duration_s is None else time.monotonic() + duration_s

@@ -33,6 +33,9 @@ class CompanionSettings:
     hold_period_s: float = 0.02  # zero-speed commands when the leading IMU cannot clock them
     timesync_period_s: float = 1.0
     link_health_timeout_s: float = 0.5  # link_ok for guards and CONFIGURATION.link_ok
+    # GCS datagrams handled per pass of the main loop (after the Cobot links); the excess of a
+    # flood is dropped and counted. A pass runs at least per leading IMU sample (250 Hz).
+    gcs_datagrams_per_pass: int = 16
     gains: RollGains = field(default_factory=RollGains)
     guards: Guards = field(default_factory=Guards)
     watchdog: WatchdogLimits = field(default_factory=WatchdogLimits)
@@ -47,6 +50,8 @@ class CompanionSettings:
             raise ValueError(f"motor echo rate must be 0 (off) .. 1000 Hz, got {self.motor_echo_hz}")
         if {self.top_index, self.base_index} != {0, 1}:
             raise ValueError("top and base must be Cobot indices 0 and 1, one each")
+        if not 1 <= self.gcs_datagrams_per_pass <= 4096:
+            raise ValueError(f"GCS datagrams per pass must be 1..4096, got {self.gcs_datagrams_per_pass}")
         if self.imu_index not in (0, 1):
             raise ValueError("imu index must be 0 or 1")
         if len(set(self.cobot_sysids)) != 2 or self.own_sysid in self.cobot_sysids:

@@ -53,6 +53,7 @@ class LinkStats:
     tx_bytes: int = 0
     tx_dropped: int = 0  # no peer yet, socket full, or serial buffer overflow
     rx_errors: int = 0
+    rx_dropped: int = 0  # datagrams read and dropped unparsed (over the per-pass cap of a flood)
 
     def as_dict(self) -> dict[str, int]:
         return {
@@ -62,6 +63,7 @@ class LinkStats:
             "tx_bytes": self.tx_bytes,
             "tx_dropped": self.tx_dropped,
             "rx_errors": self.rx_errors,
+            "rx_dropped": self.rx_dropped,
         }
 
 
@@ -78,6 +80,9 @@ class Link(Protocol):
 
     def read_frames(self, max_packets: int = 256) -> list[Frame]:
         """All frames that can be read now without blocking (at most ``max_packets`` reads)."""
+
+    def discard(self, max_packets: int) -> int:
+        """Read and drop (counted, unparsed) what is waiting, at most ``max_packets`` reads."""
 
     def send(self, raw: bytes) -> bool:
         """Queue one frame; False (and counted) if it had to be dropped."""
@@ -104,6 +109,7 @@ class UdpLink:
         self.stats = LinkStats()
         self.splitter = FrameSplitter()
         self.signing = signing
+        self._scratch = bytearray(MAX_DATAGRAM)
 
     def fileno(self) -> int:
         return self.sock.fileno()
@@ -137,6 +143,21 @@ class UdpLink:
                 self.remote = addr
             out.extend(frames)
         return out
+
+    def discard(self, max_packets: int) -> int:
+        n = 0
+        scratch = self._scratch
+        for _ in range(max_packets):
+            try:
+                self.sock.recv_into(scratch)
+            except (BlockingIOError, InterruptedError):
+                break
+            except OSError:
+                self.stats.rx_errors += 1
+                break
+            n += 1
+        self.stats.rx_dropped += n
+        return n
 
     def send(self, raw: bytes) -> bool:
         remote = self.remote
@@ -199,6 +220,10 @@ class SerialLink:
             out.extend(frames)
         self.flush()
         return out
+
+    def discard(self, max_packets: int) -> int:
+        """Nothing: a byte stream cannot drop whole frames, and its baud rate bounds a flood."""
+        return 0
 
     def flush(self) -> None:
         while self._pending:

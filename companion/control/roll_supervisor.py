@@ -141,6 +141,22 @@ class RollSupervisor:
         self.omega_target = ZERO3
         self._rest_since_s = None
 
+    def brake(self, omega_meas_y_rad_s: float) -> None:
+        """Ramp to rest from the measured rate (a safety stop: whatever was asked, the pair stops).
+
+        The ramp starts where the pair is, not where the last command was, so the brake's
+        feedforward and error start from the truth; it ends at zero like any stop.
+        """
+        if self.mode in ("setpoint", "distance"):
+            self.last_result = "roll stopped by a safety stop"
+        self.mode = "stopping"
+        self.timed_out = False
+        self.omega_target = ZERO3
+        self.omega_cmd = (0.0, omega_meas_y_rad_s, 0.0)
+        self.alpha_cmd_y_rad_s2 = 0.0
+        self._last_update_s = None
+        self._rest_since_s = None
+
     def stopping_distance_m(self, omega_y_rad_s: float) -> float:
         w = abs(omega_y_rad_s)
         return (

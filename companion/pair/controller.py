@@ -41,8 +41,18 @@ from companion.pair.procedures import (
     Sequencer,
     set_mode_params,
 )
-from companion.pair.rate_loop import Demand, ImuSample, LoopInput, MotorSpeeds, RateLoop, RollFinished
-from companion.pair.safety_stop import SafetyStop
+from companion.pair.rate_loop import (
+    BrakeAtRest,
+    Creeping,
+    Demand,
+    ImuSample,
+    LoopInput,
+    MotorSpeeds,
+    RateLoop,
+    RollFinished,
+    SetpointLost,
+)
+from companion.pair.safety_stop import Phase, SafetyStop
 from companion.pair.state import PairConfig, PairFacts
 from companion.pair.undocking import Undocking
 from companion.px4.commands import CommandSender
@@ -84,10 +94,11 @@ class PairController:
         self.rate_procedure: Vec3 | None = None  # a procedure's rate request (uprighting)
         self.direct_speeds: dict[int, Speeds4] = {}  # a procedure's lift
         self.procedure: Sequencer | None = None
-        self.safety = SafetyStop(settings.watchdog)
+        self.safety = SafetyStop(settings.watchdog, settings.cobot_sysids)
         # Why the last roll stopped without the operator asking (a safety stop, a setpoint stream
         # gone quiet): until the operator asks to roll again by command, setpoints do not restart it.
         self.roll_latched: str | None = None
+        self.loop_delay_s = 0.0  # the round trip to the Cobots (the larger of their TIMESYNC medians)
         self.loop = RateLoop(cfg, settings.gains, settings.roll, settings.loop)
         self.roll = self.loop.roll  # the roll asked and the distance rolled (the loop's supervisor)
         self.requests = GcsRequests(settings.own_sysid, settings.guards, self.roll)
@@ -261,6 +272,7 @@ class PairController:
         view = self.views[index]
         view.last_rx_s = now_s
         view.health.on_seq(view.sysid, compid, seq)
+        self.safety.watch.on_message(index, now_s)
         if msg is None:
             return True
         t = msg.get_type()
@@ -270,8 +282,9 @@ class PairController:
                 self.counters["bad_imu"] += 1
                 return True
             view.update(msg, now_s)
-            if index == self.imu:
-                self._on_leading_imu(ImuSample(msg.time_usec, gyro, now_s))
+            self.safety.watch.on_imu(index, msg.time_usec, now_s)
+            if index == self.safety.clock(self.imu):
+                self._on_clocking_imu(index, ImuSample(msg.time_usec, gyro, now_s))
             return True
         if t == "TIMESYNC":
             reply = self.timesync.answer(msg, now_s)
@@ -279,7 +292,11 @@ class PairController:
                 # Answered after everything before it was handled (the lockstep contract).
                 self.out.send_to_cobot(index, reply)
                 return True
-            return self.timesync.on_reply(index, msg, now_s, view.health)
+            if not self.timesync.on_reply(index, msg, now_s, view.health):
+                return False
+            rtts = [v.health.rtt_median_s for v in self.views]
+            self.loop_delay_s = max((r for r in rtts if r is not None), default=0.0)
+            return True
         if t == "COMMAND_ACK":
             if msg.target_system in (0, self.s.own_sysid):
                 self.commands.on_ack(msg.get_srcSystem(), msg.command, msg.result, now_s)
@@ -314,6 +331,11 @@ class PairController:
         """What the pair asks of the rotors now (the rolling loop's ``demand``)."""
         if not (self.motor_hold[0] or self.motor_hold[1]):
             return Demand.NONE
+        if self.safety.active:
+            both = self.views[0].armed and self.views[1].armed  # one side alone would lift the pair
+            if not both or self.safety.phase is Phase.ZERO:
+                return Demand.ZERO_TORQUE
+            return Demand.BRAKE if self.safety.phase is Phase.BRAKING else Demand.HOLD
         if self.controlling():
             if not (self.views[0].armed and self.views[1].armed):
                 # Both Cobots' rotors are needed for a pure torque (f_cmd = 0): with one side
@@ -322,9 +344,10 @@ class PairController:
             if self.config == PairConfig.ROLLING:
                 return Demand.ROLL
             return Demand.RATE if self.config == PairConfig.UNDOCKING else Demand.HOLD
-        return Demand.ZERO_TORQUE if self.safety_stop else Demand.DIRECT
+        return Demand.DIRECT
 
-    def _on_leading_imu(self, imu: ImuSample) -> None:
+    def _on_clocking_imu(self, index: int, imu: ImuSample) -> None:
+        """A sample of the IMU that clocks the loop: the leading one, or in a brake the one in use."""
         now_s = imu.received_s
         demand = self._demand()
         learn_bias = (
@@ -339,20 +362,26 @@ class PairController:
                 demand,
                 self.config,
                 self.top,
-                self.imu == self.top,
+                index,
+                index == self.imu,
                 learn_bias,
                 self.rate_procedure,
                 (direct.get(0, ZERO_SPEEDS), direct.get(1, ZERO_SPEEDS)) if direct else NO_DIRECT,
+                self.loop_delay_s,
             )
         )
         for event in out.events:
-            if not isinstance(event, RollFinished):
+            if isinstance(event, SetpointLost):
                 self.roll_latched = event.reason  # the setpoint stream went quiet mid-roll
         if out.motors is not None:
             self._send_motors(out.motors, imu.time_us, now_s)
         for event in out.events:
             if isinstance(event, RollFinished):
                 self._enter(PairConfig.DOCKED, now_s, event.reason)
+            elif isinstance(event, BrakeAtRest):
+                self.report(self.safety.at_rest(event.rolled_m), d.MAV_SEVERITY_CRITICAL)
+            elif isinstance(event, Creeping) and self.safety.source is not None:
+                self.report(self.safety.creeping(event.omega_y_rad_s), d.MAV_SEVERITY_CRITICAL)
 
     def _send_motors(self, m: MotorSpeeds, time_us: int, now_s: float) -> None:
         order = (self.top, self.base)
@@ -361,10 +390,11 @@ class PairController:
         )
 
     def _hold_without_imu(self, now_s: float) -> None:
-        """The leading IMU clocks the motor commands; without it, hold zero speeds ourselves."""
-        lead = self.views[self.imu]
-        if self.safety.imu_stale(now_s, lead):
-            t_us = (self.loop.last_time_us or 0) + int((now_s - (lead.last_imu_s or now_s)) * 1e6)
+        """An IMU clocks the motor commands; when none can, hold zero speeds ourselves."""
+        clock = self.safety.clock(self.imu)
+        if not self.safety.watch.reachable(clock, now_s):
+            last = self.views[clock].last_imu_s
+            t_us = (self.loop.last_time_us or 0) + int((now_s - (last or now_s)) * 1e6)
             self._send_motors(MotorSpeeds((ZERO_SPEEDS, ZERO_SPEEDS), zero_torque=True), t_us, now_s)
 
     # ----------------------------------------------------------------- safety
@@ -377,17 +407,29 @@ class PairController:
         return self.safety.reason
 
     def _watchdog(self, now_s: float) -> None:
-        why = self.safety.fault(now_s, self.views, self.imu)
+        why = self.safety.fault(now_s, self.imu)
         if why is None:
             return
-        self.safety.trigger(why)
+        said = self.safety.trigger(why, now_s, self.imu)
         self.roll_latched = why
         self.motor_hold = [True, True]
-        zero = MotorSpeeds((ZERO_SPEEDS, ZERO_SPEEDS), zero_torque=True)
-        self._send_motors(zero, self.loop.last_time_us or 0, now_s)
-        self.report(why + ": zero torque to both", d.MAV_SEVERITY_CRITICAL)
-        self.roll.idle()
+        if not self.safety.braking:
+            zero = MotorSpeeds((ZERO_SPEEDS, ZERO_SPEEDS), zero_torque=True)
+            self._send_motors(zero, self.loop.last_time_us or 0, now_s)
+            self.roll.idle()
+        self.report(said, d.MAV_SEVERITY_CRITICAL)
         self._enter(PairConfig.DOCKED, now_s, why)
+
+    def _watch_stop(self, now_s: float) -> None:
+        """In a safety stop: the brake's IMU still there? The links back (said once)?"""
+        moved = self.safety.check_source(now_s)
+        if moved is not None:
+            if not self.safety.braking:
+                self.roll.idle()
+            self.report(moved, d.MAV_SEVERITY_CRITICAL)
+        recovered = self.safety.recovery(now_s, self.imu)
+        if recovered is not None:
+            self.report(recovered, d.MAV_SEVERITY_NOTICE)
 
     # ----------------------------------------------------------------- the operator's requests
     def on_gcs_message(self, msg: Any, now_s: float) -> None:
@@ -494,9 +536,7 @@ class PairController:
         if self.controlling():
             self._watchdog(now_s)
         elif self.safety.active:
-            recovered = self.safety.recovery(now_s, self.views, self.imu)
-            if recovered is not None:
-                self.report(recovered, d.MAV_SEVERITY_NOTICE)
+            self._watch_stop(now_s)
         if any(self.motor_hold) and now_s >= nx["hold"]:
             nx["hold"] = now_s + self.s.hold_period_s
             self._hold_without_imu(now_s)
@@ -535,6 +575,14 @@ class PairController:
             "configuration": self.config.name,
             "rolled_distance_m": self.roll.distance_m,
             "gyro_bias_P_rad_s": list(self.loop.bias.bias_P_rad_s),
+            "loop_delay_s": self.loop_delay_s,
+            "imu_missing_samples": list(self.safety.watch.missing_samples),
+            "imu_longest_gap_s": [round(g, 3) for g in self.safety.watch.longest_gap_s],
+            "imu_longest_quiet_s": [round(g, 3) for g in self.safety.watch.longest_quiet_s],
+            "gains_in_use": [
+                list(self.loop.gains_in_use.kp_Nm_s_rad),
+                list(self.loop.gains_in_use.ki_Nm_rad),
+            ],
             "command_timeouts": self.commands.timeouts,
             "links": [
                 {

@@ -36,9 +36,7 @@ class Timesync:
         sent = self._sent.get(index)
         if sent is None or msg.ts1 != sent[0]:
             return False
-        rtt = now_s - sent[1]
-        health.rtt_s = rtt
-        health.rtt_max_s = max(health.rtt_max_s, rtt)
+        health.on_rtt(now_s - sent[1])
         del self._sent[index]
         return True
 

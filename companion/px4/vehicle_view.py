@@ -9,6 +9,7 @@ that the companion never assumes that both share one local origin (on hardware t
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -38,6 +39,19 @@ class LinkHealth:
     last_seq: dict[tuple[int, int], int] = field(default_factory=dict)
     rtt_s: float | None = None
     rtt_max_s: float = 0.0
+    rtt_recent_s: deque[float] = field(default_factory=lambda: deque(maxlen=5))
+
+    def on_rtt(self, rtt_s: float) -> None:
+        self.rtt_s = rtt_s
+        self.rtt_max_s = max(self.rtt_max_s, rtt_s)
+        self.rtt_recent_s.append(rtt_s)
+
+    @property
+    def rtt_median_s(self) -> float | None:
+        """The median of the last five round trips (one outlier, a stall, does not count)."""
+        if not self.rtt_recent_s:
+            return None
+        return sorted(self.rtt_recent_s)[len(self.rtt_recent_s) // 2]
 
     def on_seq(self, sysid: int, compid: int, seq: int) -> None:
         key = (sysid, compid)

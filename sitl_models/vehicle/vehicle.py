@@ -28,8 +28,10 @@ from companion.airframe.params import Airframe
 from mavlink_dialect.generated import shapeshifter as mavlink
 from sitl_models.vehicle.fc import layout as L  # noqa: N812
 from sitl_models.vehicle.fc.cascade import ControlOutput, ControlState
+from sitl_models.vehicle.fc.dock_brake import DockBrakeState, dock_brake_start, dock_brake_step
 from sitl_models.vehicle.fc.jit_cascade import reset_state
 from sitl_models.vehicle.fc.jit_tick import finish, vehicle_tick
+from sitl_models.vehicle.fc.quat import rotate_inv
 from sitl_models.vehicle.fc.rows import (
     new_rows,
     pack_gains,
@@ -50,7 +52,7 @@ from . import energy_range
 from .commander import Commander, Sensed
 from .geodesy import GeoOrigin
 from .mavlink import inbound
-from .vehicle_params import build_gains, make_store
+from .vehicle_params import build_dock_brake, build_gains, make_store
 
 log = logging.getLogger("shapeshifter.sitl.vehicle")
 
@@ -111,6 +113,7 @@ class Vehicle:
         self.geo = GeoOrigin.of(cfg.world)
         self.cells = cfg.cobot.battery.cells_in_series
         self._gains_version = -1
+        self.dock_brake: DockBrakeState | None = None  # braking the docked pair (motor timeout)
         self.refresh_gains()
         self.sample()
         self.commander = Commander(
@@ -148,6 +151,7 @@ class Vehicle:
         if self.params.version == self._gains_version:
             return
         self.gains = build_gains(self.params, self.cfg, self.reversed_spin)
+        self.brake_gains = build_dock_brake(self.params, self.cfg)
         pack_gains(self.krow, self.gains)
         pack_params(self.krow, self.params, self.cfg)
         k, geo = self.krow, self.geo
@@ -261,6 +265,8 @@ class Vehicle:
     def reclaim_rotors(self, why: str) -> None:
         """End direct motor control: the flight controller flies again (an accepted mode change,
         commanded or the commander's own, or disarming). Its integrators start afresh."""
+        self.dock_brake = None
+        self.row[L.M_BRAKE] = 0.0
         if not self.motors.active:
             return
         self.motors.release()
@@ -289,16 +295,45 @@ class Vehicle:
         """The tick with ``Commander.update`` in Python (its events), then the compiled rest."""
         c = self.commander
         mode_before, armed_before = c.mode, c.armed
-        sp = c.update(self.sensed, dt_s)
-        if c.mode is not mode_before or not c.armed:
-            self.reclaim_rotors("mode change" if c.armed else "disarmed")
+        sensed = self.sensed
+        sp = c.update(sensed, dt_s)
+        if not c.armed:
+            self.reclaim_rotors("disarmed")
+        elif c.mode is not mode_before and self.dock_brake is None:
+            # The commander's own mode change (a failsafe); it does not end the dock brake: the
+            # flight controller cannot fly a docked vehicle. A commanded one does (commands.py).
+            self.reclaim_rotors("mode change")
         msg = self.motors.tick(float(self.row[L.S_T]), self.params.get("SIM_MOTOR_TO"))
         if msg is not None:
+            if sensed.docked and c.armed and self.params.get_int("SIM_DOCK_BRK") == 1:
+                self.dock_brake = dock_brake_start(self._gyro_y_rad_s())
+                self.counters["dock_brakes"] += 1
+                msg += "; docked: braking the roll with own rotors"
             self.statustext(mavlink.MAV_SEVERITY_CRITICAL, msg)
+        self._dock_brake_tick(sensed, c.armed, dt_s)
         write_setpoint(self.row, sp)
         bad = int(finish(self.row, self.krow, self.world.S, self.index, dt_s, armed_before != c.armed))
         self._flush_commander()
         return bad
+
+    def _gyro_y_rad_s(self) -> float:
+        """The filtered gyro about body y (the cascade's low-pass, one tick old), else the raw."""
+        lp = self.ctrl.gyro_lp_rad_s
+        return float(lp[1]) if lp is not None else float(self.row[L.S_GYRO + 1])
+
+    def _dock_brake_tick(self, sensed: Sensed, armed: bool, dt_s: float) -> None:
+        """While docked with the direct commands timed out: the brake's speeds as the direct ones
+        (``fc/dock_brake.py``); the row's M_BRAKE keeps this tick in Python until it ends."""
+        m = self.motors
+        if self.dock_brake is not None and not (m.active and m.stopped and sensed.docked and armed):
+            self.dock_brake = None  # a command accepted, the rotors handed back, undocked or disarmed
+        if self.dock_brake is not None:
+            up_B = rotate_inv(sensed.q_ned_frd, (0.0, 0.0, -1.0))
+            self.dock_brake, out = dock_brake_step(
+                self.brake_gains, self.dock_brake, self._gyro_y_rad_s(), up_B, dt_s
+            )
+            m.speeds_rad_s = out.rotor_speed_rad_s
+        self.row[L.M_BRAKE] = 0.0 if self.dock_brake is None else 1.0
 
     # ---- telemetry -----------------------------------------------------------------------
     def system_status(self) -> int:

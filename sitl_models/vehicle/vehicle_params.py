@@ -14,6 +14,7 @@ from companion.airframe.geometry import cobot_rotors_B
 from companion.airframe.params import Airframe
 from sitl_models.vehicle.fc.attitude_control import AttitudeGains
 from sitl_models.vehicle.fc.cascade import ControlGains
+from sitl_models.vehicle.fc.dock_brake import DockBrakeGains
 from sitl_models.vehicle.fc.mixer import build_mixer
 from sitl_models.vehicle.fc.position_control import PositionGains
 from sitl_models.vehicle.fc.rate_control import RateGains
@@ -133,6 +134,18 @@ def default_specs(cfg: Airframe, sysid: int) -> list[ParamSpec]:
         i("MC_AIRMODE", 0, 0, 1, "airmode for roll/pitch (raise thrust to keep torque authority)"),
         f("IMU_GYRO_CUTOFF", 40.0, 0.0, 1000.0, "gyro low-pass cutoff [Hz]"),
         f("SIM_MOTOR_TO", 0.1, 0.01, 5.0, "direct motor command timeout [s of vehicle time]"),
+        i(
+            "SIM_DOCK_BRK",
+            1,
+            0,
+            1,
+            "docked and armed at a motor command timeout: brake the roll (fc/dock_brake)",
+        ),
+        f("SIM_DOCK_BRK_P", 1.0, 0.0, 10.0, "dock brake: rate P about body y [N m s/rad]"),
+        f("SIM_DOCK_BRK_I", 1.0, 0.0, 10.0, "dock brake: rate I about body y [N m/rad]"),
+        f("SIM_DOCK_BRK_A", 2.0, 0.1, 20.0, "dock brake: rate setpoint slew to zero [rad/s^2]"),
+        f("SIM_DOCK_BRK_F", 1.0, 0.0, 1.9, "dock brake: thrust limit [fraction of the Cobot's weight]"),
+        f("SIM_DOCK_BRK_DB", 0.002, 0.0, 0.1, "dock brake: rotors stop at rest below this torque [N m]"),
         f(
             "SIM_IDLE_FRAC",
             0.3,
@@ -157,6 +170,22 @@ def drag_feedforward_coefficients(cfg: Airframe, scale: float) -> tuple[float, f
     k = 0.5 * c.drag_coefficient * cfg.world.air_density_kg_m3 * scale
     h, w, two_l = c.height_rotor_to_base_m, p.cylinder_width_m, 2.0 * p.cylinder_radius_m
     return (k * w * h, k * two_l * h, k * two_l * w)
+
+
+def build_dock_brake(store: ParamStore, cfg: Airframe) -> DockBrakeGains:
+    """The dock brake's gains from SIM_DOCK_BRK_* and this Cobot's geometry (its rotors' x)."""
+    c, g = cfg.cobot, store.get
+    xs = tuple(r.position_m[0] for r in cobot_rotors_B(c))
+    return DockBrakeGains(
+        p_Nm_s_rad=g("SIM_DOCK_BRK_P"),
+        i_Nm_rad=g("SIM_DOCK_BRK_I"),
+        accel_rad_s2=g("SIM_DOCK_BRK_A"),
+        max_force_N=g("SIM_DOCK_BRK_F") * c.mass_kg * cfg.world.gravity_m_s2,
+        deadband_Nm=g("SIM_DOCK_BRK_DB"),
+        radius_m=cfg.pair.cylinder_radius_m,
+        k_t=c.k_t(cfg.world),
+        rotor_x_m=(xs[0], xs[1], xs[2], xs[3]),
+    )
 
 
 def make_store(cfg: Airframe, sysid: int) -> ParamStore:

@@ -20,6 +20,7 @@ from companion.airframe import geometry
 from companion.airframe.loader import load_airframe
 from companion.bridge.framing import FrameSplitter
 from companion.bridge.links import UdpLink, open_link
+from companion.control.safety import WatchdogLimits
 from companion.mainloop import Companion, VehicleClock, WallClock
 from companion.pair.state import PairConfig
 from companion.settings import CompanionSettings
@@ -284,13 +285,14 @@ def test_roll_distance_closed_loop_and_refusals(rig: Rig) -> None:
     assert tau_hold < -0.1
 
 
-def test_quiet_link_while_rolling_commands_zero_torque_to_both(rig: Rig) -> None:
+def test_quiet_link_while_rolling_brakes_then_commands_zero_torque_to_both(rig: Rig) -> None:
     _docked_rig(rig)
     rig.gcs.send("shapeshifter_roll_setpoint", 191, 191, 0, 0.0, 1.0, 0.0)
     rig.pump()
     assert state(rig) == PairConfig.ROLLING
-    # Cobot 2 falls silent; Cobot 1's IMU keeps the (vehicle) clock going.
-    for _ in range(80):  # 0.32 s
+    # Cobot 2 falls silent; Cobot 1's IMU keeps the (vehicle) clock going. The pair (not turning
+    # here) is braked on Cobot 1's IMU, at rest at once, then gets zero torque.
+    for _ in range(200):  # 0.8 s
         rig.t_us += 4000
         rig.imu(0)
         rig.pump(1)
@@ -302,25 +304,58 @@ def test_quiet_link_while_rolling_commands_zero_torque_to_both(rig: Rig) -> None
         assert last.flags & d.SHAPESHIFTER_MOTOR_FLAG_ZERO_TORQUE
         assert list(last.rotor_speed) == [0.0, 0.0, 0.0, 0.0]
     got = rig.gcs.drain()
-    assert any("link to Cobot 2 quiet" in t and t.endswith("zero torque to both") for t in texts(got))
+    said = texts(got)
+    assert any(
+        "link to Cobot 2 quiet for 0.2" in t and t.endswith("braking to rest on Cobot 1's IMU") for t in said
+    )
+    assert any(
+        t.startswith("safety stop: the pair is at rest") and t.endswith("zero torque to both") for t in said
+    )
     assert any(m.get_type() == "STATUSTEXT" and m.severity == d.MAV_SEVERITY_CRITICAL for m in got)
     assert rig.gcs.of_type("SHAPESHIFTER_CONFIGURATION")[-1].safety_stop == 1
 
 
 def test_stale_imu_on_wall_time_stops_the_roll() -> None:
-    rig = Rig(WallClock())
+    """No IMU from either Cobot (both streams gone, the links busy): ``silence_s`` on the clock."""
+    rig = Rig(WallClock(), CompanionSettings(watchdog=WatchdogLimits(silence_s=0.1)))
     try:
         _docked_rig(rig)
         rig.gcs.send("shapeshifter_roll_setpoint", 191, 191, 0, 0.0, 1.0, 0.0)
         rig.pump()
         assert state(rig) == PairConfig.ROLLING
-        end = time.monotonic() + 0.15  # links stay busy (heartbeats), but no IMU
-        while time.monotonic() < end:
+        end = time.monotonic() + 5.0  # links stay busy (heartbeats), but no IMU
+        while state(rig) == PairConfig.ROLLING and time.monotonic() < end:
             rig.status(0)
             rig.status(1)
             rig.companion.poll(0.01)
         assert state(rig) == PairConfig.DOCKED
-        assert "IMU of leading Cobot 1 stale" in rig.companion.pair.safety_reason
+        assert "IMU of leading Cobot 1 stale: none for 0.1" in rig.companion.pair.safety_reason
+    finally:
+        rig.close()
+
+
+def test_a_stall_of_both_streams_is_not_a_fault() -> None:
+    """The producer of both streams stalls (a loaded machine: the SITL, or the companion itself)
+    and goes on where it was: no sample is missing, the roll goes on. With the default limits."""
+    rig = Rig(WallClock())
+    try:
+        _docked_rig(rig)
+        rig.gcs.send("shapeshifter_roll_setpoint", 191, 191, 0, 0.0, 1.0, 0.0)
+        rig.pump()
+        for stall_s in (0.06, 0.3, 0.6, 1.5):  # a 0.05 s limit on the clock trips on all of these
+            for k in range(50):
+                rig.t_us += 4000
+                if k % 25 == 0:
+                    rig.status(0)
+                    rig.status(1)
+                rig.imu(0)
+                rig.imu(1)
+                rig.companion.poll(0.0)
+            end = time.monotonic() + stall_s
+            while time.monotonic() < end:
+                rig.companion.poll(0.01)
+            assert state(rig) == PairConfig.ROLLING, rig.companion.pair.safety_reason
+        assert rig.companion.pair.counters_dict()["safety_stops"] == 0
     finally:
         rig.close()
 

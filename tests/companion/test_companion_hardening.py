@@ -137,13 +137,26 @@ def test_a_link_that_drops_mid_roll_stops_both_and_stays_stopped_when_it_returns
     run.step(100, setpoint=1.0)
     assert state(rig) == PairConfig.ROLLING
     assert rig.omega_y > 0.3
-    # Cobot 2 falls silent for 0.4 s; the GCS keeps streaming.
+    # Cobot 2 falls silent for 0.4 s; the GCS keeps streaming. The pair is braked on the rate
+    # ramp with the PI on Cobot 1's IMU (the commands still reach both).
+    omega_at_fault, rolled_at_fault = rig.omega_y, pair.roll.distance_m
     run.step(100, setpoint=1.0, live=(0,))
     assert state(rig) == PairConfig.DOCKED
     assert pair.safety_stop
-    assert any("link to Cobot 2 quiet" in t and t.endswith("zero torque to both") for t in run.said)
-    # It comes back; the GCS still streams 1 rad/s: the pair stays stopped, zero torque to both.
+    assert any(
+        "link to Cobot 2 quiet" in t and t.endswith("braking to rest on Cobot 1's IMU") for t in run.said
+    )
+    # It comes back; the GCS still streams 1 rad/s: the pair stays stopped, zero torque to both
+    # once at rest.
     run.step(250, setpoint=1.0)
+    assert abs(rig.omega_y) < 0.05
+    stopped_in_m = pair.roll.distance_m - rolled_at_fault
+    ramp_m = omega_at_fault**2 * CFG.pair.cylinder_radius_m / (2 * 3.0)  # the 3 rad/s^2 ramp's
+    assert 0.0 < stopped_in_m < ramp_m + omega_at_fault * CFG.pair.cylinder_radius_m * 0.25
+    assert any(
+        t.startswith("safety stop: the pair is at rest") and t.endswith("zero torque to both")
+        for t in run.said
+    )
     assert state(rig) == PairConfig.DOCKED
     assert pair.safety_stop
     for cmd in _last_commands(rig):

@@ -54,7 +54,7 @@ def _step(loop: RateLoop, k: int, omega_y: float, demand: Demand, **kw: Any) -> 
     """Sample k (4 ms apart) of the base's IMU (its FRD is P) turning at ``omega_y``."""
     config = kw.pop("configuration", PairConfig.ROLLING)
     imu = ImuSample(1_000_000 + 4000 * k, (0.0, omega_y, 0.0), 1.0 + 0.004 * k)
-    return loop.step(LoopInput(imu, demand, config, TOP, False, **kw))
+    return loop.step(LoopInput(imu, demand, config, TOP, BASE, **kw))
 
 
 def test_a_distance_roll_on_a_wheel_finishes_on_its_goal() -> None:
@@ -172,3 +172,38 @@ def test_refusals_are_values_with_their_reason() -> None:
     assert again == [g.Count("refusals")]
     zero = _msg("shapeshifter_roll_setpoint", 191, 191, 0, 0.0, 0.0, 0.0)
     assert req.handle(zero, _status(PairConfig.DOCKED), 7.0) == [g.Count("zero_setpoints_ignored")]
+
+
+def _delayed_wheel_rms(loop_delay_s: float, delay_each_way_s: float = 0.05) -> float:
+    """rms error about 1.5 rad/s over 10 s of a wheel behind ``delay_each_way_s`` up and down
+    (and a 40 ms motor lag), the loop told its round trip is ``loop_delay_s``."""
+    loop = _loop()
+    loop.roll.roll_distance(100.0, 1.5, 1.0)
+    lag = round(delay_each_way_s / 0.004)
+    omega, motor = 0.0, 0.0
+    seen: list[float] = [0.0] * lag  # gyro samples on their way up
+    sent: list[float] = [0.0] * lag  # torques on their way down
+    errors = []
+    for k in range(3750):
+        seen.append(omega)
+        imu = ImuSample(1_000_000 + 4000 * k, (0.0, seen.pop(0), 0.0), 1.0 + 0.004 * k)
+        out = loop.step(LoopInput(imu, Demand.ROLL, PairConfig.ROLLING, TOP, BASE, loop_delay_s=loop_delay_s))
+        sent.append(_tau_y(out))
+        motor += 0.1 * (sent.pop(0) - motor)
+        omega += 0.004 * (motor - 0.004 * (1 if omega > 0 else -1)) / J_CONTACT
+        if k > 1250:
+            errors.append(omega - 1.5)
+    return (sum(e * e for e in errors) / len(errors)) ** 0.5
+
+
+def test_the_gains_come_down_with_a_long_loop_delay() -> None:
+    """70 ms each way (50 +- 20 ms with the order kept is about that): the default gains
+    oscillate by +-4 rad/s; scaled for the measured 0.14 s round trip the pair tracks its rate."""
+    assert _delayed_wheel_rms(0.0, 0.07) > 1.0
+    assert _delayed_wheel_rms(0.14, 0.07) < 0.01
+    loop = _loop()
+    _step(loop, 0, 0.0, Demand.HOLD, configuration=PairConfig.DOCKED, loop_delay_s=0.1)
+    assert loop.gains_in_use.kp_Nm_s_rad[1] == pytest.approx(0.6 * 0.4)
+    assert loop.gains_in_use.ki_Nm_rad[1] == pytest.approx(1.5 * 0.16)
+    _step(loop, 1, 0.0, Demand.HOLD, configuration=PairConfig.DOCKED, loop_delay_s=0.002)
+    assert loop.gains_in_use == loop.gains  # a short round trip: the gains as tuned

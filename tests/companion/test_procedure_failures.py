@@ -240,7 +240,8 @@ def test_undocking_refused_while_the_pair_turns(pair: ScriptedPair) -> None:
 
 
 def test_a_cobot_link_cut_while_uprighting_stops_the_undocking(pair: ScriptedPair) -> None:
-    """The rolling safety stop guards the uprighting: zero torque, DOCKED, the reason."""
+    """The rolling safety stop guards the uprighting: braked to rest on the IMU still there, then
+    zero torque; DOCKED, the reason."""
     pair.start()
     pair.dock()
     pair.base.armed = True
@@ -253,10 +254,12 @@ def test_a_cobot_link_cut_while_uprighting_stops_the_undocking(pair: ScriptedPai
     pair.step(10)
     pair.base.ep.cut = True
     pair.run_until(lambda: bool(pair.said("safety stop: link to Cobot 2 quiet")), 2.0, "the safety stop")
+    pair.run_until(lambda: bool(pair.said("safety stop: the pair is at rest")), 2.0, "the pair at rest")
     pair.step(25)
-    sev, text = next((s, t) for s, t in pair.texts[n:] if t.startswith("safety stop"))
-    assert sev == CRITICAL
-    assert text.endswith("zero torque to both")
+    stops = [(s, t) for s, t in pair.texts[n:] if t.startswith("safety stop")]
+    assert all(sev == CRITICAL for sev, _ in stops)
+    assert stops[0][1].endswith("braking to rest on Cobot 1's IMU")
+    assert stops[1][1].endswith("zero torque to both")
     assert pair.configuration() == C.DOCKED
     assert pair.safety_stop
     assert pair.top.docked

@@ -10,6 +10,7 @@ ports without touching the SITL.
 from __future__ import annotations
 
 import contextlib
+import json
 import math
 import os
 import signal
@@ -56,7 +57,10 @@ def vehicle_time_s(m: Any) -> float | None:
 
 class PairRig:
     """SITL (lockstep) + companion (lockstep), netem proxies on the Cobot links named in ``netem``
-    (index -> settings) and, with ``gcs_netem``, on the companion's GCS link (up: companion -> GCS)."""
+    (index -> settings) and, with ``gcs_netem``, on the companion's GCS link (up: companion -> GCS).
+    ``realtime``: both without lockstep, the SITL at ``--speed 1`` and the companion on wall time.
+    ``netem_processes`` (index -> ``shapeshifter netem`` options): a proxy of its own process on
+    that Cobot link instead (no tap; its counters in ``netem_stopped`` after ``close``)."""
 
     def __init__(
         self,
@@ -68,8 +72,11 @@ class PairRig:
         sitl_args: Sequence[str] = (),
         companion_args: Sequence[str] = (),
         watch_sitl_gcs: bool = False,
+        realtime: bool = False,
+        netem_processes: dict[int, Sequence[str]] | None = None,
     ) -> None:
         self.tmp = tmp
+        self.realtime = realtime
         self._files = contextlib.ExitStack()
         self.cobot_ports = free_ports(2)
         (self.gcs_port,) = free_ports(1)
@@ -92,6 +99,20 @@ class PairRig:
             p = NetemProxy(("127.0.0.1", self.cobot_ports[i]), settings, trace_limit=trace_limit)
             self.proxies[i] = p.start()
             remote[i] = p.address[1]
+        self.netem_procs: dict[int, subprocess.Popen[str]] = {}
+        self.netem_stopped: dict[int, Any] = {}
+        for i, options in (netem_processes or {}).items():
+            proc = subprocess.Popen(
+                [sys.executable, "-m", "shapeshifter.cli", "netem", "--listen", "127.0.0.1:0",
+                 "--target", f"127.0.0.1:{self.cobot_ports[i]}", *options],
+                cwd=ROOT, stdout=subprocess.PIPE, stderr=self._log(f"netem_{i}.err"), text=True,
+                start_new_session=True,
+            )  # fmt: skip
+            assert proc.stdout is not None
+            line = proc.stdout.readline()  # "netem: listening on HOST:PORT -> HOST:PORT"
+            assert line.startswith("netem: listening on "), line
+            remote[i] = int(line.split()[3].rsplit(":", 1)[1])
+            self.netem_procs[i] = proc
         self.watch: socket.socket | None = None
         gcs_args = ["--no-gcs-link"]
         if watch_sitl_gcs:
@@ -103,8 +124,8 @@ class PairRig:
         self.watch_codec = loader.new_codec(0, 0)
         self.sitl = subprocess.Popen(
             [sys.executable, "-m", "sitl_models.cli", "--api-remote-ports", f"{remote[0]},{remote[1]}",
-             "--api-bind-ports", "0,0", "--lockstep", "--speed", "0", "--seed", "3", "--duration", "3600",
-             *gcs_args, *sitl_args],
+             "--api-bind-ports", "0,0", *(("--speed", "1") if realtime else ("--lockstep", "--speed", "0")),
+             "--seed", "3", "--duration", "3600", *gcs_args, *sitl_args],
             cwd=ROOT, stdout=self._log("sitl.out"), stderr=self._log("sitl.err"), start_new_session=True,
         )  # fmt: skip
         self.last: dict[tuple[int, str], Any] = {}
@@ -132,7 +153,7 @@ class PairRig:
         gcs = f"udpout:127.0.0.1:{self.gcs_target_port}"
         self.companion = subprocess.Popen(
             [sys.executable, "-m", "shapeshifter.cli", "companion", "--cobot0", f"udpin:127.0.0.1:{p0}",
-             "--cobot1", f"udpin:127.0.0.1:{p1}", "--gcs", gcs, "--lockstep",
+             "--cobot1", f"udpin:127.0.0.1:{p1}", "--gcs", gcs, *(() if self.realtime else ("--lockstep",)),
              "--stats", str(self.tmp / f"companion_stats_{run}.json"), *self.companion_args],
             cwd=ROOT, stdout=subprocess.DEVNULL, stderr=self._log(f"companion_{run}.err"),
             start_new_session=True,
@@ -162,6 +183,11 @@ class PairRig:
                 p.wait(5)
         for proxy in [*self.proxies.values(), *([self.gcs_proxy] if self.gcs_proxy else [])]:
             proxy.stop()
+        for i, proc in self.netem_procs.items():
+            proc.send_signal(signal.SIGTERM)
+            out, _ = proc.communicate(timeout=15)
+            lines = [x for x in out.splitlines() if x.startswith("{")]
+            self.netem_stopped[i] = json.loads(lines[-1]) if lines else None
         self.gcs.close()
         if self.watch is not None:
             self.watch.close()

@@ -5,8 +5,10 @@ subprocesses; ``NetemProxy`` on both Cobot links, with no impairment, as a tap: 
 sent is decoded from the proxy's trace, so the vehicles' own reports are read even while the
 companion is dead. Promised, and checked on vehicle time:
 
-* both Cobots' rotors stop on the vehicle's own motor-command timeout (SIM_MOTOR_TO): each says
-  "Motor command timeout" and its ACTUATOR_OUTPUT_STATUS falls below 1 rad/s on every rotor;
+* each vehicle's own motor-command timeout (SIM_MOTOR_TO) fires: each says "Motor command
+  timeout ... docked: braking the roll with own rotors", brakes the pair to rest (its dock brake,
+  ``tests/e2e/test_fault_brake.py`` measures the stop) and then, at rest on flat ground, stops its
+  rotors: its ACTUATOR_OUTPUT_STATUS falls below 1 rad/s on every rotor;
 * a companion started again on the same ports, the SITL untouched, learns the pair's real
   configuration from the vehicles: DOCKED ("found docked"), with the same top and base, never
   DOCKING or UNDOCKING, the Cobots docked throughout;
@@ -76,7 +78,8 @@ def test_a_killed_companion_stops_the_rotors_and_a_new_one_adopts_the_pair_and_r
         rolled_before = rig.last[(COMPANION, "SHAPESHIFTER_CONFIGURATION")].rolled_distance
         assert rig.config() == PairConfig.ROLLING
 
-        # SIGKILL the companion mid-roll; each vehicle stops its rotors on its own timeout.
+        # SIGKILL the companion mid-roll; each vehicle brakes the pair on its own timeout, then
+        # stops its rotors at rest.
         killed_at = rig.proxies[0].now_s()
         rig.start_tap(killed_at - 1.0)
         rig.kill_companion()
@@ -91,9 +94,10 @@ def test_a_killed_companion_stops_the_rotors_and_a_new_one_adopts_the_pair_and_r
             assert t_still is not None
             figures.append((t_timeout - t_kill, t_still - t_kill))
             assert 0.0 < t_timeout - t_kill <= 0.2, (index, t_kill, t_timeout)  # SIM_MOTOR_TO 0.1 s
-            assert t_still - t_timeout <= 0.5, (index, t_timeout, t_still)  # spin-down, sampled at 10 Hz
+            # the brake from 1.5 rad/s at 2 rad/s^2, the 0.5 s rest, sampled at 10 Hz
+            assert t_still - t_timeout <= 3.0, (index, t_timeout, t_still)
         said = ", ".join(f"{a:.3f} s, {b:.3f} s" for a, b in figures)
-        print(f"kill: motor-command timeout, rotors < 1 rad/s after (Cobot 1, Cobot 2): {said}")
+        print(f"kill: motor-command timeout, rotors < 1 rad/s after braking (Cobot 1, Cobot 2): {said}")
 
         # A new companion on the same ports (the SITL untouched) adopts the docked pair.
         sitl_pid = rig.sitl.pid

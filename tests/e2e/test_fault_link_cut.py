@@ -4,10 +4,14 @@ The real SITL (lockstep) and companion as subprocesses; ``NetemProxy`` between t
 (the base, index 1) API link and the companion. The pair rolls; the link is cut both ways for 3 s
 of the proxy's clock. Promised, and checked on vehicle time:
 
-* zero torque (SHAPESHIFTER_MOTOR_COMMAND with ZERO_TORQUE, zero speeds, to both Cobots) within
-  0.3 s of vehicle time of the cut. The cut's vehicle time is the newest HIGHRES_IMU that crossed
-  the proxy before it (decoded from the proxy's own trace); the zero torque's is the time stamp of
-  the first such command (the companion copies every command to the GCS, ``--motor-echo-hz 250``);
+* the safety stop within 0.3 s of vehicle time of the cut: the companion brakes the pair to rest
+  on the rate ramp with its PI on Cobot 1's IMU (the one still there), and Cobot 2, which hears
+  nothing, brakes with its own rotors on its motor-command timeout; then zero torque
+  (SHAPESHIFTER_MOTOR_COMMAND with ZERO_TORQUE, zero speeds, to both Cobots) once at rest. The
+  cut's vehicle time is the newest HIGHRES_IMU that crossed the proxy before it (decoded from the
+  proxy's own trace); the brake's is when its STATUSTEXT was heard; the zero torque's is the time
+  stamp of the first such command (the companion copies every command to the GCS,
+  ``--motor-echo-hz 250``); the pair stops within 0.35 m of where it was at the cut;
 * after the cut the pair stays DOCKED, docked, with zero torque, and refuses a moving setpoint
   stream with the reason, until the operator asks to roll (ROLL_DISTANCE); then it rolls again.
 """
@@ -70,21 +74,26 @@ def test_a_cobot_link_cut_mid_roll_stops_the_pair_until_the_operator_asks(tmp_pa
         proxy = rig.proxies[1]
         texts_before = len(rig.texts)
         cut_at = proxy.now_s()
+        xs, ys = rig.axis_xy()
         proxy.cut(CUT_S, "both")
-        rig.wait(lambda: rig.said(COMPANION, "zero torque to both", texts_before), 10, "the safety stop")
+        rig.wait(lambda: rig.said(COMPANION, "braking to rest", texts_before), 10, "the safety stop")
         t_cut = _crossed_imu_time_s(rig, 1, cut_at)
+        t_brake, said = next(
+            (t, x) for s, x, t in rig.texts[texts_before:] if s == COMPANION and "braking" in x
+        )
+        reaction_s = t_brake - t_cut
+        assert said.endswith("braking to rest on Cobot 1's IMU")
+        rig.wait(lambda: rig.config() == PairConfig.DOCKED, 5, "DOCKED after the stop")
+        rig.wait(lambda: rig.said(COMPANION, "zero torque to both", texts_before), 10, "at rest: zero torque")
         zero = [e for e in echoes if e[2] & ZERO_TORQUE]
         assert zero, "no zero-torque motor command copied to the GCS"
         t_zero = zero[0][0]
         assert {e[1] for e in zero if e[0] <= t_zero + 0.05} == {1, 2}  # to both Cobots
         assert all(e[3] == 0.0 for e in zero)
-        reaction_s = t_zero - t_cut
-        said = [t for s, t, _ in rig.texts[texts_before:] if s == COMPANION and "zero torque" in t]
-        print(f"cut: zero torque {reaction_s:.3f} s of vehicle time after the cut; {said[0]!r}")
-        assert 0.0 < reaction_s <= 0.3, (t_cut, t_zero, said)
-        rig.wait(lambda: rig.config() == PairConfig.DOCKED, 5, "DOCKED after the stop")
+        print(f"cut: braking {reaction_s:.3f} s of vehicle time after the cut, zero torque at rest "
+              f"{t_zero - t_cut:.3f} s after it; {said!r}")  # fmt: skip
+        assert 0.0 < reaction_s <= 0.3, (t_cut, t_brake, said)
         t_stop = rig.t_vehicle_s
-        xs, ys = rig.axis_xy()
 
         # The cut ends (on the proxy's clock); the links come back, the pair stays stopped.
         rig.wait(lambda: proxy.now_s() > cut_at + CUT_S, 1e6, "the end of the cut", wall_s=120)
@@ -93,13 +102,16 @@ def test_a_cobot_link_cut_mid_roll_stops_the_pair_until_the_operator_asks(tmp_pa
         c = proxy.counters
         assert c[Direction.UP].cut > 0
         assert c[Direction.DOWN].cut > 0
-        # The coast on zero torque, to rest (a measured figure; braking is the rolling loop's).
+        # Where it stopped (braked by the companion on Cobot 1 and by Cobot 2 on its own).
         rig.wait(lambda: abs(omega[-1][1]) < 0.02, 120, "the pair at rest")
         t_rest = rig.t_vehicle_s
         rig.pump(0.3)
         xr, yr = rig.axis_xy()
-        coast_m = math.hypot(xr - xs, yr - ys)
-        print(f"cut: coasted {coast_m:.2f} m in {t_rest - t_stop:.1f} s of vehicle time on zero torque")
+        stop_m = math.hypot(xr - xs, yr - ys)
+        print(
+            f"cut: stopped {stop_m:.2f} m from where it was at the cut, at rest {t_rest - t_stop:.1f} s later"
+        )
+        assert stop_m < 0.35
         # A moving setpoint stream (as a GCS whose operator did not ask again) is refused.
         texts_refused = len(rig.texts)
         t_stream = rig.t_vehicle_s

@@ -61,7 +61,10 @@ def finish(r: Arr, k: Arr, S: Arr, i: int, dt_s: float, reset: bool) -> int:
 
 @jit
 def needs_python(r: Arr, k: Arr) -> bool:
-    """Vehicle.control's own events: rotors to hand back on disarming, a motor-command timeout."""
+    """Vehicle.control's own events: rotors to hand back on disarming, a motor-command timeout,
+    the dock brake running (its law is Python's)."""
+    if r[L.M_BRAKE] != 0.0:
+        return True
     active = r[L.M_ACTIVE] != 0.0
     if active and r[L.C_ARMED] == 0.0:
         return True

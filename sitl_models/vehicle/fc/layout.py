@@ -89,7 +89,8 @@ M_N = 120  # (4) rad/s
 # --- what the tick did ----------------------------------------------------------------------------
 T_PYTHON = 124  # 1.0: this tick needs the Python commander (an event); nothing else was changed
 C_HOME = 125  # (3) the commander's home, NED m (HOME_POSITION, GLOBAL_POSITION_INT.relative_alt)
-NV = 128
+M_BRAKE = 128  # 1.0: the dock brake drives the rotors (fc/dock_brake.py): its tick runs in Python
+NV = 129
 
 # --- modes (the order of px4_modes.FlightMode), setpoint kinds, RTL phases, take-off phases -------
 MODE_HOLD = 0
