@@ -3,6 +3,7 @@
 
     python3 dev.py demo    # create .venv, install, run the full simulated Titan mission
     python3 dev.py test    # create .venv, install, run ruff, mypy, the dialect check and pytest
+                           # (pytest on 2 workers; `python3 dev.py test -n 0` runs it serially)
     python3 dev.py setup   # only create .venv and install
     python3 dev.py run ARGS...   # run `shapeshifter ARGS...` inside .venv
 
@@ -48,12 +49,20 @@ def _typed_dirs() -> list[str]:
     return [d for d in dirs if any((ROOT / d).rglob("*.py"))]
 
 
+def _parallel(extra: list[str]) -> list[str]:
+    """pytest-xdist on two workers, one test file each at a time (module fixtures run once), unless
+    the caller chose (-n / -p no:xdist). Every test takes free ports, so files run side by side."""
+    if any(a == "-n" or a.startswith(("-n", "--numprocesses")) or a == "no:xdist" for a in extra):
+        return []
+    return ["-n", "2", "--dist", "loadfile"]
+
+
 def test(extra: list[str]) -> int:
     steps: list[tuple[str, list[str | Path]]] = [
         ("ruff", [BIN / "ruff", "check", "."]),
         ("mypy", [BIN / "mypy", *_typed_dirs()]),
         ("dialect", [PY, "-m", "mavlink_dialect.generate", "--check"]),
-        ("pytest", [PY, "-m", "pytest", "-q", "-p", "no:cacheprovider", *extra]),
+        ("pytest", [PY, "-m", "pytest", "-q", "-p", "no:cacheprovider", *_parallel(extra), *extra]),
     ]
     for name, cmd in steps:
         rc = _sh(*cmd, check=False)

@@ -35,6 +35,8 @@ class LockstepClient:
         self.peer: list[tuple[str, int] | None] = [None] * n
         self.requests: list[list[int]] = [[] for _ in range(n)]
         self.telemetry: list[list[tuple[str, tuple[float, ...]]]] = [[] for _ in range(n)]
+        self.datagrams: list[list[list[Any]]] = [[] for _ in range(n)]  # the frames of each one
+        self.sent = [0] * n
         self.answer = True
 
     @property
@@ -46,6 +48,7 @@ class LockstepClient:
         assert peer is not None
         self.socks[i].sendto(msg.pack(self.mav[i]), peer)
         self.mav[i].seq = (self.mav[i].seq + 1) % 256
+        self.sent[i] += 1
 
     def pump(
         self, seconds: float, on_request: Callable[[int, int], None] | None = None, until: int | None = None
@@ -64,7 +67,9 @@ class LockstepClient:
                     except BlockingIOError:
                         break
                     self.peer[i] = addr
-                    for m in self.mav[i].parse_buffer(data) or []:
+                    frames = self.mav[i].parse_buffer(data) or []
+                    self.datagrams[i].append(frames)
+                    for m in frames:
                         self._on(i, m, on_request)
 
     def _on(self, i: int, m: Any, on_request: Callable[[int, int], None] | None) -> None:
@@ -160,6 +165,30 @@ def _deterministic_run(seed: int) -> list[tuple[str, tuple[float, ...]]]:
     # it took off (after PX4's spool-up, COM_SPOOLUP_TIME 1 s from arming, and the thrust ramp)
     assert any(k == "LOCAL_POSITION_NED" and v[3] < -1.0 for k, v in out)
     return out
+
+
+def test_lockstep_costs_one_round_trip_per_tick() -> None:
+    """Each tick's telemetry and its TIMESYNC request leave an API link in one datagram (the request
+    last, after everything the client must handle first); the client answers with one."""
+    client = LockstepClient(2)
+    sitl = _sitl(client, "--seed", "3")
+    try:
+        sitl.start()
+        client.pump(30.0, until=300 * TICK_NS)
+    finally:
+        sitl.stop()
+        client.close()
+    for i in range(2):
+        dgs = client.datagrams[i]
+        first = next(k for k, frames in enumerate(dgs) if any(m.get_type() == "TIMESYNC" for m in frames))
+        stamps = []
+        for frames in dgs[first:]:  # from the first tick on, every datagram is a tick's
+            requests = [m for m in frames if m.get_type() == "TIMESYNC" and m.tc1 == 0]
+            assert len(requests) == 1
+            assert frames[-1] is requests[0]
+            stamps.append(requests[0].ts1)
+        assert len(stamps) >= 300
+        assert len(stamps) - len(set(stamps)) <= 3  # repeats: resends while waiting over 0.2 s
 
 
 @pytest.mark.slow
