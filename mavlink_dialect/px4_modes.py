@@ -50,6 +50,21 @@ MODES: dict[str, tuple[int, int]] = {
 MODES.update({f"AUTO.{name}": (MAIN_AUTO, sub) for sub, name in _AUTO_SUB_NAMES.items()})
 
 
+# What operators type besides PX4's names: MAVProxy's PX4 mode list (LOITER, MISSION, RTL, LAND,
+# TAKEOFF) and QGroundControl's labels (Hold, Return, Position, Altitude); any case.
+ALIASES: dict[str, str] = {
+    "LOITER": "AUTO.LOITER",
+    "HOLD": "AUTO.LOITER",
+    "MISSION": "AUTO.MISSION",
+    "RTL": "AUTO.RTL",
+    "RETURN": "AUTO.RTL",
+    "LAND": "AUTO.LAND",
+    "TAKEOFF": "AUTO.TAKEOFF",
+    "POSITION": "POSCTL",
+    "ALTITUDE": "ALTCTL",
+}
+
+
 def custom_mode(main_mode: int, sub_mode: int = 0) -> int:
     """HEARTBEAT ``custom_mode`` of a PX4 (main, sub) mode."""
     return (main_mode & 0xFF) << 16 | (sub_mode & 0xFF) << 24
@@ -71,8 +86,11 @@ def mode_name(custom: int) -> str:
 
 
 def parse_mode(name: str) -> tuple[int, int]:
-    """(main, sub) for a mode name (case-insensitive); ValueError lists the known names."""
+    """(main, sub) for a mode name or alias (case-insensitive: ``loiter``, ``hold``, ``rtl``);
+    ValueError lists the known names."""
     key = name.strip().upper()
+    key = ALIASES.get(key, key)
     if key in MODES:
         return MODES[key]
-    raise ValueError(f"unknown PX4 mode {name!r}; known: {', '.join(sorted(MODES))}")
+    aliases = ", ".join(a.lower() for a in ALIASES)
+    raise ValueError(f"unknown PX4 mode {name!r}; known: {', '.join(sorted(MODES))} (or {aliases})")

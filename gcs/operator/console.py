@@ -1,22 +1,30 @@
 """The interactive prompt (``cmd`` with readline completion): every operator command, plus
-``status``, ``wait CONDITION [timeout_s]``, ``mission FILE``, ``events on|off`` and ``quit``.
+``status [N]``, ``wait CONDITION [timeout_s]``, ``mission FILE``, ``events on|off`` and ``quit``.
 
 Arguments are positional or ``name=value`` (``takeoff 1 alt_m=5``); each command prints its ack or
-its refusal with the reason. Events (mode changes, acks, failsafes, texts) print as they arrive.
+its refusal with the reason. Events (mode changes, acks, failsafes, texts, alarms) print as they
+arrive. Ctrl-C cancels the command or wait that runs and stops every setpoint stream; it never
+closes the console (``quit`` or Ctrl-D does, and asks first while a Cobot is armed). The history
+is kept in ``~/.shapeshifter_gcs_history`` (``$SHAPESHIFTER_GCS_HISTORY``).
 """
 
 from __future__ import annotations
 
 import cmd
+import contextlib
 import math
+import os
 import shlex
-import sys
+import signal
+import threading
+from pathlib import Path
 from typing import IO, Any
 
 from gcs.fleet.events import Event
 from gcs.fleet.names import config_name
 from gcs.session.session import GcsSession
 from mavlink_dialect import px4_modes
+from shapeshifter.stop_signals import Stopped
 
 from .commands import COMMANDS, OperatorCommand
 from .conditions import FUNCTIONS, ConditionError, Context, parse_condition
@@ -34,6 +42,46 @@ def split_args(line: str) -> tuple[list[str], dict[str, str]]:
         else:
             args.append(tok)
     return args, kwargs
+
+
+HISTORY_ENV = "SHAPESHIFTER_GCS_HISTORY"
+HISTORY_LINES = 1000
+
+
+def history_path() -> Path:
+    return Path(os.environ.get(HISTORY_ENV) or Path.home() / ".shapeshifter_gcs_history")
+
+
+def cobot_lines(session: GcsSession, sysid: int) -> list[str]:
+    """``status N``: one Cobot in detail (landed state, voltage, heartbeat age, docking)."""
+    from gcs.fleet.names import landed_name
+    from gcs.recording.tlog import wall_time_us
+
+    with session.locked():
+        f = session.fleet
+        t = f.cobots.get(sysid)
+        if t is None:
+            heard = ", ".join(str(k) for k in sorted(f.cobots)) or "none yet"
+            return [f"status: no Cobot {sysid} heard (heard: {heard})"]
+        age = wall_time_us() * 1e-6 - t.last_heartbeat_wall_s if t.heartbeats else math.nan
+        d = t.dock
+        dock = "docked" if d.docked else "PEMs " + "/".join("on" if e else "off" for e in d.pem_engaged)
+        dock += f" to Cobot {d.partner_sysid}" if d.partner_sysid else ""
+        dock += ", docking pose" if d.dock_pose else ""
+        comp = f.companion
+        phase = config_name(comp.configuration) if comp is not None else "no companion"
+        stats = f.links.get((sysid, 1))
+        lost = f"{stats.lost} lost of {stats.received + stats.lost}" if stats is not None else "n/a"
+        alarms = f.alarms.standing(sysid)
+        return [
+            f"Cobot {sysid}: {t.mode}, {'ARMED' if t.armed else 'disarmed'}, "
+            f"{landed_name(t.landed_state).lower().replace('_', ' ')}, alt {t.altitude_m:.2f} m, "
+            f"|v| {t.speed_m_s:.2f} m/s",
+            f"  battery {t.battery_remaining_pct:.0f} % {t.battery_voltage_V:.2f} V, power {t.power_W:.1f} W",
+            f"  heartbeat {age:.1f} s ago, packets {lost}",
+            f"  dock: {dock}; pair: {phase}",
+            *(f"  ALARM {a}" for a in alarms),
+        ]
 
 
 def status_lines(session: GcsSession) -> list[str]:
@@ -78,12 +126,66 @@ class Console(cmd.Cmd):
             self.use_rawinput = False
         self.session = session
         self.show_events = True
+        self._out_lock = threading.Lock()
         session.on_event.append(self._event)
 
     def _event(self, ev: Event) -> None:
-        if self.show_events:
-            self.stdout.write(f"\n  {ev.line()}\n")
+        """An event from the I/O thread: printed above the prompt, which is then drawn again with
+        what was typed so far (readline's line buffer)."""
+        if not self.show_events:
+            return
+        typed = ""
+        if self.use_rawinput:
+            with contextlib.suppress(ImportError):
+                import readline
+
+                typed = readline.get_line_buffer()
+        with self._out_lock:
+            self.stdout.write(f"\r\x1b[K  {ev.line()}\n" if self.use_rawinput else f"\n  {ev.line()}\n")
+            if self.use_rawinput:
+                self.stdout.write(self.prompt + typed)
             self.stdout.flush()
+
+    # -- the loop: Ctrl-C cancels, never leaves ----------------------------------------------
+
+    def cmdloop(self, intro: Any = None) -> None:
+        first = True
+        while True:
+            try:
+                super().cmdloop(intro if first else "")
+                return
+            except Stopped:
+                raise  # SIGTERM/SIGHUP: the program stops
+            except KeyboardInterrupt:
+                first = False
+                self.interrupted()
+
+    def interrupted(self) -> None:
+        """Ctrl-C: the command or wait that ran is given up and every setpoint stream stopped."""
+        stopped = [k for k in self.session.streams() if self.session.stop_stream(k)]
+        what = f"; setpoint streams stopped: {', '.join(stopped)}" if stopped else ""
+        self.stdout.write(f"\ninterrupted{what} (quit or Ctrl-D leaves)\n")
+
+    def preloop(self) -> None:
+        if not self.use_rawinput:
+            return
+        with contextlib.suppress(ImportError, OSError):
+            import readline
+
+            readline.set_history_length(HISTORY_LINES)
+            path = history_path()
+            if path.is_file():
+                readline.read_history_file(str(path))
+
+    def postcmd(self, stop: bool, line: str) -> bool:
+        if self.use_rawinput and line.strip() and line != "EOF":
+            with contextlib.suppress(ImportError, OSError):
+                import readline
+
+                path = history_path()
+                readline.set_history_length(HISTORY_LINES)
+                readline.write_history_file(str(path))
+        return stop
 
     def emptyline(self) -> bool:
         return False
@@ -117,10 +219,19 @@ class Console(cmd.Cmd):
 
     # -- console-only commands -------------------------------------------------------------
 
-    def do_status(self, _line: str) -> bool:
-        """status: each Cobot's mode, position, battery; the companion's configuration; link counters."""
-        for line in status_lines(self.session):
-            self.stdout.write(line + "\n")
+    def do_status(self, line: str) -> bool:
+        """status [N]: each Cobot's mode, position, battery; the companion's configuration; link
+        counters. status N: Cobot N in detail (landed state, voltage, heartbeat age, docking)."""
+        arg = line.strip()
+        if arg:
+            try:
+                lines = cobot_lines(self.session, int(arg))
+            except ValueError:
+                lines = [f"status: a Cobot's sysid, got {arg!r}"]
+        else:
+            lines = status_lines(self.session)
+        for text in lines:
+            self.stdout.write(text + "\n")
         return False
 
     def do_wait(self, line: str) -> bool:
@@ -163,15 +274,34 @@ class Console(cmd.Cmd):
         self.show_events = line.strip().lower() != "off"
         return False
 
-    def do_quit(self, _line: str) -> bool:
-        """quit: close the GCS (flushes the .tlog and .rrd)."""
-        return True
+    def do_quit(self, line: str) -> bool:
+        """quit [force]: close the GCS (flushes the .tlog and .rrd); asks first while a Cobot is armed."""
+        with self.session.locked():
+            armed = [s for s, t in sorted(self.session.fleet.cobots.items()) if t.armed]
+        if not armed or line.strip() == "force":
+            return True
+        who = ", ".join(f"Cobot {s}" for s in armed)
+        self.stdout.write(f"{who} {'is' if len(armed) == 1 else 'are'} armed; leave the GCS anyway? [y/N] ")
+        self.stdout.flush()
+        try:
+            answer = input() if self.use_rawinput else self.stdin.readline()
+        except (EOFError, KeyboardInterrupt):
+            answer = ""
+        if self.use_rawinput and answer:  # the answer is not a command: keep it out of the history
+            with contextlib.suppress(ImportError, ValueError):
+                import readline
+
+                readline.remove_history_item(readline.get_current_history_length() - 1)
+        if answer.strip().lower() in ("y", "yes"):
+            return True
+        self.stdout.write("staying\n")
+        return False
 
     do_exit = do_quit
 
     def do_EOF(self, _line: str) -> bool:
         self.stdout.write("\n")
-        return True
+        return self.do_quit("")
 
 
 def _install_operator_commands() -> None:
@@ -195,8 +325,13 @@ _install_operator_commands()
 
 
 def run_console(session: GcsSession, stdin: Any = None) -> None:
+    """The console on this terminal. While it runs, Ctrl-C (SIGINT) raises KeyboardInterrupt each
+    time (the console cancels the running command); the program's own handler is put back after."""
     console = Console(session, stdin=stdin)
+    main = threading.current_thread() is threading.main_thread()
+    old = signal.signal(signal.SIGINT, signal.default_int_handler) if main else None
     try:
         console.cmdloop()
-    except KeyboardInterrupt:
-        sys.stdout.write("\n")
+    finally:
+        if main and old is not None:
+            signal.signal(signal.SIGINT, old)

@@ -143,6 +143,11 @@ def execute(
             parts=parts,
         )
     assert targets is not None
+    with session.locked():
+        known = sorted(session.fleet.cobots)
+    if targets[0] not in known:  # nothing would answer: refuse now instead of 4 sends and NO_ACK
+        heard = ", ".join(str(k) for k in known) or "none yet"
+        return refused(name, f"{targets[0]}/1", f"no Cobot {targets[0]} heard (heard: {heard})")
     return cmd.run(session, targets[0], **values)
 
 

@@ -52,7 +52,7 @@ def test_console_on_a_pipe(tmp_path: Path) -> None:
         "takeoff <sysid|all> [alt_m=nan]",  # help takeoff: usage and summary
         "dist(s, n, e[, d])",  # help conditions
         "nothing heard yet",  # status
-        "arm -> 1/1: REFUSED_LOCALLY (no system heard yet: nothing to send to)",
+        "arm -> 1/1: REFUSED_LOCALLY (no Cobot 1 heard (heard: none yet))",
         "goto: missing east_m",
         "roll -> companion: REFUSED_LOCALLY (no companion heard",
         "wait: TIMED OUT: heard(1)",
