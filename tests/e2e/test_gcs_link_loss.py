@@ -3,8 +3,10 @@
 The real SITL (lockstep) and companion as subprocesses, the GCS session in this process, and
 ``NetemProxy`` on Cobot 1's link dropping 3 % of what the SITL sends to the companion (only that
 way: the companion's TIMESYNC answers go back untouched, so lockstep keeps its pace). Every frame
-on that link is Cobot 1's (sysid 1, compid 1), one a datagram, so the proxy's ``dropped`` is
-exactly what Cobot 1 lost on its way to the GCS.
+on that link is Cobot 1's (sysid 1, compid 1); the SITL packs a tick's frames into one datagram,
+so a dropped datagram loses ~3 frames, and the truth in frames is the companion's own count of the
+gaps in Cobot 1's sequence on that direct link (its stats file), which the GCS, one router further,
+must match.
 
 Before the fix the GCS counted every gap in Cobot 1's sequence: the 3 % plus the ~250 TIMESYNCs a
 second the companion answers itself in lockstep (and keeps), ~40 % of what Cobot 1 sends. Now the
@@ -93,14 +95,16 @@ def test_lost_packets_match_the_injected_loss(tmp_path: Path) -> None:
         proxy.stop()
         session.close()
     lost, gaps, dropped, withheld = lost1 - lost0, gaps1 - gaps0, dropped1 - dropped0, withheld1 - withheld0
-    print(
-        f"injected {dropped}, GCS lost {lost}, sequence gaps {gaps}, withheld {withheld}, received {received}"
-    )
-    assert dropped > 50, dropped  # enough traffic to tell
-    # Reports come at 2 Hz, so each end of the window may be off by what 0.5 s of loss is.
-    assert abs(lost - dropped) <= 0.1 * dropped + 10, (lost, dropped)
-    assert gaps > lost + 0.5 * withheld  # what the Link tab showed before: mostly TIMESYNC answered
     comp_stats = json.loads(stats_file.read_text())
     link0 = comp_stats["controller"]["links"][0]
     assert link0["sysid"] == 1
-    assert abs(link0["lost"] - proxy.counters[Direction.UP].dropped) <= 5  # the companion's own count
+    print(
+        f"injected {dropped} datagrams; frames lost: GCS {lost1} in all ({lost} in the window), companion "
+        f"{link0['lost']}; sequence gaps {gaps}, withheld {withheld}, received {received} in the window"
+    )
+    assert dropped > 50, dropped  # enough traffic to tell
+    assert dropped <= lost <= 4 * dropped  # a datagram holds a tick's few frames
+    # The companion counts from its start until it stops, the GCS from its first report (2 Hz) to
+    # the last reading: each end may differ by what ~0.5 s of loss is.
+    assert abs(lost1 - link0["lost"]) <= 0.1 * link0["lost"] + 20, (lost1, link0["lost"])
+    assert gaps > lost + 0.5 * withheld  # what the Link tab showed before: mostly TIMESYNC answered
