@@ -353,12 +353,13 @@ def test_demo_recording_reads_back_with_rrd_reader(finished: DemoRun) -> None:
 @pytest.mark.slow
 @pytest.mark.sitl
 @pytest.mark.timeout(300)
-def test_demo_recording_is_five_times_lighter_than_flushed_every_0_1_s(
+def test_demo_recording_is_cut_in_large_chunks_with_the_live_series(
     finished: DemoRun, tmp_path: Path
 ) -> None:
     """The demo records without a viewer: large chunks (``gcs.viz.batching.FILE``). Its tlog
     replayed with the live viewer's 0.1 s flushes (how every recording was cut before) gives the
-    same series in a file at least 5 times heavier and ~50 times as many chunks."""
+    same series. How much heavier that replay is depends on the mission's wall time (its flushes
+    are 0.1 s of wall time; a faster SITL gives fewer): printed here, not asserted."""
     rrd = finished.out / "mission.rrd"
     lean = chunk_stats(rrd)
     assert lean.blueprints == 1
@@ -377,8 +378,6 @@ def test_demo_recording_is_five_times_lighter_than_flushed_every_0_1_s(
         f"({lean.rows_per_chunk:.0f} rows each); flushed every 0.1 s: "
         f"{heavy_rrd.stat().st_size / 1e6:.1f} MB in {heavy.total_chunks} chunks ({ratio:.1f}x)"
     )
-    assert ratio >= 5.0
-    assert heavy.total_chunks > 20 * lean.total_chunks
     mine, theirs = read_recording(rrd), read_recording(heavy_rrd)
     series = {e for e in mine.temporal if not e.startswith(_LIVE_ONLY)}
     assert series == {e for e in theirs.temporal if not e.startswith(_LIVE_ONLY)}
