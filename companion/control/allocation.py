@@ -130,6 +130,20 @@ def split_to_rotors(alloc: PairAllocation, f_pair_N: Vec4) -> tuple[Vec4, Vec4]:
     return (top[0], top[1], top[2], top[3]), (base[0], base[1], base[2], base[3])
 
 
+def torque_from_speeds(alloc: PairAllocation, n_top_px4_rad_s: Vec4, n_base_px4_rad_s: Vec4) -> Vec3:
+    """The torque in P that the eight rotor speeds make (the allocation's inverse, M f).
+
+    Pair force k is k_t (n_top^2 - n_base^2) of its two rotors (the top's pushes +z_P, the base's
+    -z_P), whichever of them turns; this is what the ground estimate reads the torque from."""
+    kt = alloc.k_t_N_s2_rad2
+    f = tuple(
+        kt * (n_top_px4_rad_s[PAIR_TO_TOP_PX4[k]] ** 2 - n_base_px4_rad_s[PAIR_TO_BASE_PX4[k]] ** 2)
+        for k in range(4)
+    )
+    _, tau = wrench_from_pair_forces(alloc, (f[0], f[1], f[2], f[3]))
+    return tau
+
+
 def allocate(alloc: PairAllocation, tau_P_Nm: Vec3) -> RotorCommand:
     """The paper's allocation with f_cmd = 0 and direction-keeping saturation."""
     f = pair_forces(alloc, tau_P_Nm)
