@@ -53,10 +53,14 @@ class Fleet:
 
     def publish(self) -> None:
         """Every vehicle's ``publish``, the hot messages of all links in one compiled call; the
-        frames stay queued on the links (``flush``)."""
-        self.tel.pack(self.links, self.V, self.K, self.world.S, self._lj, self.world.t_s)
+        frames stay queued on the links (``flush``). A vehicle's other streams are looked at only
+        on the ticks where one may be due."""
+        t = self.world.t_s
+        self.tel.pack(self.links, self.V, self.K, self.world.S, self._lj, t)
+        self.tel.queue(self.links)
         for v in self.vehicles:
-            v.publish(flush=False, hot_packed=True)
+            if t + 1e-9 >= v.cold_due_at():
+                v.publish_cold(t)
 
     def flush(self) -> None:
         for lk in self.links:

@@ -385,14 +385,26 @@ class Vehicle:
     def max_thrust(self) -> float:
         return self.max_thrust_N
 
-    def publish(self, flush: bool = True, hot_packed: bool = False) -> None:
-        """Send the streams due now on each link: the hot ones packed compiled (``jit_telemetry``;
-        ``hot_packed``: the fleet did that already), the others from ``BUILDERS``, all of a link in
-        one datagram (``flush=False``: queued, the loop flushes after adding its own)."""
+    def publish(self) -> None:
+        """Send the streams due now on each link, all of a link in one datagram: the hot ones
+        packed compiled (``jit_telemetry``), the others from ``BUILDERS`` (``Fleet.publish`` does
+        the same for every vehicle of a loop)."""
         t = self.world.t_s
         tel = self._tel
-        if not hot_packed:
-            tel.pack(self.links, self._V, self._K, self.world.S, self._LJ, t)
+        tel.pack(self.links, self._V, self._K, self.world.S, self._LJ, t)
+        tel.queue(self.links)
+        self.publish_cold(t)
+        for lk in self.links:
+            lk.flush()
+
+    def cold_due_at(self) -> float:
+        """The vehicle time from which a stream that is not hot may be due (or HOME on change)."""
+        if self.commander.home_changed:
+            return -math.inf
+        return min(table.soonest for _, table in self._tables)
+
+    def publish_cold(self, t: float) -> None:
+        """Queue the streams due now that ``jit_telemetry`` does not pack, after the hot ones."""
         due = [table.due_cold(t) for _, table in self._tables]
         if self.commander.home_changed:
             self.commander.home_changed = False
@@ -401,19 +413,14 @@ class Vehicle:
                     ids.append(_HOME)
         snap: Snapshot | None = None
         built: dict[int, tuple[Any, ...]] = {}
-        for i, (lk, _) in enumerate(self._tables):
-            nf = int(tel.NF[i])
-            if nf:
-                lk.queue(tel.OUT[i, : tel.NB[i]].tobytes(), nf)
-            for mid in due[i]:
+        for (lk, _), ids in zip(self._tables, due, strict=True):
+            for mid in ids:
                 vals = built.get(mid)
                 if vals is None:
                     if snap is None:
                         snap = Snapshot(self, self.row.tolist(), with_ranges=any(_ENERGY in d for d in due))
                     vals = built[mid] = BUILDERS[mid](snap)
                 lk.queue_values(mid, vals)
-            if flush:
-                lk.flush()
 
     def send_message_now(self, link: UdpMavLink, msg_id: int) -> bool:
         """One message on request (MAV_CMD_REQUEST_MESSAGE); False if it cannot be built."""

@@ -242,6 +242,16 @@ class Telemetry:
         for i, lk in enumerate(links):
             lk.attach_seq(self.SEQ[i : i + 1])
 
+    def queue(self, links: Sequence[Any]) -> None:
+        """Queue each link's packed frames (``UdpMavLink.queue``; they leave with its ``flush``)."""
+        counts = self.NF.tolist()
+        if not any(counts):
+            return
+        sizes = self.NB.tolist()
+        for i, lk in enumerate(links):
+            if counts[i]:
+                lk.queue(self.OUT[i, : sizes[i]].tobytes(), counts[i])
+
     def pack(self, links: Sequence[Any], V: Arr, K: Arr, S: Arr, LJ: IArr, t_s: float) -> None:
         """``pack_hot`` for these (attached) links. A link with nowhere to send counts its frames as
         not sent and keeps its sequence number."""

@@ -96,6 +96,11 @@ class StreamTable:
         self.nx[c] = t_s + iv if nxt <= t_s else nxt
         return True
 
+    @property
+    def soonest(self) -> float:
+        """No stream that is not hot is due before this vehicle time (-inf: check)."""
+        return self._soonest
+
     def due_cold(self, t_s: float) -> list[int]:
         """Ids of the streams that are not hot due at vehicle time ``t_s`` (advances them)."""
         if t_s + _EPS < self._soonest:
