@@ -20,6 +20,9 @@ from mavlink_dialect.generated import shapeshifter as mavlink
 
 from .alarms import AlarmMonitor
 from .events import Event, Kind, Level, severity_level
+from .mission_track import MSGIDS as MISSION_MSGIDS
+from .mission_track import OUTGOING_MSGIDS as MISSION_OUTGOING_MSGIDS
+from .mission_track import MissionTracks
 from .names import command_name, config_name, landed_name, result_name
 from .statustext import TextJoiner
 from .track_updates import UPDATES
@@ -67,6 +70,7 @@ class Fleet:
         self.messages_seen = 0
         self._texts = TextJoiner()
         self._last_command_wall: dict[int, float] = {}
+        self.missions = MissionTracks(gcs_sysid)  # plans, progress, the mission protocol's inbox
         self.alarms = AlarmMonitor()  # the GCS's own alarms, checked by check_alarms
         self._next_alarm_check_wall = -math.inf
         self._handlers: dict[int, Callable[[Any, CobotTrack], None]] = {
@@ -94,6 +98,10 @@ class Fleet:
         if sysid == self.gcs_sysid:
             self._outgoing(msg, mid, t_wall_s)
             return None
+        if mid in MISSION_MSGIDS:  # from the vehicle, or from a companion answering in its name
+            for note in self.missions.incoming(msg, mid, sysid, compid, t_wall_s):
+                self._event(*note)
+            return self.cobots.get(sysid)
         comp = self.companion
         if mid == mavlink.MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION:
             self._configuration(msg, sysid, compid, t_wall_s)
@@ -199,6 +207,9 @@ class Fleet:
                 f"sent {command_name(msg.command)}({shown}, x={msg.x}, y={msg.y}, z={msg.z:g}, "
                 f"frame {msg.frame}) to {msg.target_system}/{msg.target_component}",
             )
+        elif mid in MISSION_OUTGOING_MSGIDS:
+            for note in self.missions.outgoing(msg, mid):
+                self._event(*note)
         elif mid == mavlink.MAVLINK_MSG_ID_SHAPESHIFTER_ROLL_SETPOINT:
             self.roll_setpoint_P_rad_s = (msg.body_rate_x, msg.body_rate_y, msg.body_rate_z)
 

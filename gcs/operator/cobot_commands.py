@@ -169,7 +169,7 @@ def velocity(
     )
 
 
-def _set_mode(session: GcsSession, sysid: int, name: str, main: int, sub: int) -> CommandResult:
+def set_mode(session: GcsSession, sysid: int, name: str, main: int, sub: int) -> CommandResult:
     session.stop_stream(f"offboard:{sysid}")
     return session.command_long(
         sysid,
@@ -182,7 +182,7 @@ def _set_mode(session: GcsSession, sysid: int, name: str, main: int, sub: int) -
 
 @register("hold", "stop and hold position (AUTO.LOITER)", True)
 def hold(session: GcsSession, sysid: int) -> CommandResult:
-    return _set_mode(session, sysid, "hold", px4_modes.MAIN_AUTO, px4_modes.SUB_AUTO_LOITER)
+    return set_mode(session, sysid, "hold", px4_modes.MAIN_AUTO, px4_modes.SUB_AUTO_LOITER)
 
 
 @register("mode", "set a PX4 mode by name (POSCTL, AUTO.LOITER, OFFBOARD, ...)", True, Param("name", str))
@@ -191,7 +191,7 @@ def mode(session: GcsSession, sysid: int, name: str) -> CommandResult:
         main, sub = px4_modes.parse_mode(name)
     except ValueError as exc:
         return refused("mode", str(sysid), str(exc))
-    return _set_mode(session, sysid, f"mode {name.upper()}", main, sub)
+    return set_mode(session, sysid, f"mode {name.upper()}", main, sub)
 
 
 @register("land", "land here", True)

@@ -20,12 +20,15 @@ stop      no target: stop rolling (zero-rate setpoints, SET_CONFIGURATION DOCKED
 undock    companion: SET_CONFIGURATION SINGLE_FLIGHT (the companion goes through UNDOCKING)
 pem       MAV_CMD_SHAPESHIFTER_PEM (engage 1 / release 0) to one Cobot
 prepare   MAV_CMD_SHAPESHIFTER_DOCK_PREPARE (1: docking pose, 0: on its feet) to one Cobot
+plan      ``upload FILE [N]``, ``download [N] [FILE]``, ``clear [N]``: a QGroundControl .plan's
+          mission, fence and rally items through the mission protocol (mission_protocol.py)
+mission   ``start [N]``: MAV_CMD_DO_SET_MODE AUTO.MISSION; ``pause [N]``: AUTO.LOITER
 ========  =============================================================================================
 """
 
 from __future__ import annotations
 
-from . import cobot_commands, pair_commands
+from . import cobot_commands, pair_commands, plan_commands
 from .table import COMMANDS, OperatorCommand, Param, UsageError, bind, execute
 
 __all__ = [
@@ -37,4 +40,5 @@ __all__ = [
     "cobot_commands",
     "execute",
     "pair_commands",
+    "plan_commands",
 ]

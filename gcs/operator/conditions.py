@@ -44,6 +44,14 @@ def _dist(ctx: Context, sysid: Any, north: Any, east: Any, down: Any = None) -> 
     return math.sqrt(d2)
 
 
+def _mission_done(ctx: Context, sysid: Any) -> bool:
+    """The last item of the mission the GCS knows Cobot s holds was reached (or MISSION_CURRENT
+    says MISSION_STATE_COMPLETE)."""
+    p = ctx.fleet.missions.get(int(sysid))
+    n = len(p.plans.get(0, ()))
+    return (n > 0 and p.last_reached == n - 1) or p.state == 5  # MISSION_STATE_COMPLETE
+
+
 def _comp(ctx: Context) -> Any:
     comp = ctx.fleet.companion
     if comp is None:
@@ -69,6 +77,15 @@ FUNCTIONS: dict[str, tuple[Callable[..., Any], str]] = {
     "config": (lambda ctx: config_name(_comp(ctx).configuration), "config(): 'SINGLE_FLIGHT', 'DOCKED', ..."),
     "rolled": (lambda ctx: _comp(ctx).rolled_distance_m, "rolled(): m rolled since docking (companion)"),
     "safety_stop": (lambda ctx: _comp(ctx).safety_stop, "safety_stop(): the companion holds zero torque"),
+    "mission_seq": (
+        lambda ctx, s: ctx.fleet.missions.get(int(s)).current_seq,
+        "mission_seq(s): the mission item being flown (MISSION_CURRENT; -1 before one came)",
+    ),
+    "reached": (
+        lambda ctx, s: ctx.fleet.missions.get(int(s)).last_reached,
+        "reached(s): the last mission item reached (MISSION_ITEM_REACHED; -1: none)",
+    ),
+    "mission_done": (_mission_done, "mission_done(s): the mission's last item was reached"),
     "elapsed": (
         lambda ctx: ctx.fleet.t_vehicle_s - ctx.step_start_s,
         "elapsed(): vehicle s since the step began",

@@ -211,6 +211,8 @@ class Console(cmd.Cmd):
             options = sorted(px4_modes.MODES)
         elif cmd_.name == "roll" and position == 1:
             options = ["rate", "distance"]
+        elif cmd_.name == "plan" and position == 1:
+            options = ["upload", "download", "clear"]
         else:
             index = position - (2 if cmd_.targeted else 1)
             if 0 <= index < len(cmd_.params):
@@ -255,7 +257,11 @@ class Console(cmd.Cmd):
             self.stdout.write(f"  {doc}\n")
 
     def do_mission(self, line: str) -> bool:
-        """mission FILE.toml: run a mission file step by step (Ctrl-C stops waiting)."""
+        """mission FILE.toml: run a mission file step by step (Ctrl-C stops waiting).
+    mission start|pause [sysid]: fly the uploaded mission (AUTO.MISSION) / hold (AUTO.LOITER)."""
+        if line.split()[:1] in (["start"], ["pause"]):
+            self.run_operator("mission", line)
+            return False
         try:
             mission = load_mission(line.strip())
         except MissionError as exc:
@@ -306,6 +312,8 @@ class Console(cmd.Cmd):
 
 def _install_operator_commands() -> None:
     for name, c in COMMANDS.items():
+        if f"do_{name}" in Console.__dict__:  # the console's own (``mission``: files too) stays
+            continue
 
         def do(self: Console, line: str, _name: str = name) -> bool:
             self.run_operator(_name, line)

@@ -22,6 +22,12 @@
     [[step]]                  # a step without a command only waits
     until = "elapsed() > 2"
 
+    [[step]]                  # a QGroundControl plan: uploaded, then flown in AUTO.MISSION
+    plan = "survey.plan"      # relative to the mission file; checked when the mission loads
+    args = [1]                # the Cobot (default: the one heard)
+    start = true              # default; false only uploads
+    until = "mission_done(1)"
+
 A step fails when its command is refused (after the retries) or its condition does not hold within
 ``timeout_s`` of vehicle time; the mission stops at the first failure unless the step says
 ``optional = true``. Everything is checked when the file loads: unknown commands or keys, bad
@@ -38,13 +44,26 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from gcs.plan.plan_file import Plan, PlanError, load_plan
 from gcs.session.session import CommandResult, GcsSession
 from mavlink_dialect.generated import shapeshifter as mavlink
 
 from .commands import COMMANDS, UsageError, bind
 from .conditions import Condition, ConditionError, Context, parse_condition
+from .plan_commands import fly_plan
 
-_STEP_KEYS = {"name", "command", "args", "kwargs", "until", "timeout_s", "retry_s", "optional"}
+_STEP_KEYS = {
+    "name",
+    "command",
+    "args",
+    "kwargs",
+    "until",
+    "timeout_s",
+    "retry_s",
+    "optional",
+    "plan",
+    "start",
+}
 
 
 class MissionError(ValueError):
@@ -62,6 +81,8 @@ class Step:
     timeout_s: float
     retry_s: float
     optional: bool
+    plan: Plan | None = None  # a plan step: uploaded to args[0] (then flown if ``start``)
+    start: bool = True
 
 
 @dataclass(frozen=True, slots=True)
@@ -107,7 +128,24 @@ def _seconds(value: Any, where: str, key: str, *, zero_ok: bool) -> float:
     return float(value)
 
 
-def _step(raw: Any, index: int, default_timeout_s: float) -> Step:
+def _plan_step(raw: dict[str, Any], where: str, folder: Path) -> tuple[Plan, bool]:
+    if raw.get("command") is not None or raw.get("kwargs"):
+        raise MissionError(f"{where}: a plan step takes no command or kwargs (args = [sysid])")
+    args = raw.get("args", [])
+    if not isinstance(args, list) or len(args) > 1:
+        raise MissionError(f"{where}: args of a plan step must be [sysid] or [], got {args!r}")
+    start = raw.get("start", True)
+    if not isinstance(start, bool):
+        raise MissionError(f"{where}: start must be true or false, got {start!r}")
+    path = Path(str(raw["plan"]))
+    try:
+        plan = load_plan(path if path.is_absolute() else folder / path)
+    except PlanError as exc:
+        raise MissionError(f"{where}: {exc}") from None
+    return plan, start
+
+
+def _step(raw: Any, index: int, default_timeout_s: float, folder: Path = Path()) -> Step:
     where = f"step {index}"
     if not isinstance(raw, dict):
         raise MissionError(f"{where}: must be a table")
@@ -116,6 +154,7 @@ def _step(raw: Any, index: int, default_timeout_s: float) -> Step:
         raise MissionError(
             f"{where}: unknown keys {sorted(extra)} (allowed: {', '.join(sorted(_STEP_KEYS))})"
         )
+    plan, start = _plan_step(raw, where, folder) if "plan" in raw else (None, True)
     command = raw.get("command")
     args = raw.get("args", [])
     kwargs = raw.get("kwargs", {})
@@ -132,7 +171,7 @@ def _step(raw: Any, index: int, default_timeout_s: float) -> Step:
         except UsageError as exc:
             raise MissionError(f"{where}: {exc}") from None
     until_text = raw.get("until")
-    if command is None and until_text is None:
+    if command is None and until_text is None and plan is None:
         raise MissionError(f"{where}: needs a command, an until condition, or both")
     try:
         until = parse_condition(str(until_text)) if until_text is not None else None
@@ -143,9 +182,10 @@ def _step(raw: Any, index: int, default_timeout_s: float) -> Step:
     optional = raw.get("optional", False)
     if not isinstance(optional, bool):
         raise MissionError(f"{where}: optional must be true or false, got {optional!r}")
-    name = str(
-        raw.get("name") or (f"{command} {' '.join(str(a) for a in args)}".strip() if command else "wait")
-    )
+    default_name = f"{command} {' '.join(str(a) for a in args)}".strip() if command else "wait"
+    if plan is not None:
+        default_name = f"plan {Path(plan.source).name} {' '.join(str(a) for a in args)}".strip()
+    name = str(raw.get("name") or default_name)
     return Step(
         index,
         name,
@@ -156,6 +196,8 @@ def _step(raw: Any, index: int, default_timeout_s: float) -> Step:
         timeout_s,
         retry_s,
         optional,
+        plan,
+        start,
     )
 
 
@@ -173,7 +215,8 @@ def parse_mission(text: str, source: str = "<mission>") -> Mission:
     default_timeout = _seconds(
         head.get("timeout_s", 60.0), f"{source}: [mission]", "timeout_s", zero_ok=False
     )
-    steps = tuple(_step(raw, i + 1, default_timeout) for i, raw in enumerate(steps_raw))
+    folder = Path(source).parent
+    steps = tuple(_step(raw, i + 1, default_timeout, folder) for i, raw in enumerate(steps_raw))
     return Mission(str(head.get("name", Path(source).stem)), steps)
 
 
@@ -189,6 +232,9 @@ def load_mission(path: str | Path) -> Mission:
 
 
 def _run_command(session: GcsSession, step: Step) -> CommandResult:
+    if step.plan is not None:
+        sysid = str(step.args[0]) if step.args else ""
+        return fly_plan(session, sysid, step.plan, step.start)
     assert step.command is not None
     deadline = time.monotonic() + step.timeout_s
     while True:
@@ -201,7 +247,7 @@ def _run_command(session: GcsSession, step: Step) -> CommandResult:
 
 def run_step(session: GcsSession, step: Step) -> StepResult:
     start = session.fleet.t_vehicle_s
-    res = _run_command(session, step) if step.command is not None else None
+    res = _run_command(session, step) if step.command is not None or step.plan is not None else None
     if res is not None and not res.accepted:
         return StepResult(step, False, res, 0.0, "command refused")
     if step.until is None:

@@ -36,6 +36,7 @@ class CobotViz:
         "colour",
         "gyro",
         "measured_J",
+        "mission_seq",
         "model_J",
         "model_power",
         "motors_cmd",
@@ -60,6 +61,7 @@ class CobotViz:
         self.gyro = b.scalars(ent.series(sysid, "gyro"), 3)
         self.motors_meas = b.scalars(ent.series(sysid, "motors/measured"), 4)
         self.motors_cmd = b.scalars(ent.series(sysid, "motors/commanded"), 4)
+        self.mission_seq = b.scalars(ent.series(sysid, "mission/current_seq"))
         self.power = b.scalars(ent.series(sysid, "power_W"))
         self.model_power = b.scalars(ent.series(sysid, "model_power_W"))
         self.battery_pct = b.scalars(ent.series(sysid, "battery/remaining_pct"))

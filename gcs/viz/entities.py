@@ -52,6 +52,11 @@ def trail(sysid: int) -> str:
     return f"world/trail/{sysid}"
 
 
+def plan(sysid: int) -> str:
+    """The Cobot's plan (mission path; children items, fence, rally, current): ``plan_view.py``."""
+    return f"world/plan/{sysid}"
+
+
 def series(sysid: int, name: str) -> str:
     """Time series of one Cobot: rates, rates_setpoint, motors/measured, motors/commanded,
     power_W, model_power_W, battery/remaining_pct, battery/voltage_V, energy/battery_J,

@@ -25,6 +25,7 @@ from companion.airframe import Airframe
 from gcs.fleet.energy_estimate import EnergyEstimator
 from gcs.fleet.events import Event
 from gcs.fleet.fleet import Fleet
+from gcs.fleet.mission_track import MSGIDS as MISSION_MSGIDS
 from gcs.fleet.tracks import CobotTrack
 from gcs.link.decode import DecodeCounters
 from gcs.session.sink import feed
@@ -33,7 +34,7 @@ from mavlink_dialect.loader import CMD_ROLL_DISTANCE
 from mavlink_dialect.pair_frames import base_to_pair_rate, top_to_pair_rate
 
 from . import entities as ent
-from . import geometry, scene
+from . import geometry, plan_view, scene
 from .batching import LIVE, Batching, CompactError, compact_rrd
 from .cobot_views import COBOT_COLOURS, CobotViz, log_cobot_static
 from .columns import ColumnBatcher
@@ -82,6 +83,7 @@ class TelemetryRecorder:
         self._pair_rolled = self.batcher.scalars(ent.PAIR_ROLLED)
         self._pair_config = self.batcher.scalars(ent.PAIR_CONFIG)
         self._imu_seen: set[int] = set()
+        self._plans_drawn: dict[int, tuple[int, int]] = {}  # sysid -> (plan_version, current_seq)
         self._cylinder_on: int = 0  # sysid the cylinder is drawn on, 0 when none
         self.on_new_cobot: list[Callable[[int], None]] = []
         self.events_logged = 0
@@ -134,6 +136,8 @@ class TelemetryRecorder:
         """A message the fleet has applied: its rows (the sink side of ``GcsSession``)."""
         fleet = self.fleet
         mid = msg._header.msgId
+        if mid in MISSION_MSGIDS or mid == mavlink.MAVLINK_MSG_ID_MISSION_ACK:
+            self._missions(t_wall_s)
         if track is not None:
             handler = self._handlers.get(mid)
             if handler is not None:
@@ -206,6 +210,25 @@ class TelemetryRecorder:
         self.status.phase(name, lane, self.fleet.t_vehicle_s, t_wall_s)
 
     # -- per message -------------------------------------------------------------------------
+
+    def _missions(self, wall: float) -> None:
+        """Redraw a Cobot's plan when the fleet's picture of it changed; its current item."""
+        origin = self.fleet.origin
+        if origin is None:
+            return
+        for sysid, progress in self.fleet.missions.vehicles.items():
+            drawn = self._plans_drawn.get(sysid, (0, -1))
+            if drawn == (progress.plan_version, progress.current_seq):
+                continue
+            track = self.fleet.cobots.get(sysid)
+            scene.at(self.rec, self.fleet.t_vehicle_s, wall)
+            if drawn[0] != progress.plan_version:
+                plan_view.log_plan(self.rec, sysid, progress, origin, track)
+            plan_view.log_current(self.rec, sysid, progress, origin, track)
+            self._plans_drawn[sysid] = (progress.plan_version, progress.current_seq)
+            if progress.current_seq >= 0:
+                seq = float(progress.current_seq)
+                self._cobot_viz(sysid).mission_seq.add(self.fleet.t_vehicle_s, wall, seq)
 
     def _attitude(self, msg: Any, t: CobotTrack, wall: float) -> None:
         viz = self._viz.get(t.sysid) or self._cobot_viz(t.sysid)
