@@ -140,13 +140,18 @@ def lifts_off(f_ned: tuple[float, float, float], nx: float, ny: float, nz: float
 
 @jit
 def flip_step(S: Arr, i: int, CP: Arr, G: Arr, TP: Arr, dt: float) -> None:
-    """Kinematic dock-pose manoeuvre: 180 deg about body x over G_FLIP_TIME, smoothstep profile."""
+    """Kinematic dock-pose manoeuvre: 180 deg about body x over G_FLIP_TIME, smoothstep profile;
+    the CoM moves along the ground's normal only (from ``face`` to ``l - face`` above it)."""
     T = G[L.G_FLIP_TIME]
     s = min(S[i, L.FLIP_S] + dt / T, 1.0)
     S[i, L.FLIP_S] = s
     direction = S[i, L.FLIP_DIR]
-    px, py = S[i, L.PX], S[i, L.PX + 1]
-    gx, gy, gz, nx, ny, nz = terrain_plane(TP, px, py)
+    # The support point: the CoM's foot on the tangent plane below it, so the turn moves the CoM
+    # along the normal only (the point straight below, plus h n, walks it downhill every step).
+    px, py, pz = S[i, L.PX], S[i, L.PX + 1], S[i, L.PX + 2]
+    tx, ty, tz, nx, ny, nz = terrain_plane(TP, px, py)
+    d = (px - tx) * nx + (py - ty) * ny + (pz - tz) * nz
+    gx, gy, gz = px - d * nx, py - d * ny, pz - d * nz
     if s >= 1.0:
         rest_hold(S, i, CP, gx, gy, gz, nx, ny, nz, direction > 0.0)
         return

@@ -8,6 +8,7 @@ import pytest
 
 from companion.airframe import load_airframe
 from sitl_models.physics.pack import face_offset_m
+from sitl_models.terrain import SlopeTerrain
 from sitl_models.world import World
 from sitl_models.world_api import DockPhase
 
@@ -73,6 +74,27 @@ def test_dock_pose_turns_the_landed_base_onto_its_shell() -> None:
     assert not s.dock_pose
     assert s.q_ned_frd == pytest.approx(q0, abs=1e-12)
     assert s.p_ned_m[2] == pytest.approx(-FACE, abs=1e-12)
+
+
+@pytest.mark.parametrize("slope_deg", [0.3, 3.0])
+def test_dock_pose_turns_the_base_in_place_on_a_slope(slope_deg: float) -> None:
+    """The turn moves the base along the ground's normal only: onto its shell and back, three
+    times, on a slope it stays where it was (the turn once walked it downhill by its CoM height
+    times the normal's tilt every physics step: 0.78 m a turn on the demo's 0.3 deg flank)."""
+    w = World(CFG, terrain=SlopeTerrain(slope_deg))
+    n0, e0, _ = w.cobot_state(1).p_ned_m
+    for _ in range(3):
+        for pose in (True, False):
+            assert w.set_dock_pose(1, pose) is None
+            w.step(0.75)
+            mid = w.cobot_state(1).p_ned_m
+            assert math.hypot(mid[0] - n0, mid[1] - e0) < 0.02  # the CoM swings along the normal only
+            w.step(1.0)
+            s = w.cobot_state(1)
+            assert s.dock_pose is pose
+            assert s.height_above_ground_m == pytest.approx(0.0, abs=1e-9)
+    n1, e1, _ = w.cobot_state(1).p_ned_m
+    assert math.hypot(n1 - n0, e1 - e0) < 1e-6
 
 
 def test_dock_pose_refusals() -> None:
