@@ -25,6 +25,8 @@ from companion.bridge.framing import Frame
 from companion.bridge.links import Link
 from companion.bridge.router import Router
 from companion.pair.controller import PairController
+from companion.pair.mission_gate import GATED_MSGIDS, MissionGate
+from companion.pair.state import PairConfig
 from mavlink_dialect.generated import shapeshifter as d
 from mavlink_dialect.loader import new_codec
 
@@ -143,6 +145,7 @@ class Companion:
         self.router = Router(cobots, gcs, settings.own_sysid, settings.cobot_sysids)
         self.cobot_sysids = settings.cobot_sysids
         self.pair = PairController(cfg, settings, self.router)
+        self.mission_gate = MissionGate(settings.cobot_sysids)
         self.decoder = new_codec(settings.own_sysid, settings.own_compid)
         self.decode_errors = 0
         self.throttled = 0
@@ -195,11 +198,32 @@ class Companion:
             self.router.send_to_gcs(frame.raw)  # a vehicle's TIMESYNC reply to the GCS's request
 
     def handle_gcs_frame(self, frame: Frame) -> None:
+        if (
+            frame.msgid in GATED_MSGIDS
+            and self.pair.config != PairConfig.SINGLE_FLIGHT
+            and frame.target_system != self.router.own_sysid
+            and self._refused_mission(frame)
+        ):
+            return
         if not self.router.from_gcs(frame) or frame.msgid not in GCS_MSGIDS:
             return
         msg = self._decode(frame)
         if msg is not None:
             self.pair.on_gcs_message(msg, self.clock.now_s())
+
+    def _refused_mission(self, frame: Frame) -> bool:
+        """A request that would start a Cobot's mission while the pair is docked: answered here
+        (``pair/mission_gate.py``), not forwarded."""
+        msg = self._decode(frame)
+        if msg is None:
+            return False
+        answer = self.mission_gate.check(msg, self.pair.config)
+        if answer is None:
+            return False
+        for raw in answer:
+            self.router.send_to_gcs(raw)
+        log.info("refused a mission request (%s) while %s", msg.get_type(), self.pair.config.name)
+        return True
 
     def _selector_for_links(self) -> selectors.BaseSelector:
         if self._selector is None:
@@ -268,6 +292,7 @@ class Companion:
             "links": links,
             "decode_errors": self.decode_errors,
             "decodes_throttled": self.throttled,
+            "missions_refused": self.mission_gate.refused,
             "imu_to_motor_commands_us": self.latency.summary_us(),
             "controller": self.pair.counters_dict(),
         }

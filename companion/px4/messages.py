@@ -90,6 +90,10 @@ class Encoder:
         msg = self.mav.command_ack_encode(command, result, 0, 0, target_system, target_component)
         return self._pack(msg)
 
+    def mission_ack(self, target_system: int, target_component: int, result: int, mission_type: int) -> bytes:
+        msg = self.mav.mission_ack_encode(target_system, target_component, result, mission_type)
+        return self._pack(msg)
+
     def command_long(
         self,
         target_system: int,

@@ -32,11 +32,13 @@ REASON_WAIT_S = 0.15  # how long a refusal waits for the STATUSTEXT that explain
 def find_ack(
     fleet: Fleet, first: int, sysid: int, compid: int, command: int, gcs_sysid: int
 ) -> AckRecord | None:
-    """The first ack (index >= ``first``) of ``command`` from ``sysid``/``compid`` (0: any) to us."""
+    """The first ack (index >= ``first``) of ``command`` from ``sysid``/``compid`` (0: any) to us.
+    A companion that refuses a command for the vehicle it stands before answers as that system's
+    onboard computer (``companion/pair/mission_gate.py``): taken too."""
     for a in fleet.acks_since(first):
         if a.command != command or a.sysid != sysid:
             continue
-        if compid and a.compid != compid:
+        if compid and a.compid not in (compid, mavlink.MAV_COMP_ID_ONBOARD_COMPUTER):
             continue
         if a.target_system not in (0, gcs_sysid):
             continue
