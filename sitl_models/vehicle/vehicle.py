@@ -42,9 +42,11 @@ from sitl_models.vehicle.fc.rows import (
 )
 from sitl_models.vehicle.mavlink.jit_telemetry import HOT, Telemetry
 from sitl_models.vehicle.mavlink.link import UdpMavLink
+from sitl_models.vehicle.mavlink.mission_link import MissionLink
 from sitl_models.vehicle.mavlink.motor_direct import MotorDirect
 from sitl_models.vehicle.mavlink.streams import StreamTable
 from sitl_models.vehicle.mavlink.telemetry import API_RATES_HZ, BUILDERS, GCS_RATES_HZ, Snapshot
+from sitl_models.vehicle.mission.store import MISSION, PlanStore
 from sitl_models.vehicle.px4_modes import FlightMode
 from sitl_models.world_api import CobotState, DockStatus, WorldLike
 
@@ -130,6 +132,8 @@ class Vehicle:
         self.counters: Counter[str] = Counter()
         self.on_timesync_reply = on_timesync_reply
         self._said: dict[str, float] = {}
+        self.plans = PlanStore()
+        self.mission = MissionLink(self.plans)
 
     def attach(self, V: Arr, K: Arr, j: int) -> None:
         """Move this Cobot's rows to row ``j`` of a fleet's arrays (values kept)."""
@@ -401,10 +405,12 @@ class Vehicle:
         """The vehicle time from which a stream that is not hot may be due (or HOME on change)."""
         if self.commander.home_changed:
             return -math.inf
-        return min(table.soonest for _, table in self._tables)
+        return min(self.mission.due_at(), *(table.soonest for _, table in self._tables))
 
     def publish_cold(self, t: float) -> None:
-        """Queue the streams due now that ``jit_telemetry`` does not pack, after the hot ones."""
+        """Queue the streams due now that ``jit_telemetry`` does not pack, after the hot ones, and
+        the mission manager's (its retries, time-outs and progress messages)."""
+        self.mission.tick(self, *self.mission_progress())
         due = [table.due_cold(t) for _, table in self._tables]
         if self.commander.home_changed:
             self.commander.home_changed = False
@@ -421,6 +427,13 @@ class Vehicle:
                         snap = Snapshot(self, self.row.tolist(), with_ranges=any(_ENERGY in d for d in due))
                     vals = built[mid] = BUILDERS[mid](snap)
                 lk.queue_values(mid, vals)
+
+    def mission_progress(self) -> tuple[int, int, int]:
+        """(MISSION_CURRENT seq, the last item reached or -1, MISSION_STATE) as PX4 reports them."""
+        plans = self.plans
+        if plans.count(MISSION) == 0:
+            return plans.current_seq, -1, int(mavlink.MISSION_STATE_UNKNOWN)
+        return plans.current_seq, -1, int(mavlink.MISSION_STATE_NOT_STARTED)
 
     def send_message_now(self, link: UdpMavLink, msg_id: int) -> bool:
         """One message on request (MAV_CMD_REQUEST_MESSAGE); False if it cannot be built."""

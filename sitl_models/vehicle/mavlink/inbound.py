@@ -1,5 +1,6 @@
-"""Incoming messages of one vehicle other than commands and parameters: offboard setpoints, direct
-motor commands, SET_MODE, PING and TIMESYNC (``dispatch`` is called by ``Vehicle.handle``)."""
+"""Incoming messages of one vehicle: commands, parameters and mission messages (handed to their
+modules), offboard setpoints, direct motor commands, SET_MODE, PING and TIMESYNC (``dispatch`` is
+called by ``Vehicle.handle``)."""
 
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ from sitl_models.vehicle.geodesy import geo_to_ned
 from sitl_models.vehicle.px4_modes import FlightMode
 
 from . import commands, param_protocol
+from .mission_link import MESSAGES as MISSION_MESSAGES
 from .motor_direct import MotorRefusal
 from .offboard import Refused, attitude_target, position_target
 
@@ -33,6 +35,8 @@ def dispatch(v: Vehicle, t: str, msg: Any, link: UdpMavLink) -> None:
         commands.handle(v, link, msg, msg.command, p, msg.frame)
     elif t in ("PARAM_REQUEST_LIST", "PARAM_REQUEST_READ", "PARAM_SET"):
         param_protocol.handle(v, link, msg)
+    elif t in MISSION_MESSAGES:
+        v.mission.handle(v, t, msg, link)
     elif t == "SET_POSITION_TARGET_LOCAL_NED":
         s = v.sensed
         _offboard(v, position_target(msg, s.p_ned_m, yaw_of(s.q_ned_frd)), now)
