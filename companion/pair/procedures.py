@@ -9,7 +9,8 @@ Docking (the paper's manoeuvre): the base Cobot is landed and disarmed; it turns
 (MAV_CMD_SHAPESHIFTER_DOCK_PREPARE 1); the top Cobot, flying, is switched to offboard position
 control (setpoints streamed first), flies over the base at ``approach_height_m`` with the base's
 heading, the PEMs of both are engaged (unpowered: holding), and it descends at
-``descent_rate_m_s`` until both Cobots report docked in SHAPESHIFTER_DOCK_STATUS; then the
+``descent_rate_m_s`` (waiting while it is more than ``centre_tolerance_m`` off the base's axis)
+until both Cobots report docked in SHAPESHIFTER_DOCK_STATUS; then the
 companion holds both Cobots' motors (zero speeds) -- it owns them while docked.
 
 Undocking: the pair is rolled back upright (the top Cobot above; roll angle = rolled distance / l
@@ -104,6 +105,10 @@ class DockingParams:
     align_settle_s: float = 1.0
     descent_rate_m_s: float = 0.2
     max_descent_m: float = 1.6  # below the approach point, before giving up
+    # The descent waits while the top is further than this off the base's axis (horizontally,
+    # estimates low-passed over centre_tau_s): the funnels take it within 3 cm only.
+    centre_tolerance_m: float = 0.015
+    centre_tau_s: float = 0.3
     lift_height_m: float = 1.5
     upright_tolerance_rad: float = 0.06
     upright_rate_rad_s: float = 0.8
@@ -212,6 +217,20 @@ class Docking(Sequencer):
     def __init__(self, base: int, top: int, params: DockingParams, body_radius_m: float) -> None:
         super().__init__(base, top, params, body_radius_m)
         self.descent_z_m = 0.0
+        self.off_axis_ne_m: tuple[float, float] | None = None  # low-passed, in the descent
+        self.centre_waits = 0  # descent steps held while the top was off the base's axis
+
+    def _off_axis_m(self, top_ned_m: Vec3, target: Vec3, dt: float) -> float:
+        """The top's horizontal offset from the base's axis, each component low-passed (the
+        estimates' noise averages out; a low-passed distance would not: its noise is all positive)."""
+        n, e = top_ned_m[0] - target[0], top_ned_m[1] - target[1]
+        if self.off_axis_ne_m is None:
+            self.off_axis_ne_m = (n, e)
+        else:
+            k = min(1.0, dt / self.p.centre_tau_s)
+            fn, fe = self.off_axis_ne_m
+            self.off_axis_ne_m = (fn + (n - fn) * k, fe + (e - fe) * k)
+        return math.hypot(*self.off_axis_ne_m)
 
     def _step(self, now_s: float, dt: float, views: Sequence[CobotView], pair: PairSense) -> list[Action]:
         base, top = views[self.base], views[self.top]
@@ -279,8 +298,18 @@ class Docking(Sequencer):
                     *self._finish(True, "docking done: both Cobots report docked"),
                 ]
             floor = target[2] - p.approach_height_m + p.max_descent_m
-            self.descent_z_m = min(floor, self.descent_z_m + p.descent_rate_m_s * dt)
+            off_m = self._off_axis_m(top.local_ned_m, target, dt)
+            if off_m <= p.centre_tolerance_m:
+                self.descent_z_m = min(floor, self.descent_z_m + p.descent_rate_m_s * dt)
+            else:
+                self.centre_waits += 1
             if self._timed_out(now_s, p.max_descent_m / p.descent_rate_m_s + 10.0):
+                if off_m > p.centre_tolerance_m:
+                    return self._finish(
+                        False,
+                        f"docking failed: Cobot {top.sysid} {100.0 * off_m:.1f} cm off the base's axis, "
+                        f"not centred within {100.0 * p.centre_tolerance_m:.1f} cm; abort and retry",
+                    )
                 return self._finish(False, "docking failed: no latch (PEMs did not hold); abort and retry")
             return [
                 Offboard(self.top, OffboardSetpoint((target[0], target[1], self.descent_z_m), base.yaw_rad))

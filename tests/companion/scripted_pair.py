@@ -12,7 +12,8 @@ Faults are injected per Cobot: ``answers[command]`` = a MAV_RESULT to answer ins
 ``"ignore"`` (no ack) or ``"in_progress"`` (IN_PROGRESS, forever), or a function of the
 COMMAND_LONG that returns one of those; flags for what an accepted
 command then does not do (``stuck_dock_pose``, ``stuck_mode``, ``stuck_pems``, ``stuck_armed``),
-``no_latch``, ``no_lift``, ``no_climb``, ``speed_m_s`` 0 (it cannot move), messages it does not
+``no_latch``, ``no_lift``, ``no_climb``, ``speed_m_s`` 0 (it cannot move), ``bias_ne_m`` (it
+settles that far off its offboard target, as in a steady wind), messages it does not
 send (``mute``), and a pair rate it reports while docked (``gyro_y_rad_s``: rolled by hand, or
 wedged when the motors cannot turn it). The GCS side keeps what an operator receives: STATUSTEXT
 (chunks joined), COMMAND_ACK and SHAPESHIFTER_CONFIGURATION. Nothing of the companion's inside is
@@ -110,6 +111,7 @@ class ScriptedCobot:
     no_latch: bool = False
     no_lift: bool = False
     no_climb: bool = False
+    bias_ne_m: tuple[float, float] = (0.0, 0.0)  # where it settles off its target (a steady wind)
     mute: set[str] = field(default_factory=set)
     in_progress: dict[int, Any] = field(default_factory=dict)  # commands answered IN_PROGRESS
     received: list[Any] = field(default_factory=list)
@@ -247,6 +249,8 @@ class ScriptedPair:
             return
         face = self.base.pos_ned_m[2] - FACE_M
         goal = list(c.target_ned_m)
+        goal[0] += c.bias_ne_m[0]
+        goal[1] += c.bias_ne_m[1]
         if c is self.top:
             goal[2] = min(goal[2], face)  # the base is in the way
             if c.no_climb:

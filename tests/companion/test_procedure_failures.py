@@ -101,6 +101,9 @@ DOCKING = [
          "docking failed: PEM engage not acknowledged", C.SINGLE_FLIGHT),
     Case("PEMs do not latch", _set(top_no_latch=True),
          "docking failed: no latch (PEMs did not hold); abort and retry", C.SINGLE_FLIGHT),
+    Case("top settles 4 cm off the base's axis", _set(top_bias_ne_m=(0.04, 0.0)),
+         "docking failed: Cobot 1 4.0 cm off the base's axis, not centred within 1.5 cm; abort and retry",
+         C.SINGLE_FLIGHT),
 ]  # fmt: skip
 
 UNDOCKING = [
@@ -161,6 +164,22 @@ def test_docking_failure(pair: ScriptedPair, case: Case) -> None:
     assert not (base.docked)
     assert top.armed
     assert top.in_air
+
+
+def test_the_descent_waits_while_the_top_is_off_the_base_s_axis(pair: ScriptedPair) -> None:
+    """Off the axis by more than the centring tolerance (a wind), the top holds its height over the
+    base; once back on the axis it goes on down and docks."""
+    pair.start()
+    pair.top.bias_ne_m = (0.0, 0.04)
+    assert pair.request(C.DOCKED) == d.MAV_RESULT_ACCEPTED
+    pair.run_until(lambda: pair.top.pems and pair.base.pems, 60.0, "the PEMs engaged")
+    z0 = pair.top.pos_ned_m[2]
+    pair.step(200)  # 4 s: the descent would be 0.8 m down
+    assert pair.top.pos_ned_m[2] == pytest.approx(z0, abs=0.02)
+    assert pair.configuration() == C.DOCKING
+    pair.top.bias_ne_m = (0.0, 0.01)  # within 1.5 cm: on down
+    pair.run_until(lambda: pair.configuration() == C.DOCKED, 20.0, "DOCKED")
+    assert pair.said("docking done: both Cobots report docked")
 
 
 def test_docking_aborted_by_the_operator(pair: ScriptedPair) -> None:
