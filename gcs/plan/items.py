@@ -32,6 +32,12 @@ GLOBAL_FRAMES = frozenset(
     }
 )
 E7 = 1e7
+# The *_INT frames are deprecated synonyms (MAVLink); PX4 answers a MISSION_REQUEST_INT with them.
+PLAIN_FRAME = {
+    mavlink.MAV_FRAME_GLOBAL_INT: mavlink.MAV_FRAME_GLOBAL,
+    mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT: mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT,
+    mavlink.MAV_FRAME_GLOBAL_TERRAIN_ALT_INT: mavlink.MAV_FRAME_GLOBAL_TERRAIN_ALT,
+}
 
 
 def command_label(command: int) -> str:
@@ -114,11 +120,12 @@ def from_wire(
     z: float,
     autocontinue: int,
 ) -> MissionItem:
-    """The item a MISSION_ITEM_INT carries (x, y as sent: 1e-7 deg in a global frame)."""
+    """The item a MISSION_ITEM_INT carries (x, y as sent: 1e-7 deg in a global frame); a *_INT
+    frame as its plain synonym (MAV_FRAME_GLOBAL_RELATIVE_ALT_INT: MAV_FRAME_GLOBAL_RELATIVE_ALT)."""
     is_global = frame in GLOBAL_FRAMES
     return MissionItem(
         command,
-        frame,
+        PLAIN_FRAME.get(frame, frame),
         *params,
         x=x / E7 if is_global else float(x),
         y=y / E7 if is_global else float(y),

@@ -1,0 +1,76 @@
+"""A QGroundControl plan through the whole chain: the SITL (lockstep, two Cobots), the companion
+(lockstep) and an in-process GCS session on free ports. The example plan goes up to Cobot 1
+through the companion, comes back by download equal item by item (mission, fence, rally), Cobot 2
+holds nothing of it; the recording shows the plan under world/plan/1."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+from companion.airframe import load_airframe
+from gcs.app import GcsOptions, open_gcs
+from gcs.operator.plan_commands import download_plan
+from gcs.plan.items import FENCE, MISSION, RALLY
+from gcs.plan.plan_file import load_plan
+from gcs.session import mission_protocol as protocol
+from gcs.session.session import GcsSession
+from sitl_models.sitl_process import free_udp_port
+
+pytestmark = [pytest.mark.sitl, pytest.mark.slow]
+ROOT = Path(__file__).resolve().parents[2]
+EXAMPLE = ROOT / "gcs" / "missions" / "home_base_square.plan"
+CFG = load_airframe("titan")
+
+
+@pytest.fixture(scope="module")
+def chain(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[GcsSession, Path]]:
+    d = tmp_path_factory.mktemp("plan_sitl")
+    gcs_port, c0, c1, b0, b1 = (free_udp_port() for _ in range(5))
+    py = sys.executable
+    with open(d / "sitl.err", "wb") as sitl_err, open(d / "companion.err", "wb") as comp_err:
+        sitl = subprocess.Popen(
+            [py, "-m", "sitl_models.cli", "--cobots", "2", "--lockstep", "--no-gcs-link", "--duration", "600",
+             "--api-remote-ports", f"{c0},{c1}", "--api-bind-ports", f"{b0},{b1}"],
+            stdout=subprocess.DEVNULL, stderr=sitl_err, start_new_session=True, cwd=ROOT,
+        )  # fmt: skip
+        companion = subprocess.Popen(
+            [py, "-m", "shapeshifter.cli", "companion", "--cobot0", f"udpin:127.0.0.1:{c0}",
+             "--cobot1", f"udpin:127.0.0.1:{c1}", "--gcs", f"udpout:127.0.0.1:{gcs_port}", "--lockstep"],
+            stdout=subprocess.DEVNULL, stderr=comp_err, start_new_session=True, cwd=ROOT,
+        )  # fmt: skip
+    session = open_gcs(CFG, GcsOptions(connect=f"udpin:127.0.0.1:{gcs_port}", save_rrd=d / "plan.rrd"))
+    try:
+        assert session.wait_for_cobots((1, 2), timeout_s=90.0), (d / "sitl.err").read_text()
+        yield session, d
+    finally:
+        session.close()
+        for p in (companion, sitl):
+            p.send_signal(signal.SIGTERM)
+            try:
+                p.wait(30)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait(10)
+
+
+def test_a_plan_goes_up_through_the_companion_and_comes_back_equal(chain: tuple[GcsSession, Path]) -> None:
+    session, d = chain
+    plan = load_plan(EXAMPLE)
+    res = session.command("plan", "upload", str(EXAMPLE), "1")
+    assert res.accepted, res
+    back = download_plan(session, 1)
+    for part in (MISSION, FENCE, RALLY):
+        sent, got = plan.items(part), back.items(part)
+        assert len(got) == len(sent), part
+        for i, (a, b) in enumerate(zip(sent, got, strict=True)):
+            assert a.same_as(b), (part, i, a, b)
+    assert protocol.download(session, 2, MISSION) == ()  # the other Cobot holds nothing of it
+    out = d / "back.plan"
+    assert session.command("plan", "download", "1", str(out)).accepted
+    assert len(load_plan(out).mission) == len(plan.mission)
