@@ -10,6 +10,7 @@ The recording is read back for the plan and the progress in the 3D view.
 
 from __future__ import annotations
 
+import io
 import socket
 import threading
 import time
@@ -21,6 +22,7 @@ import pytest
 
 from companion.airframe import load_airframe
 from gcs.app import GcsOptions, open_gcs
+from gcs.operator.console import Console
 from gcs.operator.mission_file import parse_mission, run_mission
 from gcs.plan.items import FENCE, MISSION, RALLY, MissionItem, from_wire
 from gcs.plan.plan_file import load_plan
@@ -307,3 +309,20 @@ until = "mission_done(1)"
     assert any("mission item 6 (NAV_LAND) reached" in t for t in texts)
     seqs = rec.series("/cobot/1/mission/current_seq", "Scalars:scalars").array()
     assert seqs.max() == 6
+
+
+def test_the_console_runs_plan_and_mission_commands(gcs: tuple[GcsSession, MissionPeer]) -> None:
+    session, peer = gcs
+    out = io.StringIO()
+    console = Console(session, stdin=io.StringIO(), stdout=out)
+    console.show_events = False
+    console.onecmd(f"plan upload {EXAMPLE} 1")
+    console.onecmd("mission start 1")
+    console.onecmd("mission nowhere.toml")
+    text = out.getvalue()
+    assert "plan upload -> 1/1: ACCEPTED (7 mission items, 5 fence items, 1 rally item)" in text
+    assert "mission start -> 1/1: ACCEPTED" in text
+    assert "mission: nowhere.toml:" in text  # not start/pause: a mission file, as before
+    assert peer.mode == px4_modes.custom_mode(px4_modes.MAIN_AUTO, px4_modes.SUB_AUTO_MISSION)
+    assert console.completenames("pl") == ["plan"]
+    assert console.complete_plan("up", "plan up", 0, 0) == ["upload"]
