@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass, field
+from itertools import islice
 from typing import Any
 
 from gcs.plan.items import MISSION, MISSION_TYPE_NAMES, MissionItem, from_wire
@@ -116,7 +117,12 @@ class MissionTracks:
         return p if p is not None else MissionProgress()
 
     def since(self, index: int) -> list[MissionRecord]:
-        return [r for r in self.inbox if r.index >= index]
+        """Records numbered ``index`` and later, oldest first (the inbox is in index order)."""
+        inbox = self.inbox
+        if not inbox:
+            return []
+        skip = max(0, index - inbox[0].index)
+        return list(islice(inbox, skip, None))
 
     # -- the traffic -----------------------------------------------------------------------
 
