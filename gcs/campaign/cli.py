@@ -24,10 +24,15 @@ from .inputs import FAULTS, Ranges, draw
 
 
 def _fault(text: str) -> tuple[int, str]:
-    k, sep, kind = text.partition("=")
-    if not sep or not k.strip().isdigit() or kind not in FAULTS[1:]:
-        raise argparse.ArgumentTypeError(f"expected RUN=crash or RUN=hang, got {text!r}")
-    return int(k), kind
+    k, sep, fault = text.partition("=")
+    kind, colon, cap = fault.partition(":")
+    try:
+        ok = bool(sep) and k.strip().isdigit() and kind in FAULTS[1:] and (not colon or float(cap) > 0)
+    except ValueError:
+        ok = False
+    if not ok:
+        raise argparse.ArgumentTypeError(f"expected RUN=crash, RUN=hang or RUN=hang:SECONDS, got {text!r}")
+    return int(k), fault
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -69,8 +74,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument(
-        "--fault", type=_fault, action="append", default=[], metavar="RUN=crash|hang", help=argparse.SUPPRESS
-    )  # tests: run RUN gets an impossible setting or a stopped SITL
+        "--fault", type=_fault, action="append", default=[], metavar="RUN=FAULT", help=argparse.SUPPRESS
+    )  # tests: run RUN gets an impossible setting or freezes (hang:S: stopped after S s of wall time)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -50,6 +50,7 @@ class RunSpec:
     mission: str = ""  # a mission file; "" = the docking attempt built from the offsets
     vehicle_timeout_s: float = 120.0  # the SITL stops after this much vehicle time
     fault: str = ""
+    wall_cap_s: float = 0.0  # > 0: this run's own wall cap, if below the campaign's (a test's hang)
 
     @property
     def offset_m(self) -> float:
@@ -71,12 +72,14 @@ def draw(
     vehicle_timeout_s: float = 120.0,
     faults: dict[int, str] | None = None,
 ) -> list[RunSpec]:
-    """The ``n`` runs of a campaign, each drawn from its own stream (independent of ``n``)."""
+    """The ``n`` runs of a campaign, each drawn from its own stream (independent of ``n``).
+    ``faults``: run -> ``crash``, ``hang`` or ``hang:S`` (that run's wall cap S seconds)."""
     specs = []
     for k in range(n):
         rng = np.random.default_rng([campaign_seed, k])
         r = ranges.max_offset_m * math.sqrt(float(rng.uniform()))  # uniform over the disc
         heading = float(rng.uniform(0.0, 2.0 * math.pi))
+        fault, _, cap = (faults or {}).get(k, "").partition(":")
         specs.append(
             RunSpec(
                 run=k,
@@ -87,7 +90,8 @@ def draw(
                 descent_rate_m_s=round(float(rng.uniform(*ranges.descent_rate_m_s)), 3),
                 mission=str(mission) if mission is not None else "",
                 vehicle_timeout_s=vehicle_timeout_s,
-                fault=(faults or {}).get(k, ""),
+                fault=fault,
+                wall_cap_s=float(cap) if cap else 0.0,
             )
         )
     return specs

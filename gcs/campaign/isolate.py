@@ -60,8 +60,11 @@ def _kill_groups(out: Path) -> None:
 def run_isolated(
     spec: RunSpec, out: Path, wall_cap_s: float, world: str = "titan", overrides: tuple[str, ...] = ()
 ) -> dict[str, Any]:
-    """Run ``spec`` in a child process; its row (inputs and outcome), whatever became of it."""
+    """Run ``spec`` in a child process; its row (inputs and outcome), whatever became of it.
+    ``wall_cap_s``: the campaign's cap, or the run's own (``spec.wall_cap_s``) if that is lower."""
     wall0 = time.monotonic()
+    if 0.0 < spec.wall_cap_s < wall_cap_s:
+        wall_cap_s = spec.wall_cap_s
     out.mkdir(parents=True, exist_ok=True)
     (out / "spec.json").write_text(json.dumps(spec.to_json()))
     row: dict[str, Any] = {
@@ -77,6 +80,7 @@ def run_isolated(
         "out": str(out),
     }
     row.pop("vehicle_timeout_s", None)
+    row.pop("wall_cap_s", None)
     log = (out / "attempt.log").open("wb")
     try:
         child = spawn(

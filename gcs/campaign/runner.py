@@ -34,6 +34,7 @@ def failure_row(spec: RunSpec, out: Path, reason: str) -> dict[str, Any]:
     row: dict[str, Any] = dict.fromkeys(COLUMNS)
     row.update(spec.to_json())
     row.pop("vehicle_timeout_s", None)
+    row.pop("wall_cap_s", None)
     row.update(
         offset_m=round(spec.offset_m, 3),
         outcome="failure",

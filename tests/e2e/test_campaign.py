@@ -4,7 +4,8 @@ Kept small for a shared 2-core machine: 4 docking attempts on 2 workers, lockste
 campaign where one run crashes (the companion refuses an impossible descent rate) and one hangs
 (the run's process stops itself with SIGSTOP with its SITL and companion up, so only the per-run
 wall cap ends it, and its children are stopped by their process groups), both recorded as
-failures with their reasons while the others finish.
+failures with their reasons while the others finish. The hung run gets its own 30 s wall cap
+(``--fault 1=hang:30``), the others the campaign's 240 s, so the test does not wait 240 s.
 """
 
 from __future__ import annotations
@@ -59,6 +60,12 @@ def test_draw_is_per_run_and_reproducible() -> None:
     assert all(s.offset_m <= 1.5 + 1e-9 and 0.1 <= s.descent_rate_m_s <= 0.3 for s in b)
 
 
+def test_a_hang_fault_may_carry_its_own_wall_cap() -> None:
+    specs = draw(3, 5, Ranges(1.0, (0.1, 0.4)), faults={0: "crash", 1: "hang:30"})
+    assert [(s.fault, s.wall_cap_s) for s in specs] == [("crash", 0.0), ("hang", 30.0), ("", 0.0)]
+    assert specs[1].offset_m == draw(3, 5, Ranges(1.0, (0.1, 0.4)))[1].offset_m  # inputs unchanged
+
+
 def test_small_campaign_docks_and_reads_back(tmp_path: Path) -> None:
     out = tmp_path / "c"
     proc = _campaign(out, "--runs", "4", "--seed", "3")
@@ -86,7 +93,7 @@ def test_small_campaign_docks_and_reads_back(tmp_path: Path) -> None:
 def test_crashed_and_hung_runs_are_failures_with_reasons(tmp_path: Path) -> None:
     out = tmp_path / "c"
     proc = _campaign(
-        out, "--runs", "3", "--seed", "5", "--fault", "0=crash", "--fault", "1=hang", "--wall-cap-s", "240"
+        out, "--runs", "3", "--seed", "5", "--fault", "0=crash", "--fault", "1=hang:30", "--wall-cap-s", "240"
     )
     assert proc.returncode == 0, proc.stdout + proc.stderr
     rows = {int(r["run"]): r for r in read_csv(out / "runs.csv")}
@@ -94,5 +101,5 @@ def test_crashed_and_hung_runs_are_failures_with_reasons(tmp_path: Path) -> None
     assert rows[0]["outcome"] == "failure"
     assert "dock-descent-rate" in rows[0]["reason"]  # the companion's own refusal, passed on
     assert rows[1]["outcome"] == "failure"
-    assert rows[1]["reason"].startswith("hung: no result within the wall cap of 240 s")
+    assert rows[1]["reason"].startswith("hung: no result within the wall cap of 30 s")
     assert rows[2]["outcome"] == "success", rows[2]["reason"]
