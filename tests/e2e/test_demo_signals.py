@@ -22,6 +22,7 @@ import sys
 import threading
 import time
 import uuid
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -31,7 +32,7 @@ ROOT = Path(__file__).resolve().parents[2]
 TAG = "SHAPESHIFTER_TEST_RUN"
 CLOCK = "demo: SITL clock running"
 GCS_UP = "demo: GCS on udp"
-pytestmark = [pytest.mark.slow, pytest.mark.sitl, pytest.mark.timeout(400)]
+pytestmark = [pytest.mark.slow, pytest.mark.sitl, pytest.mark.timeout(900)]  # the first case waits for all
 
 
 def tagged(tag: str) -> list[int]:
@@ -138,25 +139,77 @@ CASES = [
 ]
 
 
+@dataclass
+class Outcome:
+    """What became of one case's demo: its exit code, the seconds from the first signal to the
+    exit, and the tagged processes left behind; or the failure that stopped the case early."""
+
+    demo: Demo | None = None
+    rc: int | None = None
+    took_s: float = 0.0
+    left: list[int] = field(default_factory=list)
+    error: BaseException | None = None
+
+
+def run_case(out: Path, when: str, after_s: float, signals: list[tuple[int, float]]) -> Outcome:
+    outcome = Outcome()
+    try:
+        demo = outcome.demo = start_demo(out)
+        try:
+            demo.wait_line(when)
+            time.sleep(after_s)
+            t0 = time.monotonic()
+            for sig, gap_s in signals:
+                time.sleep(gap_s)
+                os.kill(demo.proc.pid, sig)
+            outcome.rc = demo.proc.wait(timeout=120)
+            outcome.took_s = time.monotonic() - t0
+            outcome.left, _ = wait_gone(demo.tag, cap_s=10.0)
+        finally:
+            if demo.proc.poll() is None or tagged(demo.tag):
+                demo.kill_all()
+    except BaseException as exc:  # pytest.fail's Failed too: re-raised by the case's test
+        outcome.error = exc
+    return outcome
+
+
+CONCURRENT = 3  # demos at a time: each mostly waits (start-up chain, signals, clean-up)
+
+
+@pytest.fixture(scope="module")
+def outcomes(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory) -> dict[str, Outcome]:
+    """The selected cases' demos, run ``CONCURRENT`` at a time (each is one process tree of its
+    own on free ports, tagged apart), so their waits overlap; each case's test reads its outcome."""
+    selected = {
+        item.callspec.id
+        for item in request.session.items
+        if item.module is request.module and hasattr(item, "callspec")
+    }
+    root = tmp_path_factory.mktemp("signals")
+    longest_first = sorted(CASES, key=lambda c: not c[0].startswith("boundary"))  # it flies phase 1
+    with ThreadPoolExecutor(CONCURRENT) as pool:
+        futures = {
+            cid: pool.submit(run_case, root / cid / "mission_out", when, after_s, signals)
+            for cid, when, after_s, signals in longest_first
+            if cid in selected
+        }
+    return {cid: f.result() for cid, f in futures.items()}
+
+
 @pytest.mark.parametrize(("when", "after_s", "signals"), [c[1:] for c in CASES], ids=[c[0] for c in CASES])
 def test_stop_signals_end_every_child_and_write_the_report(
-    tmp_path: Path, when: str, after_s: float, signals: list[tuple[int, float]]
+    request: pytest.FixtureRequest,
+    outcomes: dict[str, Outcome],
+    when: str,
+    after_s: float,
+    signals: list[tuple[int, float]],
 ) -> None:
-    demo = start_demo(tmp_path / "mission_out")
-    try:
-        demo.wait_line(when)
-        time.sleep(after_s)
-        t0 = time.monotonic()
-        for sig, gap_s in signals:
-            time.sleep(gap_s)
-            os.kill(demo.proc.pid, sig)
-        rc = demo.proc.wait(timeout=120)
-        took_s = time.monotonic() - t0
-        left, _ = wait_gone(demo.tag, cap_s=10.0)
-        assert left == [], f"processes left behind: {left}\n{demo.text()[-3000:]}"
-    finally:
-        if demo.proc.poll() is None or tagged(demo.tag):
-            demo.kill_all()
+    outcome = outcomes[request.node.callspec.id]
+    if outcome.error is not None:
+        raise outcome.error
+    demo, rc, took_s = outcome.demo, outcome.rc, outcome.took_s
+    assert demo is not None
+    assert outcome.left == [], f"processes left behind: {outcome.left}\n{demo.text()[-3000:]}"
     out = demo.text()
     sent_at = [(signal.Signals(s).name, g) for s, g in signals]
     print(f"\n{when!r}+{after_s} s {sent_at}: exit {rc} {took_s:.1f} s after the first signal")
