@@ -120,6 +120,7 @@
       <extensions/>
       <field type="uint8_t[2]" name="cobot_sysid">System id of the Cobot on link i (0-based), 0 if none.</field>
       <field type="uint32_t[2]" name="frames_withheld">Frames from the autopilot on link i that the companion did not forward to the GCS since it started (answered in its place, as TIMESYNC, or addressed to the companion): a GCS that counts sequence gaps as lost packets subtracts them.</field>
+      <field type="float" name="max_roll_rate" units="rad/s">The largest body rate the companion accepts for the rolling pair (ROLL_SETPOINT and ROLL_DISTANCE); 0 if not reported. A GCS refuses larger rates before sending them.</field>
     </message>
     <message id="54102" name="SHAPESHIFTER_ROLL_SETPOINT">
       <description>Desired body rate of the rolling pair (GCS to companion). Stream at 2 Hz or more; the companion holds the last one for 1 s, then stops the roll.</description>

@@ -149,6 +149,7 @@ class PairController:
             self.roll.distance_m,
             [v.sysid for v in self.views],
             [self.out.withheld(v.sysid, v.compid) & 0xFFFFFFFF for v in self.views],
+            self.roll.limits.max_rate_rad_s,
         )
         self._to_all(raw)
 

@@ -56,8 +56,10 @@ class Encoder:
         rolled_distance_m: float,
         cobot_sysids: Sequence[int] = (0, 0),
         frames_withheld: Sequence[int] = (0, 0),
+        max_roll_rate_rad_s: float = 0.0,
     ) -> bytes:
-        """``cobot_sysids``/``frames_withheld``: per Cobot link (two), the MAVLink 2 extensions."""
+        """``cobot_sysids``/``frames_withheld``: per Cobot link (two), and the roll rate limit
+        (0: not reported), the MAVLink 2 extensions."""
         msg = self.mav.shapeshifter_configuration_encode(
             time_usec,
             configuration,
@@ -69,6 +71,7 @@ class Encoder:
             rolled_distance_m,
             list(cobot_sysids)[:2] + [0] * (2 - len(cobot_sysids)),
             list(frames_withheld)[:2] + [0] * (2 - len(frames_withheld)),
+            max_roll_rate_rad_s,
         )
         return self._pack(msg)
 

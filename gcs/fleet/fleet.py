@@ -345,6 +345,7 @@ class Fleet:
         comp.rolled_distance_m = msg.rolled_distance
         comp.cobot_sysid = tuple(msg.cobot_sysid)
         comp.frames_withheld = tuple(msg.frames_withheld)
+        comp.max_roll_rate_rad_s = msg.max_roll_rate if msg.max_roll_rate > 0.0 else math.nan
         for cobot, withheld in zip(comp.cobot_sysid, comp.frames_withheld, strict=True):
             stats = self.links.get((cobot, AUTOPILOT_COMPID)) if cobot else None
             if stats is not None:

@@ -228,6 +228,7 @@ class CompanionTrack:
         "imu_sysid",
         "last_heartbeat_wall_s",
         "link_ok",
+        "max_roll_rate_rad_s",
         "rolled_distance_m",
         "safety_stop",
         "seen_configuration",
@@ -251,6 +252,7 @@ class CompanionTrack:
         self.t_vehicle_s = 0.0
         self.cobot_sysid: tuple[int, ...] = (0, 0)  # per link i, as the companion reports it
         self.frames_withheld: tuple[int, ...] = (0, 0)  # per link i: not forwarded to the GCS
+        self.max_roll_rate_rad_s = math.nan  # the companion's roll rate limit (NaN: not reported)
 
 
 @dataclass(frozen=True, slots=True)

@@ -6675,22 +6675,22 @@ class MAVLink_shapeshifter_configuration_message(MAVLink_message):
 
     id = MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION
     msgname = "SHAPESHIFTER_CONFIGURATION"
-    fieldnames = ["time_usec", "configuration", "imu_sysid", "base_sysid", "top_sysid", "link_ok", "safety_stop", "rolled_distance", "cobot_sysid", "frames_withheld"]
-    ordered_fieldnames = ["time_usec", "rolled_distance", "configuration", "imu_sysid", "base_sysid", "top_sysid", "link_ok", "safety_stop", "cobot_sysid", "frames_withheld"]
-    fieldtypes = ["uint64_t", "uint8_t", "uint8_t", "uint8_t", "uint8_t", "uint8_t", "uint8_t", "float", "uint8_t", "uint32_t"]
+    fieldnames = ["time_usec", "configuration", "imu_sysid", "base_sysid", "top_sysid", "link_ok", "safety_stop", "rolled_distance", "cobot_sysid", "frames_withheld", "max_roll_rate"]
+    ordered_fieldnames = ["time_usec", "rolled_distance", "configuration", "imu_sysid", "base_sysid", "top_sysid", "link_ok", "safety_stop", "cobot_sysid", "frames_withheld", "max_roll_rate"]
+    fieldtypes = ["uint64_t", "uint8_t", "uint8_t", "uint8_t", "uint8_t", "uint8_t", "uint8_t", "float", "uint8_t", "uint32_t", "float"]
     fielddisplays_by_name: Dict[str, str] = {}
     fieldenums_by_name: Dict[str, str] = {"configuration": "SHAPESHIFTER_CONFIG"}
-    fieldunits_by_name: Dict[str, str] = {"time_usec": "us", "rolled_distance": "m"}
-    native_format = bytearray(b"<QfBBBBBBBI")
-    orders = [0, 2, 3, 4, 5, 6, 7, 1, 8, 9]
-    lengths = [1, 1, 1, 1, 1, 1, 1, 1, 2, 2]
-    array_lengths = [0, 0, 0, 0, 0, 0, 0, 0, 2, 2]
+    fieldunits_by_name: Dict[str, str] = {"time_usec": "us", "rolled_distance": "m", "max_roll_rate": "rad/s"}
+    native_format = bytearray(b"<QfBBBBBBBIf")
+    orders = [0, 2, 3, 4, 5, 6, 7, 1, 8, 9, 10]
+    lengths = [1, 1, 1, 1, 1, 1, 1, 1, 2, 2, 1]
+    array_lengths = [0, 0, 0, 0, 0, 0, 0, 0, 2, 2, 0]
     crc_extra = 156
-    unpacker = struct.Struct("<QfBBBBBB2B2I")
+    unpacker = struct.Struct("<QfBBBBBB2B2If")
     instance_field = None
     instance_offset = -1
 
-    def __init__(self, time_usec: int, configuration: int, imu_sysid: int, base_sysid: int, top_sysid: int, link_ok: int, safety_stop: int, rolled_distance: float, cobot_sysid: Sequence[int] = (0, 0), frames_withheld: Sequence[int] = (0, 0)):
+    def __init__(self, time_usec: int, configuration: int, imu_sysid: int, base_sysid: int, top_sysid: int, link_ok: int, safety_stop: int, rolled_distance: float, cobot_sysid: Sequence[int] = (0, 0), frames_withheld: Sequence[int] = (0, 0), max_roll_rate: float = 0):
         MAVLink_message.__init__(self, MAVLink_shapeshifter_configuration_message.id, MAVLink_shapeshifter_configuration_message.msgname)
         self._fieldnames = MAVLink_shapeshifter_configuration_message.fieldnames
         self._instance_field = MAVLink_shapeshifter_configuration_message.instance_field
@@ -6705,9 +6705,10 @@ class MAVLink_shapeshifter_configuration_message(MAVLink_message):
         self.rolled_distance = rolled_distance
         self.cobot_sysid = cobot_sysid
         self.frames_withheld = frames_withheld
+        self.max_roll_rate = max_roll_rate
 
     def pack(self, mav: "MAVLink", force_mavlink1: bool = False) -> bytes:
-        return self._pack(mav, self.crc_extra, self.unpacker.pack(self.time_usec, self.rolled_distance, self.configuration, self.imu_sysid, self.base_sysid, self.top_sysid, self.link_ok, self.safety_stop, self.cobot_sysid[0], self.cobot_sysid[1], self.frames_withheld[0], self.frames_withheld[1]), force_mavlink1=force_mavlink1)
+        return self._pack(mav, self.crc_extra, self.unpacker.pack(self.time_usec, self.rolled_distance, self.configuration, self.imu_sysid, self.base_sysid, self.top_sysid, self.link_ok, self.safety_stop, self.cobot_sysid[0], self.cobot_sysid[1], self.frames_withheld[0], self.frames_withheld[1], self.max_roll_rate), force_mavlink1=force_mavlink1)
 
 
 # Define name on the class for backwards compatibility (it is now msgname).
@@ -17567,7 +17568,7 @@ class MAVLink(object):
         """
         self.send(self.shapeshifter_dock_status_encode(time_usec, pem_state, contact, holding_force_n, partner_sysid, docked, dock_pose), force_mavlink1=force_mavlink1)
 
-    def shapeshifter_configuration_encode(self, time_usec: int, configuration: int, imu_sysid: int, base_sysid: int, top_sysid: int, link_ok: int, safety_stop: int, rolled_distance: float, cobot_sysid: Sequence[int] = (0, 0), frames_withheld: Sequence[int] = (0, 0)) -> MAVLink_shapeshifter_configuration_message:
+    def shapeshifter_configuration_encode(self, time_usec: int, configuration: int, imu_sysid: int, base_sysid: int, top_sysid: int, link_ok: int, safety_stop: int, rolled_distance: float, cobot_sysid: Sequence[int] = (0, 0), frames_withheld: Sequence[int] = (0, 0), max_roll_rate: float = 0) -> MAVLink_shapeshifter_configuration_message:
         """
         The pair's configuration, sent by the companion at 2 Hz and on every
         transition.
@@ -17582,11 +17583,12 @@ class MAVLink(object):
         rolled_distance           : Distance rolled since the pair docked. [m] (type:float)
         cobot_sysid               : System id of the Cobot on link i (0-based), 0 if none. (type:uint8_t)
         frames_withheld           : Frames from the autopilot on link i that the companion did not forward to the GCS since it started (answered in its place, as TIMESYNC, or addressed to the companion): a GCS that counts sequence gaps as lost packets subtracts them. (type:uint32_t)
+        max_roll_rate             : The largest body rate the companion accepts for the rolling pair (ROLL_SETPOINT and ROLL_DISTANCE); 0 if not reported. A GCS refuses larger rates before sending them. [rad/s] (type:float)
 
         """
-        return MAVLink_shapeshifter_configuration_message(time_usec, configuration, imu_sysid, base_sysid, top_sysid, link_ok, safety_stop, rolled_distance, cobot_sysid, frames_withheld)
+        return MAVLink_shapeshifter_configuration_message(time_usec, configuration, imu_sysid, base_sysid, top_sysid, link_ok, safety_stop, rolled_distance, cobot_sysid, frames_withheld, max_roll_rate)
 
-    def shapeshifter_configuration_send(self, time_usec: int, configuration: int, imu_sysid: int, base_sysid: int, top_sysid: int, link_ok: int, safety_stop: int, rolled_distance: float, cobot_sysid: Sequence[int] = (0, 0), frames_withheld: Sequence[int] = (0, 0), force_mavlink1: bool = False) -> None:
+    def shapeshifter_configuration_send(self, time_usec: int, configuration: int, imu_sysid: int, base_sysid: int, top_sysid: int, link_ok: int, safety_stop: int, rolled_distance: float, cobot_sysid: Sequence[int] = (0, 0), frames_withheld: Sequence[int] = (0, 0), max_roll_rate: float = 0, force_mavlink1: bool = False) -> None:
         """
         The pair's configuration, sent by the companion at 2 Hz and on every
         transition.
@@ -17601,9 +17603,10 @@ class MAVLink(object):
         rolled_distance           : Distance rolled since the pair docked. [m] (type:float)
         cobot_sysid               : System id of the Cobot on link i (0-based), 0 if none. (type:uint8_t)
         frames_withheld           : Frames from the autopilot on link i that the companion did not forward to the GCS since it started (answered in its place, as TIMESYNC, or addressed to the companion): a GCS that counts sequence gaps as lost packets subtracts them. (type:uint32_t)
+        max_roll_rate             : The largest body rate the companion accepts for the rolling pair (ROLL_SETPOINT and ROLL_DISTANCE); 0 if not reported. A GCS refuses larger rates before sending them. [rad/s] (type:float)
 
         """
-        self.send(self.shapeshifter_configuration_encode(time_usec, configuration, imu_sysid, base_sysid, top_sysid, link_ok, safety_stop, rolled_distance, cobot_sysid, frames_withheld), force_mavlink1=force_mavlink1)
+        self.send(self.shapeshifter_configuration_encode(time_usec, configuration, imu_sysid, base_sysid, top_sysid, link_ok, safety_stop, rolled_distance, cobot_sysid, frames_withheld, max_roll_rate), force_mavlink1=force_mavlink1)
 
     def shapeshifter_roll_setpoint_encode(self, target_system: int, target_component: int, time_boot_ms: int, body_rate_x: float, body_rate_y: float, body_rate_z: float) -> MAVLink_shapeshifter_roll_setpoint_message:
         """

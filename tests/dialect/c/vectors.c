@@ -151,9 +151,11 @@ static int pack(const char *name, char **cur, uint8_t sysid, uint8_t compid, mav
         uint32_t withheld[2];
         for (int i = 0; i < 2; i++) cobot_sysid[i] = (uint8_t)take_u(cur, UINT8_MAX, &ok);
         for (int i = 0; i < 2; i++) withheld[i] = (uint32_t)take_u(cur, UINT32_MAX, &ok);
+        float max_roll_rate = take_f(cur, &ok);
         if (ok) {
             mavlink_msg_shapeshifter_configuration_pack(sysid, compid, msg, time_usec, configuration, imu, base,
-                                                        top, link_ok, stop, rolled, cobot_sysid, withheld);
+                                                        top, link_ok, stop, rolled, cobot_sysid, withheld,
+                                                        max_roll_rate);
         }
     } else if (strcmp(name, "SHAPESHIFTER_ROLL_SETPOINT") == 0) {
         uint8_t ts = (uint8_t)take_u(cur, UINT8_MAX, &ok);
@@ -237,6 +239,7 @@ static int print_decoded(const mavlink_message_t *m)
         print_f("rolled_distance", d.rolled_distance);
         print_u8_array("cobot_sysid", d.cobot_sysid, 2);
         printf(" frames_withheld=%" PRIu32 ",%" PRIu32, d.frames_withheld[0], d.frames_withheld[1]);
+        print_f("max_roll_rate", d.max_roll_rate);
         break;
     }
     case MAVLINK_MSG_ID_SHAPESHIFTER_ROLL_SETPOINT: {

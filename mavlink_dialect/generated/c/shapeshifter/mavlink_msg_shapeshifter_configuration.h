@@ -17,11 +17,12 @@ typedef struct __mavlink_shapeshifter_configuration_t {
  uint8_t safety_stop; /*<  1 while the rolling controller holds zero torque after a fault.*/
  uint8_t cobot_sysid[2]; /*<  System id of the Cobot on link i (0-based), 0 if none.*/
  uint32_t frames_withheld[2]; /*<  Frames from the autopilot on link i that the companion did not forward to the GCS since it started (answered in its place, as TIMESYNC, or addressed to the companion): a GCS that counts sequence gaps as lost packets subtracts them.*/
+ float max_roll_rate; /*< [rad/s] The largest body rate the companion accepts for the rolling pair (ROLL_SETPOINT and ROLL_DISTANCE); 0 if not reported. A GCS refuses larger rates before sending them.*/
 } mavlink_shapeshifter_configuration_t;
 
-#define MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN 28
+#define MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN 32
 #define MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_MIN_LEN 18
-#define MAVLINK_MSG_ID_54101_LEN 28
+#define MAVLINK_MSG_ID_54101_LEN 32
 #define MAVLINK_MSG_ID_54101_MIN_LEN 18
 
 #define MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_CRC 156
@@ -34,7 +35,7 @@ typedef struct __mavlink_shapeshifter_configuration_t {
 #define MAVLINK_MESSAGE_INFO_SHAPESHIFTER_CONFIGURATION { \
     54101, \
     "SHAPESHIFTER_CONFIGURATION", \
-    10, \
+    11, \
     {  { "time_usec", NULL, MAVLINK_TYPE_UINT64_T, 0, 0, offsetof(mavlink_shapeshifter_configuration_t, time_usec) }, \
          { "configuration", NULL, MAVLINK_TYPE_UINT8_T, 0, 12, offsetof(mavlink_shapeshifter_configuration_t, configuration) }, \
          { "imu_sysid", NULL, MAVLINK_TYPE_UINT8_T, 0, 13, offsetof(mavlink_shapeshifter_configuration_t, imu_sysid) }, \
@@ -45,12 +46,13 @@ typedef struct __mavlink_shapeshifter_configuration_t {
          { "rolled_distance", NULL, MAVLINK_TYPE_FLOAT, 0, 8, offsetof(mavlink_shapeshifter_configuration_t, rolled_distance) }, \
          { "cobot_sysid", NULL, MAVLINK_TYPE_UINT8_T, 2, 18, offsetof(mavlink_shapeshifter_configuration_t, cobot_sysid) }, \
          { "frames_withheld", NULL, MAVLINK_TYPE_UINT32_T, 2, 20, offsetof(mavlink_shapeshifter_configuration_t, frames_withheld) }, \
+         { "max_roll_rate", NULL, MAVLINK_TYPE_FLOAT, 0, 28, offsetof(mavlink_shapeshifter_configuration_t, max_roll_rate) }, \
          } \
 }
 #else
 #define MAVLINK_MESSAGE_INFO_SHAPESHIFTER_CONFIGURATION { \
     "SHAPESHIFTER_CONFIGURATION", \
-    10, \
+    11, \
     {  { "time_usec", NULL, MAVLINK_TYPE_UINT64_T, 0, 0, offsetof(mavlink_shapeshifter_configuration_t, time_usec) }, \
          { "configuration", NULL, MAVLINK_TYPE_UINT8_T, 0, 12, offsetof(mavlink_shapeshifter_configuration_t, configuration) }, \
          { "imu_sysid", NULL, MAVLINK_TYPE_UINT8_T, 0, 13, offsetof(mavlink_shapeshifter_configuration_t, imu_sysid) }, \
@@ -61,6 +63,7 @@ typedef struct __mavlink_shapeshifter_configuration_t {
          { "rolled_distance", NULL, MAVLINK_TYPE_FLOAT, 0, 8, offsetof(mavlink_shapeshifter_configuration_t, rolled_distance) }, \
          { "cobot_sysid", NULL, MAVLINK_TYPE_UINT8_T, 2, 18, offsetof(mavlink_shapeshifter_configuration_t, cobot_sysid) }, \
          { "frames_withheld", NULL, MAVLINK_TYPE_UINT32_T, 2, 20, offsetof(mavlink_shapeshifter_configuration_t, frames_withheld) }, \
+         { "max_roll_rate", NULL, MAVLINK_TYPE_FLOAT, 0, 28, offsetof(mavlink_shapeshifter_configuration_t, max_roll_rate) }, \
          } \
 }
 #endif
@@ -81,10 +84,11 @@ typedef struct __mavlink_shapeshifter_configuration_t {
  * @param rolled_distance [m] Distance rolled since the pair docked.
  * @param cobot_sysid  System id of the Cobot on link i (0-based), 0 if none.
  * @param frames_withheld  Frames from the autopilot on link i that the companion did not forward to the GCS since it started (answered in its place, as TIMESYNC, or addressed to the companion): a GCS that counts sequence gaps as lost packets subtracts them.
+ * @param max_roll_rate [rad/s] The largest body rate the companion accepts for the rolling pair (ROLL_SETPOINT and ROLL_DISTANCE); 0 if not reported. A GCS refuses larger rates before sending them.
  * @return length of the message in bytes (excluding serial stream start sign)
  */
 static inline uint16_t mavlink_msg_shapeshifter_configuration_pack(uint8_t system_id, uint8_t component_id, mavlink_message_t* msg,
-                               uint64_t time_usec, uint8_t configuration, uint8_t imu_sysid, uint8_t base_sysid, uint8_t top_sysid, uint8_t link_ok, uint8_t safety_stop, float rolled_distance, const uint8_t *cobot_sysid, const uint32_t *frames_withheld)
+                               uint64_t time_usec, uint8_t configuration, uint8_t imu_sysid, uint8_t base_sysid, uint8_t top_sysid, uint8_t link_ok, uint8_t safety_stop, float rolled_distance, const uint8_t *cobot_sysid, const uint32_t *frames_withheld, float max_roll_rate)
 {
 #if MAVLINK_NEED_BYTE_SWAP || !MAVLINK_ALIGNED_FIELDS
     char buf[MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN];
@@ -96,6 +100,7 @@ static inline uint16_t mavlink_msg_shapeshifter_configuration_pack(uint8_t syste
     _mav_put_uint8_t(buf, 15, top_sysid);
     _mav_put_uint8_t(buf, 16, link_ok);
     _mav_put_uint8_t(buf, 17, safety_stop);
+    _mav_put_float(buf, 28, max_roll_rate);
     _mav_put_uint8_t_array(buf, 18, cobot_sysid, 2);
     _mav_put_uint32_t_array(buf, 20, frames_withheld, 2);
         memcpy(_MAV_PAYLOAD_NON_CONST(msg), buf, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN);
@@ -109,6 +114,7 @@ static inline uint16_t mavlink_msg_shapeshifter_configuration_pack(uint8_t syste
     packet.top_sysid = top_sysid;
     packet.link_ok = link_ok;
     packet.safety_stop = safety_stop;
+    packet.max_roll_rate = max_roll_rate;
     mav_array_memcpy(packet.cobot_sysid, cobot_sysid, sizeof(uint8_t)*2);
     mav_array_memcpy(packet.frames_withheld, frames_withheld, sizeof(uint32_t)*2);
         memcpy(_MAV_PAYLOAD_NON_CONST(msg), &packet, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN);
@@ -135,10 +141,11 @@ static inline uint16_t mavlink_msg_shapeshifter_configuration_pack(uint8_t syste
  * @param rolled_distance [m] Distance rolled since the pair docked.
  * @param cobot_sysid  System id of the Cobot on link i (0-based), 0 if none.
  * @param frames_withheld  Frames from the autopilot on link i that the companion did not forward to the GCS since it started (answered in its place, as TIMESYNC, or addressed to the companion): a GCS that counts sequence gaps as lost packets subtracts them.
+ * @param max_roll_rate [rad/s] The largest body rate the companion accepts for the rolling pair (ROLL_SETPOINT and ROLL_DISTANCE); 0 if not reported. A GCS refuses larger rates before sending them.
  * @return length of the message in bytes (excluding serial stream start sign)
  */
 static inline uint16_t mavlink_msg_shapeshifter_configuration_pack_status(uint8_t system_id, uint8_t component_id, mavlink_status_t *_status, mavlink_message_t* msg,
-                               uint64_t time_usec, uint8_t configuration, uint8_t imu_sysid, uint8_t base_sysid, uint8_t top_sysid, uint8_t link_ok, uint8_t safety_stop, float rolled_distance, const uint8_t *cobot_sysid, const uint32_t *frames_withheld)
+                               uint64_t time_usec, uint8_t configuration, uint8_t imu_sysid, uint8_t base_sysid, uint8_t top_sysid, uint8_t link_ok, uint8_t safety_stop, float rolled_distance, const uint8_t *cobot_sysid, const uint32_t *frames_withheld, float max_roll_rate)
 {
 #if MAVLINK_NEED_BYTE_SWAP || !MAVLINK_ALIGNED_FIELDS
     char buf[MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN];
@@ -150,6 +157,7 @@ static inline uint16_t mavlink_msg_shapeshifter_configuration_pack_status(uint8_
     _mav_put_uint8_t(buf, 15, top_sysid);
     _mav_put_uint8_t(buf, 16, link_ok);
     _mav_put_uint8_t(buf, 17, safety_stop);
+    _mav_put_float(buf, 28, max_roll_rate);
     _mav_put_uint8_t_array(buf, 18, cobot_sysid, 2);
     _mav_put_uint32_t_array(buf, 20, frames_withheld, 2);
         memcpy(_MAV_PAYLOAD_NON_CONST(msg), buf, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN);
@@ -163,6 +171,7 @@ static inline uint16_t mavlink_msg_shapeshifter_configuration_pack_status(uint8_
     packet.top_sysid = top_sysid;
     packet.link_ok = link_ok;
     packet.safety_stop = safety_stop;
+    packet.max_roll_rate = max_roll_rate;
     mav_array_memcpy(packet.cobot_sysid, cobot_sysid, sizeof(uint8_t)*2);
     mav_array_memcpy(packet.frames_withheld, frames_withheld, sizeof(uint32_t)*2);
         memcpy(_MAV_PAYLOAD_NON_CONST(msg), &packet, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN);
@@ -192,11 +201,12 @@ static inline uint16_t mavlink_msg_shapeshifter_configuration_pack_status(uint8_
  * @param rolled_distance [m] Distance rolled since the pair docked.
  * @param cobot_sysid  System id of the Cobot on link i (0-based), 0 if none.
  * @param frames_withheld  Frames from the autopilot on link i that the companion did not forward to the GCS since it started (answered in its place, as TIMESYNC, or addressed to the companion): a GCS that counts sequence gaps as lost packets subtracts them.
+ * @param max_roll_rate [rad/s] The largest body rate the companion accepts for the rolling pair (ROLL_SETPOINT and ROLL_DISTANCE); 0 if not reported. A GCS refuses larger rates before sending them.
  * @return length of the message in bytes (excluding serial stream start sign)
  */
 static inline uint16_t mavlink_msg_shapeshifter_configuration_pack_chan(uint8_t system_id, uint8_t component_id, uint8_t chan,
                                mavlink_message_t* msg,
-                                   uint64_t time_usec,uint8_t configuration,uint8_t imu_sysid,uint8_t base_sysid,uint8_t top_sysid,uint8_t link_ok,uint8_t safety_stop,float rolled_distance,const uint8_t *cobot_sysid,const uint32_t *frames_withheld)
+                                   uint64_t time_usec,uint8_t configuration,uint8_t imu_sysid,uint8_t base_sysid,uint8_t top_sysid,uint8_t link_ok,uint8_t safety_stop,float rolled_distance,const uint8_t *cobot_sysid,const uint32_t *frames_withheld,float max_roll_rate)
 {
 #if MAVLINK_NEED_BYTE_SWAP || !MAVLINK_ALIGNED_FIELDS
     char buf[MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN];
@@ -208,6 +218,7 @@ static inline uint16_t mavlink_msg_shapeshifter_configuration_pack_chan(uint8_t 
     _mav_put_uint8_t(buf, 15, top_sysid);
     _mav_put_uint8_t(buf, 16, link_ok);
     _mav_put_uint8_t(buf, 17, safety_stop);
+    _mav_put_float(buf, 28, max_roll_rate);
     _mav_put_uint8_t_array(buf, 18, cobot_sysid, 2);
     _mav_put_uint32_t_array(buf, 20, frames_withheld, 2);
         memcpy(_MAV_PAYLOAD_NON_CONST(msg), buf, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN);
@@ -221,6 +232,7 @@ static inline uint16_t mavlink_msg_shapeshifter_configuration_pack_chan(uint8_t 
     packet.top_sysid = top_sysid;
     packet.link_ok = link_ok;
     packet.safety_stop = safety_stop;
+    packet.max_roll_rate = max_roll_rate;
     mav_array_memcpy(packet.cobot_sysid, cobot_sysid, sizeof(uint8_t)*2);
     mav_array_memcpy(packet.frames_withheld, frames_withheld, sizeof(uint32_t)*2);
         memcpy(_MAV_PAYLOAD_NON_CONST(msg), &packet, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN);
@@ -240,7 +252,7 @@ static inline uint16_t mavlink_msg_shapeshifter_configuration_pack_chan(uint8_t 
  */
 static inline uint16_t mavlink_msg_shapeshifter_configuration_encode(uint8_t system_id, uint8_t component_id, mavlink_message_t* msg, const mavlink_shapeshifter_configuration_t* shapeshifter_configuration)
 {
-    return mavlink_msg_shapeshifter_configuration_pack(system_id, component_id, msg, shapeshifter_configuration->time_usec, shapeshifter_configuration->configuration, shapeshifter_configuration->imu_sysid, shapeshifter_configuration->base_sysid, shapeshifter_configuration->top_sysid, shapeshifter_configuration->link_ok, shapeshifter_configuration->safety_stop, shapeshifter_configuration->rolled_distance, shapeshifter_configuration->cobot_sysid, shapeshifter_configuration->frames_withheld);
+    return mavlink_msg_shapeshifter_configuration_pack(system_id, component_id, msg, shapeshifter_configuration->time_usec, shapeshifter_configuration->configuration, shapeshifter_configuration->imu_sysid, shapeshifter_configuration->base_sysid, shapeshifter_configuration->top_sysid, shapeshifter_configuration->link_ok, shapeshifter_configuration->safety_stop, shapeshifter_configuration->rolled_distance, shapeshifter_configuration->cobot_sysid, shapeshifter_configuration->frames_withheld, shapeshifter_configuration->max_roll_rate);
 }
 
 /**
@@ -254,7 +266,7 @@ static inline uint16_t mavlink_msg_shapeshifter_configuration_encode(uint8_t sys
  */
 static inline uint16_t mavlink_msg_shapeshifter_configuration_encode_chan(uint8_t system_id, uint8_t component_id, uint8_t chan, mavlink_message_t* msg, const mavlink_shapeshifter_configuration_t* shapeshifter_configuration)
 {
-    return mavlink_msg_shapeshifter_configuration_pack_chan(system_id, component_id, chan, msg, shapeshifter_configuration->time_usec, shapeshifter_configuration->configuration, shapeshifter_configuration->imu_sysid, shapeshifter_configuration->base_sysid, shapeshifter_configuration->top_sysid, shapeshifter_configuration->link_ok, shapeshifter_configuration->safety_stop, shapeshifter_configuration->rolled_distance, shapeshifter_configuration->cobot_sysid, shapeshifter_configuration->frames_withheld);
+    return mavlink_msg_shapeshifter_configuration_pack_chan(system_id, component_id, chan, msg, shapeshifter_configuration->time_usec, shapeshifter_configuration->configuration, shapeshifter_configuration->imu_sysid, shapeshifter_configuration->base_sysid, shapeshifter_configuration->top_sysid, shapeshifter_configuration->link_ok, shapeshifter_configuration->safety_stop, shapeshifter_configuration->rolled_distance, shapeshifter_configuration->cobot_sysid, shapeshifter_configuration->frames_withheld, shapeshifter_configuration->max_roll_rate);
 }
 
 /**
@@ -268,7 +280,7 @@ static inline uint16_t mavlink_msg_shapeshifter_configuration_encode_chan(uint8_
  */
 static inline uint16_t mavlink_msg_shapeshifter_configuration_encode_status(uint8_t system_id, uint8_t component_id, mavlink_status_t* _status, mavlink_message_t* msg, const mavlink_shapeshifter_configuration_t* shapeshifter_configuration)
 {
-    return mavlink_msg_shapeshifter_configuration_pack_status(system_id, component_id, _status, msg,  shapeshifter_configuration->time_usec, shapeshifter_configuration->configuration, shapeshifter_configuration->imu_sysid, shapeshifter_configuration->base_sysid, shapeshifter_configuration->top_sysid, shapeshifter_configuration->link_ok, shapeshifter_configuration->safety_stop, shapeshifter_configuration->rolled_distance, shapeshifter_configuration->cobot_sysid, shapeshifter_configuration->frames_withheld);
+    return mavlink_msg_shapeshifter_configuration_pack_status(system_id, component_id, _status, msg,  shapeshifter_configuration->time_usec, shapeshifter_configuration->configuration, shapeshifter_configuration->imu_sysid, shapeshifter_configuration->base_sysid, shapeshifter_configuration->top_sysid, shapeshifter_configuration->link_ok, shapeshifter_configuration->safety_stop, shapeshifter_configuration->rolled_distance, shapeshifter_configuration->cobot_sysid, shapeshifter_configuration->frames_withheld, shapeshifter_configuration->max_roll_rate);
 }
 
 /**
@@ -285,10 +297,11 @@ static inline uint16_t mavlink_msg_shapeshifter_configuration_encode_status(uint
  * @param rolled_distance [m] Distance rolled since the pair docked.
  * @param cobot_sysid  System id of the Cobot on link i (0-based), 0 if none.
  * @param frames_withheld  Frames from the autopilot on link i that the companion did not forward to the GCS since it started (answered in its place, as TIMESYNC, or addressed to the companion): a GCS that counts sequence gaps as lost packets subtracts them.
+ * @param max_roll_rate [rad/s] The largest body rate the companion accepts for the rolling pair (ROLL_SETPOINT and ROLL_DISTANCE); 0 if not reported. A GCS refuses larger rates before sending them.
  */
 #ifdef MAVLINK_USE_CONVENIENCE_FUNCTIONS
 
-static inline void mavlink_msg_shapeshifter_configuration_send(mavlink_channel_t chan, uint64_t time_usec, uint8_t configuration, uint8_t imu_sysid, uint8_t base_sysid, uint8_t top_sysid, uint8_t link_ok, uint8_t safety_stop, float rolled_distance, const uint8_t *cobot_sysid, const uint32_t *frames_withheld)
+static inline void mavlink_msg_shapeshifter_configuration_send(mavlink_channel_t chan, uint64_t time_usec, uint8_t configuration, uint8_t imu_sysid, uint8_t base_sysid, uint8_t top_sysid, uint8_t link_ok, uint8_t safety_stop, float rolled_distance, const uint8_t *cobot_sysid, const uint32_t *frames_withheld, float max_roll_rate)
 {
 #if MAVLINK_NEED_BYTE_SWAP || !MAVLINK_ALIGNED_FIELDS
     char buf[MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN];
@@ -300,6 +313,7 @@ static inline void mavlink_msg_shapeshifter_configuration_send(mavlink_channel_t
     _mav_put_uint8_t(buf, 15, top_sysid);
     _mav_put_uint8_t(buf, 16, link_ok);
     _mav_put_uint8_t(buf, 17, safety_stop);
+    _mav_put_float(buf, 28, max_roll_rate);
     _mav_put_uint8_t_array(buf, 18, cobot_sysid, 2);
     _mav_put_uint32_t_array(buf, 20, frames_withheld, 2);
     _mav_finalize_message_chan_send(chan, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION, buf, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_MIN_LEN, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_CRC);
@@ -313,6 +327,7 @@ static inline void mavlink_msg_shapeshifter_configuration_send(mavlink_channel_t
     packet.top_sysid = top_sysid;
     packet.link_ok = link_ok;
     packet.safety_stop = safety_stop;
+    packet.max_roll_rate = max_roll_rate;
     mav_array_memcpy(packet.cobot_sysid, cobot_sysid, sizeof(uint8_t)*2);
     mav_array_memcpy(packet.frames_withheld, frames_withheld, sizeof(uint32_t)*2);
     _mav_finalize_message_chan_send(chan, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION, (const char *)&packet, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_MIN_LEN, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_CRC);
@@ -327,7 +342,7 @@ static inline void mavlink_msg_shapeshifter_configuration_send(mavlink_channel_t
 static inline void mavlink_msg_shapeshifter_configuration_send_struct(mavlink_channel_t chan, const mavlink_shapeshifter_configuration_t* shapeshifter_configuration)
 {
 #if MAVLINK_NEED_BYTE_SWAP || !MAVLINK_ALIGNED_FIELDS
-    mavlink_msg_shapeshifter_configuration_send(chan, shapeshifter_configuration->time_usec, shapeshifter_configuration->configuration, shapeshifter_configuration->imu_sysid, shapeshifter_configuration->base_sysid, shapeshifter_configuration->top_sysid, shapeshifter_configuration->link_ok, shapeshifter_configuration->safety_stop, shapeshifter_configuration->rolled_distance, shapeshifter_configuration->cobot_sysid, shapeshifter_configuration->frames_withheld);
+    mavlink_msg_shapeshifter_configuration_send(chan, shapeshifter_configuration->time_usec, shapeshifter_configuration->configuration, shapeshifter_configuration->imu_sysid, shapeshifter_configuration->base_sysid, shapeshifter_configuration->top_sysid, shapeshifter_configuration->link_ok, shapeshifter_configuration->safety_stop, shapeshifter_configuration->rolled_distance, shapeshifter_configuration->cobot_sysid, shapeshifter_configuration->frames_withheld, shapeshifter_configuration->max_roll_rate);
 #else
     _mav_finalize_message_chan_send(chan, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION, (const char *)shapeshifter_configuration, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_MIN_LEN, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_CRC);
 #endif
@@ -341,7 +356,7 @@ static inline void mavlink_msg_shapeshifter_configuration_send_struct(mavlink_ch
   is usually the receive buffer for the channel, and allows a reply to an
   incoming message with minimum stack space usage.
  */
-static inline void mavlink_msg_shapeshifter_configuration_send_buf(mavlink_message_t *msgbuf, mavlink_channel_t chan,  uint64_t time_usec, uint8_t configuration, uint8_t imu_sysid, uint8_t base_sysid, uint8_t top_sysid, uint8_t link_ok, uint8_t safety_stop, float rolled_distance, const uint8_t *cobot_sysid, const uint32_t *frames_withheld)
+static inline void mavlink_msg_shapeshifter_configuration_send_buf(mavlink_message_t *msgbuf, mavlink_channel_t chan,  uint64_t time_usec, uint8_t configuration, uint8_t imu_sysid, uint8_t base_sysid, uint8_t top_sysid, uint8_t link_ok, uint8_t safety_stop, float rolled_distance, const uint8_t *cobot_sysid, const uint32_t *frames_withheld, float max_roll_rate)
 {
 #if MAVLINK_NEED_BYTE_SWAP || !MAVLINK_ALIGNED_FIELDS
     char *buf = (char *)msgbuf;
@@ -353,6 +368,7 @@ static inline void mavlink_msg_shapeshifter_configuration_send_buf(mavlink_messa
     _mav_put_uint8_t(buf, 15, top_sysid);
     _mav_put_uint8_t(buf, 16, link_ok);
     _mav_put_uint8_t(buf, 17, safety_stop);
+    _mav_put_float(buf, 28, max_roll_rate);
     _mav_put_uint8_t_array(buf, 18, cobot_sysid, 2);
     _mav_put_uint32_t_array(buf, 20, frames_withheld, 2);
     _mav_finalize_message_chan_send(chan, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION, buf, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_MIN_LEN, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_CRC);
@@ -366,6 +382,7 @@ static inline void mavlink_msg_shapeshifter_configuration_send_buf(mavlink_messa
     packet->top_sysid = top_sysid;
     packet->link_ok = link_ok;
     packet->safety_stop = safety_stop;
+    packet->max_roll_rate = max_roll_rate;
     mav_array_memcpy(packet->cobot_sysid, cobot_sysid, sizeof(uint8_t)*2);
     mav_array_memcpy(packet->frames_withheld, frames_withheld, sizeof(uint32_t)*2);
     _mav_finalize_message_chan_send(chan, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION, (const char *)packet, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_MIN_LEN, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_CRC);
@@ -479,6 +496,16 @@ static inline uint16_t mavlink_msg_shapeshifter_configuration_get_frames_withhel
 }
 
 /**
+ * @brief Get field max_roll_rate from shapeshifter_configuration message
+ *
+ * @return [rad/s] The largest body rate the companion accepts for the rolling pair (ROLL_SETPOINT and ROLL_DISTANCE); 0 if not reported. A GCS refuses larger rates before sending them.
+ */
+static inline float mavlink_msg_shapeshifter_configuration_get_max_roll_rate(const mavlink_message_t* msg)
+{
+    return _MAV_RETURN_float(msg,  28);
+}
+
+/**
  * @brief Decode a shapeshifter_configuration message into a struct
  *
  * @param msg The message to decode
@@ -497,6 +524,7 @@ static inline void mavlink_msg_shapeshifter_configuration_decode(const mavlink_m
     shapeshifter_configuration->safety_stop = mavlink_msg_shapeshifter_configuration_get_safety_stop(msg);
     mavlink_msg_shapeshifter_configuration_get_cobot_sysid(msg, shapeshifter_configuration->cobot_sysid);
     mavlink_msg_shapeshifter_configuration_get_frames_withheld(msg, shapeshifter_configuration->frames_withheld);
+    shapeshifter_configuration->max_roll_rate = mavlink_msg_shapeshifter_configuration_get_max_roll_rate(msg);
 #else
         uint8_t len = msg->len < MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN? msg->len : MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN;
         memset(shapeshifter_configuration, 0, MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION_LEN);

@@ -102,7 +102,7 @@ static void mavlink_test_shapeshifter_configuration(uint8_t system_id, uint8_t c
         uint8_t buffer[MAVLINK_MAX_PACKET_LEN];
         uint16_t i;
     mavlink_shapeshifter_configuration_t packet_in = {
-        93372036854775807ULL,73.0,41,108,175,242,53,120,{ 187, 188 },{ 963498504, 963498505 }
+        93372036854775807ULL,73.0,41,108,175,242,53,120,{ 187, 188 },{ 963498504, 963498505 },213.0
     };
     mavlink_shapeshifter_configuration_t packet1, packet2;
         memset(&packet1, 0, sizeof(packet1));
@@ -114,6 +114,7 @@ static void mavlink_test_shapeshifter_configuration(uint8_t system_id, uint8_t c
         packet1.top_sysid = packet_in.top_sysid;
         packet1.link_ok = packet_in.link_ok;
         packet1.safety_stop = packet_in.safety_stop;
+        packet1.max_roll_rate = packet_in.max_roll_rate;
         
         mav_array_memcpy(packet1.cobot_sysid, packet_in.cobot_sysid, sizeof(uint8_t)*2);
         mav_array_memcpy(packet1.frames_withheld, packet_in.frames_withheld, sizeof(uint32_t)*2);
@@ -130,12 +131,12 @@ static void mavlink_test_shapeshifter_configuration(uint8_t system_id, uint8_t c
         MAVLINK_ASSERT(memcmp(&packet1, &packet2, sizeof(packet1)) == 0);
 
         memset(&packet2, 0, sizeof(packet2));
-    mavlink_msg_shapeshifter_configuration_pack(system_id, component_id, &msg , packet1.time_usec , packet1.configuration , packet1.imu_sysid , packet1.base_sysid , packet1.top_sysid , packet1.link_ok , packet1.safety_stop , packet1.rolled_distance , packet1.cobot_sysid , packet1.frames_withheld );
+    mavlink_msg_shapeshifter_configuration_pack(system_id, component_id, &msg , packet1.time_usec , packet1.configuration , packet1.imu_sysid , packet1.base_sysid , packet1.top_sysid , packet1.link_ok , packet1.safety_stop , packet1.rolled_distance , packet1.cobot_sysid , packet1.frames_withheld , packet1.max_roll_rate );
     mavlink_msg_shapeshifter_configuration_decode(&msg, &packet2);
         MAVLINK_ASSERT(memcmp(&packet1, &packet2, sizeof(packet1)) == 0);
 
         memset(&packet2, 0, sizeof(packet2));
-    mavlink_msg_shapeshifter_configuration_pack_chan(system_id, component_id, MAVLINK_COMM_0, &msg , packet1.time_usec , packet1.configuration , packet1.imu_sysid , packet1.base_sysid , packet1.top_sysid , packet1.link_ok , packet1.safety_stop , packet1.rolled_distance , packet1.cobot_sysid , packet1.frames_withheld );
+    mavlink_msg_shapeshifter_configuration_pack_chan(system_id, component_id, MAVLINK_COMM_0, &msg , packet1.time_usec , packet1.configuration , packet1.imu_sysid , packet1.base_sysid , packet1.top_sysid , packet1.link_ok , packet1.safety_stop , packet1.rolled_distance , packet1.cobot_sysid , packet1.frames_withheld , packet1.max_roll_rate );
     mavlink_msg_shapeshifter_configuration_decode(&msg, &packet2);
         MAVLINK_ASSERT(memcmp(&packet1, &packet2, sizeof(packet1)) == 0);
 
@@ -148,7 +149,7 @@ static void mavlink_test_shapeshifter_configuration(uint8_t system_id, uint8_t c
         MAVLINK_ASSERT(memcmp(&packet1, &packet2, sizeof(packet1)) == 0);
         
         memset(&packet2, 0, sizeof(packet2));
-    mavlink_msg_shapeshifter_configuration_send(MAVLINK_COMM_1 , packet1.time_usec , packet1.configuration , packet1.imu_sysid , packet1.base_sysid , packet1.top_sysid , packet1.link_ok , packet1.safety_stop , packet1.rolled_distance , packet1.cobot_sysid , packet1.frames_withheld );
+    mavlink_msg_shapeshifter_configuration_send(MAVLINK_COMM_1 , packet1.time_usec , packet1.configuration , packet1.imu_sysid , packet1.base_sysid , packet1.top_sysid , packet1.link_ok , packet1.safety_stop , packet1.rolled_distance , packet1.cobot_sysid , packet1.frames_withheld , packet1.max_roll_rate );
     mavlink_msg_shapeshifter_configuration_decode(last_msg, &packet2);
         MAVLINK_ASSERT(memcmp(&packet1, &packet2, sizeof(packet1)) == 0);
 
