@@ -111,6 +111,7 @@ def status_lines(session: GcsSession) -> list[str]:
             f"link: {counters.messages} messages, {counters.malformed} malformed, {counters.truncated} "
             f"truncated, {counters.unknown_id} unknown ids; vehicle time {f.t_vehicle_s:.2f} s"
         )
+        out.append(session.limits.describe(f))
     return out
 
 

@@ -28,6 +28,11 @@
     start = true              # default; false only uploads
     until = "mission_done(1)"
 
+    [geofence]                # optional: goto targets and take-offs beyond it are refused locally
+    north_m = [-5.0, 50.0]    # world NED about the Home-base, m
+    east_m = [-10.0, 10.0]
+    max_alt_m = 10.0          # above the Home-base datum
+
 A step fails when its command is refused (after the retries) or its condition does not hold within
 ``timeout_s`` of vehicle time; the mission stops at the first failure unless the step says
 ``optional = true``. Everything is checked when the file loads: unknown commands or keys, bad
@@ -36,6 +41,7 @@ arguments and conditions are errors naming the step.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 import tomllib
@@ -50,6 +56,7 @@ from mavlink_dialect.generated import shapeshifter as mavlink
 
 from .commands import COMMANDS, UsageError, bind
 from .conditions import Condition, ConditionError, Context, parse_condition
+from .limits import Geofence, GeofenceError, parse_geofence
 from .plan_commands import fly_plan
 
 _STEP_KEYS = {
@@ -89,6 +96,7 @@ class Step:
 class Mission:
     name: str
     steps: tuple[Step, ...]
+    geofence: Geofence | None = None  # [geofence]: the session's from when the mission runs
 
 
 @dataclass(frozen=True, slots=True)
@@ -217,7 +225,14 @@ def parse_mission(text: str, source: str = "<mission>") -> Mission:
     )
     folder = Path(source).parent
     steps = tuple(_step(raw, i + 1, default_timeout, folder) for i, raw in enumerate(steps_raw))
-    return Mission(str(head.get("name", Path(source).stem)), steps)
+    name = str(head.get("name", Path(source).stem))
+    fence = None
+    if "geofence" in doc:
+        try:
+            fence = parse_geofence(doc["geofence"], f"mission {name}")
+        except GeofenceError as exc:
+            raise MissionError(str(exc)) from None
+    return Mission(name, steps, fence)
 
 
 def load_mission(path: str | Path) -> Mission:
@@ -268,7 +283,10 @@ def run_mission(
     on_step: Callable[[StepResult], None] | None = None,
     steps: Sequence[Step] | None = None,
 ) -> MissionResult:
-    """Run the steps in order; stops at the first failure of a step that is not optional."""
+    """Run the steps in order; stops at the first failure of a step that is not optional. A
+    mission's geofence becomes the session's (and stays after the mission)."""
+    if mission.geofence is not None:
+        session.limits = dataclasses.replace(session.limits, geofence=mission.geofence)
     done: list[StepResult] = []
     for step in steps if steps is not None else mission.steps:
         session.mission_phase(f"{step.index} {step.name}", "step")

@@ -13,6 +13,8 @@ from typing import TYPE_CHECKING, Any
 from gcs.session.session import CommandResult, GcsSession, refused
 from mavlink_dialect.generated import shapeshifter as mavlink
 
+from .limits import FORCE, check
+
 if TYPE_CHECKING:
     from gcs.fleet.tracks import CobotTrack
 
@@ -79,10 +81,27 @@ def _convert(cmd: OperatorCommand, p: Param, value: Any) -> Any:
         ) from None
 
 
+def _is_force(value: Any) -> bool:
+    return isinstance(value, str) and value.strip().lower() == FORCE
+
+
+def wants_force(cmd: OperatorCommand, args: Sequence[Any], kwargs: Mapping[str, Any]) -> bool:
+    """``force`` among the arguments (a bare word, or ``force=1``): send beyond the local limits
+    (``limits.py``). A command with a parameter of that name (``disarm``) keeps it as its own."""
+    if any(p.name == FORCE for p in cmd.params):
+        return False
+    flag = kwargs.get(FORCE)
+    return any(_is_force(a) for a in args) or str(flag).lower() in ("1", "true", "yes")
+
+
 def bind(
     cmd: OperatorCommand, args: Sequence[Any], kwargs: Mapping[str, Any]
 ) -> tuple[list[int] | None, dict[str, Any]]:
-    """(targets or None, parameter values) for ``cmd``; UsageError names what is wrong."""
+    """(targets or None, parameter values) for ``cmd``; UsageError names what is wrong. The
+    ``force`` word (``wants_force``) is not a parameter: it is left out here."""
+    if not any(p.name == FORCE for p in cmd.params):
+        args = [a for a in args if not _is_force(a)]
+        kwargs = {k: v for k, v in kwargs.items() if k != FORCE}
     args = list(args)
     targets: list[int] | None = None
     if cmd.targeted:
@@ -122,18 +141,20 @@ def execute(
     cmd = COMMANDS.get(name)
     if cmd is None:
         return refused(name, "-", f"unknown command; known: {', '.join(sorted(COMMANDS))}")
+    kwargs = kwargs or {}
     try:
-        targets, values = bind(cmd, args, kwargs or {})
+        targets, values = bind(cmd, args, kwargs)
     except UsageError as exc:
         return refused(name, "-", str(exc))
+    force = wants_force(cmd, args, kwargs)
     if not cmd.targeted:
-        return cmd.run(session, **values)
+        return _run_within_limits(session, cmd, None, values, force)
     if targets == []:
         with session.locked():
             targets = sorted(session.fleet.cobots)
         if not targets:
             return refused(name, "all", "no Cobot heard yet")
-        parts = tuple(cmd.run(session, t, **values) for t in targets)
+        parts = tuple(_run_within_limits(session, cmd, t, values, force) for t in targets)
         return CommandResult(
             name,
             "all",
@@ -148,7 +169,22 @@ def execute(
     if targets[0] not in known:  # nothing would answer: refuse now instead of 4 sends and NO_ACK
         heard = ", ".join(str(k) for k in known) or "none yet"
         return refused(name, f"{targets[0]}/1", f"no Cobot {targets[0]} heard (heard: {heard})")
-    return cmd.run(session, targets[0], **values)
+    return _run_within_limits(session, cmd, targets[0], values, force)
+
+
+def _run_within_limits(
+    session: GcsSession, cmd: OperatorCommand, target: int | None, values: Mapping[str, Any], force: bool
+) -> CommandResult:
+    """Run the command, or refuse it locally when it is beyond a limit (``limits.py``) and not forced."""
+    if not force:
+        with session.locked():
+            why = check(session.limits, session.fleet, cmd.name, target, values)
+        if why is not None:
+            who = "companion" if target is None else f"{target}/1"
+            return refused(cmd.name, who, f"{why}; add 'force' to send it anyway")
+    if target is None:
+        return cmd.run(session, **values)
+    return cmd.run(session, target, **values)
 
 
 def track_of(session: GcsSession, sysid: int) -> CobotTrack | None:

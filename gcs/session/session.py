@@ -26,6 +26,7 @@ from gcs.fleet.names import command_name
 from gcs.fleet.tracks import GeoOrigin
 from gcs.link.decode import FrameDecoder
 from gcs.link.udp import Address, UdpLink
+from gcs.operator.limits import OperatorLimits
 from gcs.recording.tlog import TlogWriter, wall_time_us
 from mavlink_dialect.generated import shapeshifter as mavlink
 from mavlink_dialect.loader import new_codec
@@ -74,6 +75,7 @@ class GcsSession:
         self.decoder = decoder or FrameDecoder()
         self.sink: TelemetrySink = NoSink() if sink is None else sink(self.fleet, self.decoder.counters)
         self.on_event: list[EventCallback] = []  # called in the I/O thread: never block there
+        self.limits = OperatorLimits()  # what the operator commands refuse locally (without force)
         self.gcs_sysid = gcs_sysid
         self.gcs_compid = gcs_compid
         self.heartbeat_period_s = heartbeat_period_s

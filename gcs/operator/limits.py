@@ -1,0 +1,158 @@
+"""Local limits: what the GCS refuses before it sends anything, unless the operator adds ``force``.
+
+QGroundControl and MAVProxy send what they are told and leave the judgement to the vehicle; an
+operator typing ``goto 1 10000 0 -3`` or ``takeoff 1 alt_m=5000`` means a typo more often than a
+flight. So the GCS checks, against the Cobot's own state where that matters, and refuses with the
+number that was exceeded:
+
+* ``goto``: the target at most ``goto_max_m`` (horizontal) from where the Cobot is now, and at most
+  ``max_alt_m`` above the Home-base datum;
+* ``takeoff``: ``alt_m`` at most ``max_alt_m``;
+* ``roll``: a rate (``roll rate W``, ``roll distance D rate_rad_s=R``) at most the companion's own
+  limit, as it reports it (SHAPESHIFTER_CONFIGURATION ``max_roll_rate``: the same number its
+  rolling supervisor refuses above, so the two can never disagree);
+* a geofence (``[geofence]`` of a mission file: ``north_m``/``east_m`` ranges and ``max_alt_m``,
+  world NED about the Home-base) on ``goto`` targets and take-off altitudes, once a mission file
+  that has one was run.
+
+``force`` (a bare word among the arguments: ``goto 1 300 0 -3 force``) sends the command anyway;
+the vehicle and the companion still judge it. The checks are pure functions of the fleet's picture
+and the limits (``check``), called by ``table.execute``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from gcs.fleet.fleet import Fleet
+
+FORCE = "force"
+
+
+class GeofenceError(ValueError):
+    """A ``[geofence]`` table that cannot be used."""
+
+
+@dataclass(frozen=True, slots=True)
+class Geofence:
+    """A box in world NED about the Home-base (m) and a ceiling above the datum (m)."""
+
+    north_m: tuple[float, float] = (-math.inf, math.inf)
+    east_m: tuple[float, float] = (-math.inf, math.inf)
+    max_alt_m: float = math.inf
+    source: str = ""
+
+    def outside(self, north_m: float, east_m: float, alt_m: float) -> str | None:
+        """Why the point is outside the fence (NaN coordinates are not checked), or None."""
+        for axis, value, (lo, hi) in (("north", north_m, self.north_m), ("east", east_m, self.east_m)):
+            if not math.isnan(value) and not lo <= value <= hi:
+                return f"{axis} {value:g} m is outside the geofence's {lo:g} .. {hi:g} m{self._of()}"
+        if not math.isnan(alt_m) and alt_m > self.max_alt_m:
+            return f"altitude {alt_m:g} m is above the geofence's {self.max_alt_m:g} m{self._of()}"
+        return None
+
+    def _of(self) -> str:
+        return f" ({self.source})" if self.source else ""
+
+    def describe(self) -> str:
+        return (
+            f"geofence north {self.north_m[0]:g} .. {self.north_m[1]:g} m, east {self.east_m[0]:g} .. "
+            f"{self.east_m[1]:g} m, altitude <= {self.max_alt_m:g} m{self._of()}"
+        )
+
+
+def parse_geofence(raw: Any, source: str) -> Geofence:
+    """``[geofence]`` of a mission file: ``north_m = [lo, hi]``, ``east_m = [lo, hi]``, ``max_alt_m``."""
+    if not isinstance(raw, dict):
+        raise GeofenceError(f"{source}: [geofence] must be a table")
+    extra = set(raw) - {"north_m", "east_m", "max_alt_m"}
+    if extra:
+        known = "north_m, east_m, max_alt_m"
+        raise GeofenceError(f"{source}: [geofence] has unknown keys {sorted(extra)} ({known})")
+
+    def number(v: Any) -> bool:
+        return isinstance(v, int | float) and not isinstance(v, bool) and not math.isnan(v)
+
+    ranges: dict[str, tuple[float, float]] = {}
+    for key in ("north_m", "east_m"):
+        v = raw.get(key, [-math.inf, math.inf])
+        if not (isinstance(v, list) and len(v) == 2 and all(number(x) for x in v) and v[0] < v[1]):
+            raise GeofenceError(f"{source}: [geofence] {key} must be [lower, upper] in m, got {v!r}")
+        ranges[key] = (float(v[0]), float(v[1]))
+    alt = raw.get("max_alt_m", math.inf)
+    if not (number(alt) and alt > 0):
+        raise GeofenceError(f"{source}: [geofence] max_alt_m must be a number > 0, got {alt!r}")
+    return Geofence(ranges["north_m"], ranges["east_m"], float(alt), source)
+
+
+@dataclass(frozen=True, slots=True)
+class OperatorLimits:
+    goto_max_m: float = 100.0  # horizontal, from where the Cobot is now
+    max_alt_m: float = 20.0  # above the Home-base datum: take-off and goto targets
+    geofence: Geofence | None = None
+
+    def describe(self, fleet: Fleet) -> str:
+        comp = fleet.companion
+        rate = comp.max_roll_rate_rad_s if comp is not None else math.nan
+        roll = "not reported" if math.isnan(rate) else f"{rate:.2f} rad/s (the companion's)"
+        fence = self.geofence.describe() if self.geofence is not None else "no geofence"
+        return (
+            f"limits: goto <= {self.goto_max_m:g} m away, altitude <= {self.max_alt_m:g} m, "
+            f"roll rate <= {roll}; {fence} ('force' overrides)"
+        )
+
+
+def check(
+    limits: OperatorLimits, fleet: Fleet, name: str, target: int | None, values: Mapping[str, Any]
+) -> str | None:
+    """Why ``name`` (bound ``values``, Cobot ``target``) is beyond a local limit, or None. Read
+    ``fleet`` under the session's lock."""
+    if name == "goto" and target is not None:
+        return _goto(limits, fleet, target, values["north_m"], values["east_m"], values["down_m"])
+    if name == "takeoff":
+        return _altitude(limits, values["alt_m"], "take-off altitude")
+    if name == "roll":
+        how = str(values["how"]).lower()
+        rate = values["value"] if how == "rate" else values["rate_rad_s"] if how == "distance" else math.nan
+        return _roll_rate(fleet, rate)
+    return None
+
+
+def _altitude(limits: OperatorLimits, alt_m: float, what: str) -> str | None:
+    if math.isnan(alt_m):
+        return None
+    if alt_m > limits.max_alt_m:
+        return f"{what} {alt_m:g} m is above the {limits.max_alt_m:g} m limit"
+    if limits.geofence is not None:
+        return limits.geofence.outside(math.nan, math.nan, alt_m)
+    return None
+
+
+def _goto(
+    limits: OperatorLimits, fleet: Fleet, sysid: int, north_m: float, east_m: float, down_m: float
+) -> str | None:
+    if not all(math.isfinite(v) for v in (north_m, east_m, down_m)):
+        return None  # the command refuses it with its own reason
+    t = fleet.cobots.get(sysid)
+    if t is not None and not math.isnan(t.p_world_ned_m[0]):
+        away = math.hypot(north_m - t.p_world_ned_m[0], east_m - t.p_world_ned_m[1])
+        if away > limits.goto_max_m:
+            return (
+                f"the target is {away:.0f} m from Cobot {sysid}, beyond the {limits.goto_max_m:g} m "
+                "goto limit"
+            )
+    reason = _altitude(limits, -down_m, "target altitude")
+    if reason is None and limits.geofence is not None:
+        reason = limits.geofence.outside(north_m, east_m, -down_m)
+    return reason
+
+
+def _roll_rate(fleet: Fleet, rate_rad_s: float) -> str | None:
+    comp = fleet.companion
+    limit = comp.max_roll_rate_rad_s if comp is not None else math.nan
+    if math.isnan(limit) or math.isnan(rate_rad_s) or abs(rate_rad_s) <= limit:
+        return None
+    return f"{abs(rate_rad_s):.2f} rad/s is above the companion's {limit:.2f} rad/s roll limit"
