@@ -7,12 +7,19 @@ from typing import Any
 
 from gcs.fleet.names import CONFIG_BY_NAME
 from gcs.session.session import CommandResult, GcsSession, refused
+from gcs.session.streams import Refuser
 from mavlink_dialect import loader
+from mavlink_dialect.generated import shapeshifter as mavlink
 
 from .cobot_commands import hold
 from .table import NO_COMPANION, Param, companion_of, register
 
 ROLL_RATE_HZ = 10.0
+# How the companion's refusals of a ROLL_SETPOINT begin (companion/control/roll_supervisor.py,
+# companion/pair/gcs_requests.py), and how long (vehicle s) a new stream waits for one: the
+# companion reports a stream's refusals at most once a second.
+STREAM_REFUSALS = ("roll setpoint refused", "roll refused")
+VERDICT_S = 1.1
 
 
 def _set_configuration(
@@ -74,22 +81,43 @@ def roll(session: GcsSession, how: str, value: float, rate_rad_s: float) -> Comm
         )
     if how != "rate":
         return refused("roll", "companion", f"roll how? 'rate' or 'distance', got {how!r}")
-    _roll_stream(session, comp, value)
+    _roll_stream(session, comp, value, refused_by=(comp[0], STREAM_REFUSALS))
     res = _set_configuration(session, f"roll rate {value:g} rad/s", "ROLLING")
+    if res.accepted:
+        res = _stream_verdict(session, res)
     if not res.accepted:
         session.stop_stream("roll")
     return res
 
 
+def _stream_verdict(session: GcsSession, res: CommandResult) -> CommandResult:
+    """The companion acks the configuration but judges every setpoint of the stream on its own
+    (a refusal is a STATUSTEXT, at most one a second). Wait that second of vehicle time for one:
+    a refused stream is DENIED, with the companion's reason, and stopped (the session's watch
+    stops it, also later, e.g. after a safety stop)."""
+    session.wait_until(lambda _f: session.stream_refusal("roll") is not None, VERDICT_S, wall_timeout_s=5.0)
+    why = session.stream_refusal("roll")
+    if why is None:
+        return res
+    return CommandResult(
+        res.name, res.target, False, mavlink.MAV_RESULT_DENIED, f"{why}; setpoint stream stopped",
+        res.attempts, res.elapsed_s,
+    )  # fmt: skip
+
+
 def _roll_stream(
-    session: GcsSession, comp: tuple[int, int], omega_y: float, duration_s: float = math.inf
+    session: GcsSession,
+    comp: tuple[int, int],
+    omega_y: float,
+    duration_s: float = math.inf,
+    refused_by: Refuser | None = None,
 ) -> None:
     def build(codec: Any, _now: float) -> Any:
         return codec.shapeshifter_roll_setpoint_encode(
             comp[0], comp[1], session.time_boot_ms, 0.0, omega_y, 0.0
         )
 
-    session.start_stream("roll", ROLL_RATE_HZ, build, duration_s)
+    session.start_stream("roll", ROLL_RATE_HZ, build, duration_s, refused_by)
 
 
 @register("stop", "stop rolling (no sysid), or hold Cobot N ('stop N')", False, Param("sysid", int, 0))

@@ -35,7 +35,7 @@ from mavlink_dialect.signing import LinkSigning
 from .command_protocol import run_command
 from .result import LOCAL, NO_ACK, CommandResult, refused
 from .sink import EventCallback, NoSink, SinkFactory, TelemetrySink, feed, tick
-from .streams import Build, StreamTable
+from .streams import Build, Refuser, StreamTable
 from .vehicle_wait import wait_on_vehicle_time
 
 if TYPE_CHECKING:
@@ -74,7 +74,7 @@ class GcsSession:
         self.tlog = tlog
         self.decoder = decoder or FrameDecoder()
         self.sink: TelemetrySink = NoSink() if sink is None else sink(self.fleet, self.decoder.counters)
-        self.on_event: list[EventCallback] = []  # called in the I/O thread: never block there
+        self.on_event: list[EventCallback] = [self._watch_refusals]  # the I/O thread's: never block
         self.limits = OperatorLimits()  # what the operator commands refuse locally (without force)
         self.gcs_sysid = gcs_sysid
         self.gcs_compid = gcs_compid
@@ -227,10 +227,32 @@ class GcsSession:
         """The encoder (``codec.xxx_encode(...)``) whose messages ``send`` accepts."""
         return self._codec
 
-    def start_stream(self, key: str, rate_hz: float, build: Build, duration_s: float = math.inf) -> None:
-        """Send ``build(codec, now_monotonic_s)`` at ``rate_hz`` (replacing a stream of that key)."""
+    def start_stream(
+        self,
+        key: str,
+        rate_hz: float,
+        build: Build,
+        duration_s: float = math.inf,
+        refused_by: Refuser | None = None,
+    ) -> None:
+        """Send ``build(codec, now_monotonic_s)`` at ``rate_hz`` (replacing a stream of that key).
+        ``refused_by`` (sysid, text prefixes): a STATUSTEXT of that sysid that begins so stops the
+        stream (an event says so) and is kept as ``stream_refusal(key)``."""
         with self._lock:
-            self._streams.start(key, rate_hz, build, time.monotonic(), duration_s)
+            self._streams.start(key, rate_hz, build, time.monotonic(), duration_s, refused_by)
+
+    def stream_refusal(self, key: str) -> str | None:
+        """Why stream ``key`` was refused (and stopped) since it was last started, or None."""
+        with self._lock:
+            return self._streams.refused(key)
+
+    def _watch_refusals(self, ev: Event) -> None:
+        """The I/O thread's event callback: a refusal text stops the streams it concerns."""
+        if ev.kind is not Kind.TEXT or not self._streams:
+            return
+        for key in self._streams.refusal(ev.sysid, ev.text):
+            text = f"{key} setpoint stream stopped: refused by {ev.sysid} ({ev.text})"
+            self.operator_event(Kind.OPERATOR, Level.WARN, text, ev.sysid)
 
     def stop_stream(self, key: str) -> bool:
         with self._lock:

@@ -56,6 +56,8 @@ class Peer(threading.Thread):
         self.silent: dict[int, int] = {}  # command -> how many to ignore
         self.in_progress: set[int] = set()
         self.dock_refusals = 1  # the first dock request is refused (base not landed)
+        self.roll_latched = False  # refuse every roll setpoint (as after a safety stop)
+        self.last_refusal_s = -1e9
         self.lock = threading.Lock()
 
     def t(self) -> float:
@@ -129,6 +131,9 @@ class Peer(threading.Thread):
         )
 
     def _handle(self, m: Any) -> None:
+        if m.get_type() == "SHAPESHIFTER_ROLL_SETPOINT":
+            self._roll_setpoint(m)
+            return
         if m.get_type() not in ("COMMAND_LONG", "COMMAND_INT"):
             return
         if self.silent.get(m.command, 0) > 0:
@@ -184,6 +189,17 @@ class Peer(threading.Thread):
             self._ack(v, m, ok)
         else:
             self._ack(v, m, mavlink.MAV_RESULT_UNSUPPORTED)
+
+    def _roll_setpoint(self, m: Any) -> None:
+        """As the companion judges a setpoint stream: each one, refusals reported once a second."""
+        why = ""
+        if abs(m.body_rate_y) > 4.0:
+            why = f"roll setpoint refused: {abs(m.body_rate_y):.2f} rad/s above the 4.00 limit"
+        elif self.roll_latched:
+            why = "roll setpoint refused: the roll stopped (safety stop); to roll again send ROLLING"
+        if why and self.t() - self.last_refusal_s >= 1.0:
+            self.last_refusal_s = self.t()
+            self.send(self.comp, self.comp.statustext_encode(mavlink.MAV_SEVERITY_WARNING, why.encode()[:50]))
 
     def _companion_command(self, m: Any) -> None:
         c = self.comp
@@ -412,6 +428,24 @@ def test_dock_refused_then_roll_and_stop(gcs: tuple[GcsSession, Peer]) -> None:
     assert res.accepted
     last = peer.of("COMMAND_LONG")[-1][1]
     assert (last.command, last.param1, last.param2) == (loader.CMD_ROLL_DISTANCE, 10.0, pytest.approx(1.2))
+
+
+def test_a_setpoint_stream_the_companion_refuses_is_denied_and_stopped(gcs: tuple[GcsSession, Peer]) -> None:
+    """The companion acks ROLLING but refuses every setpoint above its limit (a STATUSTEXT once a
+    second): the command is DENIED with that reason and the stream stops; so does a stream it
+    starts refusing later."""
+    session, peer = gcs
+    peer.config = mavlink.SHAPESHIFTER_CONFIG_DOCKED
+    res = session.command("roll", "rate", 100, "force")  # beyond the local limit on purpose
+    assert res.result == mavlink.MAV_RESULT_DENIED, res
+    assert "roll setpoint refused: 100.00 rad/s above the 4.00" in res.reason  # 50 characters
+    assert "setpoint stream stopped" in res.reason
+    assert "roll" not in session.streams()
+    assert session.command("roll", "rate", 1.0).accepted
+    assert "roll" in session.streams()
+    peer.roll_latched = True
+    assert session.wait_until(lambda _f: "roll" not in session.streams(), 3.0)
+    assert "the roll stopped" in (session.stream_refusal("roll") or "")
 
 
 def test_local_refusals_send_nothing(gcs: tuple[GcsSession, Peer]) -> None:
