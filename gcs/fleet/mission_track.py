@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 from itertools import islice
 from typing import Any
 
-from gcs.plan.items import MISSION, MISSION_TYPE_NAMES, MissionItem, from_wire
+from gcs.plan.items import FENCE, MISSION, MISSION_TYPE_NAMES, MissionItem, from_wire
 from mavlink_dialect.generated import shapeshifter as mavlink
 
 from .events import Kind, Level
@@ -73,6 +73,19 @@ class MissionProgress:
     @property
     def last_reached(self) -> int:
         return self.reached[-1] if self.reached else -1
+
+    def line(self) -> str:
+        """``mission: 7 items, flying 3, reached 2`` (empty when no mission is known)."""
+        n = len(self.plans.get(MISSION, ()))
+        if n == 0:
+            return ""
+        done = self.last_reached == n - 1
+        state = "complete" if done else f"flying {self.current_seq}"
+        if not done and self.current_seq < 0:
+            state = "not started"
+        reached = f", reached {self.last_reached}" if self.reached and not done else ""
+        fence = len(self.plans.get(FENCE, ()))
+        return f"mission: {n} items, {state}{reached}" + (f"; fence: {fence} items" if fence else "")
 
 
 @dataclass(slots=True)

@@ -80,6 +80,7 @@ def cobot_lines(session: GcsSession, sysid: int) -> list[str]:
             f"  battery {t.battery_remaining_pct:.0f} % {t.battery_voltage_V:.2f} V, power {t.power_W:.1f} W",
             f"  heartbeat {age:.1f} s ago, packets {lost}",
             f"  dock: {dock}; pair: {phase}",
+            *([f"  {mission}"] if (mission := f.missions.get(sysid).line()) else []),
             *(f"  ALARM {a}" for a in alarms),
         ]
 

@@ -119,7 +119,8 @@ class StatusViews:
             self.last_warning[ev.sysid] = f"{ev.t_vehicle_s:.1f} s: {ev.text}"
 
     def refresh(self, fleet: Fleet, alarms: AlarmMonitor, t_wall_s: float) -> None:
-        docs = {ent.status(f"cobot/{s}"): cobot_panel(t, alarms, self.last_warning.get(s), t_wall_s)
+        docs = {ent.status(f"cobot/{s}"): cobot_panel(t, alarms, self.last_warning.get(s), t_wall_s,
+                                                      fleet.missions.get(s).line())
                 for s, t in sorted(fleet.cobots.items())}  # fmt: skip
         comp = fleet.companion
         if comp is not None:
@@ -146,8 +147,11 @@ def _link_line(age_s: float, lost_s: float) -> str:
     return f"link: OK, heartbeat {age_s:.1f} s ago"
 
 
-def cobot_panel(t: CobotTrack, alarms: AlarmMonitor, last_warning: str | None, t_wall_s: float) -> str:
-    """One Cobot's panel (markdown, a line per fact; the standing alarms in bold)."""
+def cobot_panel(
+    t: CobotTrack, alarms: AlarmMonitor, last_warning: str | None, t_wall_s: float, mission: str = ""
+) -> str:
+    """One Cobot's panel (markdown, a line per fact; the standing alarms in bold); ``mission``:
+    its plan's progress (``MissionProgress.line``), when it has one."""
     armed = "**ARMED**" if t.armed else "disarmed"
     pct, volts = t.battery_remaining_pct, t.battery_voltage_V
     battery = "battery: n/a" if math.isnan(pct) else f"battery: {pct:.0f} %"
@@ -165,6 +169,8 @@ def cobot_panel(t: CobotTrack, alarms: AlarmMonitor, last_warning: str | None, t
         f"{battery}  ",
         f"{_link_line(_age(t_wall_s, t.last_heartbeat_wall_s), alarms.limits.link_lost_s)}{docking}",
     ]
+    if mission:
+        lines[-1] += f"  \n{mission}"
     for text in alarms.standing(t.sysid):
         lines.append(f"\n**ALARM** {text}")
     lines.append(f"\nlast warning: {last_warning}" if last_warning else "\nlast warning: none")

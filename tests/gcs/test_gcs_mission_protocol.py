@@ -22,7 +22,7 @@ import pytest
 
 from companion.airframe import load_airframe
 from gcs.app import GcsOptions, open_gcs
-from gcs.operator.console import Console
+from gcs.operator.console import Console, cobot_lines
 from gcs.operator.mission_file import parse_mission, run_mission
 from gcs.plan.items import FENCE, MISSION, RALLY, MissionItem, from_wire
 from gcs.plan.plan_file import load_plan
@@ -30,6 +30,7 @@ from gcs.session import mission_protocol as protocol
 from gcs.session.result import NO_ACK
 from gcs.session.session import GcsSession
 from gcs.viz.readback import read_recording
+from gcs.viz.status_views import cobot_panel
 from mavlink_dialect import px4_modes
 from mavlink_dialect.generated import shapeshifter as mavlink
 from mavlink_dialect.loader import new_codec
@@ -292,6 +293,12 @@ until = "mission_done(1)"
     assert peer.mode == px4_modes.custom_mode(px4_modes.MAIN_AUTO, px4_modes.SUB_AUTO_MISSION)
     with session.locked():
         assert session.fleet.missions.progress(1).reached == list(range(7))
+    assert "  mission: 7 items, complete; fence: 5 items" in cobot_lines(session, 1)
+    with session.locked():
+        panel = cobot_panel(
+            session.fleet.cobots[1], session.fleet.alarms, None, 0.0, session.fleet.missions.get(1).line()
+        )
+    assert "mission: 7 items, complete; fence: 5 items" in panel
     session.close()
     rec = read_recording(tmp_path / "m.rrd")
     strips = rec.series("/world/plan/1", "LineStrips3D:strips")
