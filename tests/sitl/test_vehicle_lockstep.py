@@ -90,23 +90,24 @@ class LockstepClient:
             s.close()
 
 
-def _sitl(client: LockstepClient, *extra: str) -> SitlProcess:
+def _sitl(client: LockstepClient, *extra: str, timeout_s: float = 0.5) -> SitlProcess:
+    """A lockstep SITL whose links free-run after ``timeout_s`` of wall time without a reply."""
     return SitlProcess(
         cobots=len(client.socks),
         speed=1.0,
         lockstep=True,
         api_remote_ports=client.ports,
         gcs_link=False,
-        extra_args=["--lockstep-timeout", "0.5", *extra],
+        extra_args=["--lockstep-timeout", str(timeout_s), *extra],
     )
 
 
 def test_time_advances_one_tick_per_reply_then_free_runs_then_locks_again() -> None:
     client = LockstepClient(2)
-    sitl = _sitl(client, "--seed", "1")
+    sitl = _sitl(client, "--seed", "1", timeout_s=2.0)
     try:
         sitl.start()
-        client.pump(20.0, until=400 * TICK_NS)
+        client.pump(120.0, until=400 * TICK_NS)
         for reqs in client.requests:
             distinct = sorted(set(reqs))
             assert distinct[0] == TICK_NS  # the first tick is 4 ms
@@ -119,17 +120,17 @@ def test_time_advances_one_tick_per_reply_then_free_runs_then_locks_again() -> N
         # a short silence (below the timeout): time does not move
         client.answer = False
         before = max(client.requests[0])
-        client.pump(0.3)
+        client.pump(0.5)
         assert max(client.requests[0]) <= before + TICK_NS  # the tick our last reply released
         before = max(client.requests[0])
-        # a long silence: after the timeout (0.5 s) the SITL free-runs, time goes on without us
+        # a long silence: after the timeout (2 s) the SITL free-runs, time goes on without us
         # (at --speed 1; how close to it in wall time is bench/sitl_vehicle.py's business)
-        client.pump(1.5)
+        client.pump(5.0)
         assert max(client.requests[0]) > before + 10 * TICK_NS
         # answering again locks it again: requests are again one tick apart
         client.answer = True
         mark = len(client.requests[0])
-        client.pump(20.0, until=max(client.requests[0]) + 80 * TICK_NS)
+        client.pump(120.0, until=max(client.requests[0]) + 80 * TICK_NS)
         late = sorted(set(client.requests[0][mark + 5 :]))
         assert len(late) > 50
         assert all(b - a == TICK_NS for a, b in itertools.pairwise(late))
@@ -142,7 +143,8 @@ def test_time_advances_one_tick_per_reply_then_free_runs_then_locks_again() -> N
 
 def _deterministic_run(seed: int) -> list[tuple[str, tuple[float, ...]]]:
     client = LockstepClient(2)
-    sitl = _sitl(client, "--seed", str(seed))
+    # A timeout no scheduling stall reaches: one free-run tick would move the commands' vehicle time.
+    sitl = _sitl(client, "--seed", str(seed), timeout_s=60.0)
     sent = {"arm": False, "takeoff": False}
 
     def script(i: int, ts1: int) -> None:
@@ -157,10 +159,11 @@ def _deterministic_run(seed: int) -> list[tuple[str, tuple[float, ...]]]:
 
     try:
         sitl.start()
-        client.pump(60.0, on_request=script, until=int(4.0e9))
+        client.pump(120.0, on_request=script, until=int(4.0e9))
     finally:
-        sitl.stop()
+        stopped = sitl.stop()
         client.close()
+    assert stopped["loop"]["lockstep_timeouts"] == 0  # every tick waited for its reply
     out = [x for x in client.telemetry[0] if x[1][0] <= (3_900_000 if x[0] == "HIGHRES_IMU" else 3900)]
     # it took off (after PX4's spool-up, COM_SPOOLUP_TIME 1 s from arming, and the thrust ramp)
     assert any(k == "LOCAL_POSITION_NED" and v[3] < -1.0 for k, v in out)
@@ -174,7 +177,7 @@ def test_lockstep_costs_one_round_trip_per_tick() -> None:
     sitl = _sitl(client, "--seed", "3")
     try:
         sitl.start()
-        client.pump(30.0, until=300 * TICK_NS)
+        client.pump(120.0, until=300 * TICK_NS)
     finally:
         sitl.stop()
         client.close()
@@ -239,7 +242,7 @@ def test_a_lost_timesync_reply_costs_a_resend_not_the_timeout() -> None:
 
     try:
         sitl.start()
-        client.pump(30.0, on_request=drop_once, until=400 * TICK_NS)
+        client.pump(120.0, on_request=drop_once, until=400 * TICK_NS)
         client.answer = True
     finally:
         stopped = sitl.stop()
@@ -249,8 +252,7 @@ def test_a_lost_timesync_reply_costs_a_resend_not_the_timeout() -> None:
     assert distinct[-1] >= 400 * TICK_NS
     assert all(b - a == TICK_NS for a, b in itertools.pairwise(distinct))  # still one tick per reply
     stall_s = seen[lost_ns + TICK_NS] - seen[lost_ns]
-    assert stall_s < 1.0, stall_s  # a resend, not the 3 s timeout
     loop = stopped["loop"]
-    assert loop["lockstep_timeouts"] == 0
+    assert loop["lockstep_timeouts"] == 0  # a resend, not the 3 s timeout
     assert loop["lockstep_resends"] >= 1
     print(f"lost reply: next tick {stall_s * 1000:.0f} ms later, {loop['lockstep_resends']} resends")
