@@ -21,11 +21,12 @@ from typing import Any
 import pytest
 
 from companion.airframe import load_airframe
-from gcs.app import GcsOptions, open_gcs
+from gcs.app import GcsOptions, new_recorder, open_gcs
 from gcs.operator.console import Console, cobot_lines
 from gcs.operator.mission_file import parse_mission, run_mission
 from gcs.plan.items import FENCE, MISSION, RALLY, MissionItem, from_wire
 from gcs.plan.plan_file import load_plan
+from gcs.recording.replay import replay_tlog
 from gcs.session import mission_protocol as protocol
 from gcs.session.result import NO_ACK
 from gcs.session.session import GcsSession
@@ -316,6 +317,13 @@ until = "mission_done(1)"
     assert any("mission item 6 (NAV_LAND) reached" in t for t in texts)
     seqs = rec.series("/cobot/1/mission/current_seq", "Scalars:scalars").array()
     assert seqs.max() == 6
+    recorder = new_recorder(CFG, GcsOptions(save_rrd=tmp_path / "replay.rrd"))
+    replay_tlog(tmp_path / "m.tlog", recorder)  # the plan is in the traffic: a replay draws it too
+    recorder.close()
+    again = read_recording(tmp_path / "replay.rrd")
+    assert again.series("/world/plan/1", "LineStrips3D:strips").values[-1] == strips.values[-1]
+    assert again.series("/world/plan/1/items", "Points3D:labels").values[-1] == labels
+    assert any("mission item 6 (NAV_LAND) reached" in t for t in again.event_texts())
 
 
 def test_the_console_runs_plan_and_mission_commands(gcs: tuple[GcsSession, MissionPeer]) -> None:
