@@ -260,8 +260,9 @@ class Console(cmd.Cmd):
 
     def do_mission(self, line: str) -> bool:
         """mission FILE.toml: run a mission file step by step (Ctrl-C stops waiting).
-    mission start|pause [sysid]: fly the uploaded mission (AUTO.MISSION) / hold (AUTO.LOITER)."""
-        if line.split()[:1] in (["start"], ["pause"]):
+    mission start|pause [sysid]: fly the uploaded mission (AUTO.MISSION) / hold (AUTO.LOITER).
+    mission current SEQ [sysid]: go on from item SEQ (MISSION_SET_CURRENT)."""
+        if line.split()[:1] in (["start"], ["pause"], ["current"]):
             self.run_operator("mission", line)
             return False
         try:

@@ -151,20 +151,37 @@ def plan(session: GcsSession, action: str, first: str, second: str) -> CommandRe
 
 @register(
     "mission",
-    "fly the uploaded mission ('start': AUTO.MISSION) or hold where it is ('pause': AUTO.LOITER)",
+    "fly the uploaded mission ('start [N]': AUTO.MISSION), hold ('pause [N]': AUTO.LOITER), "
+    "or go on from item SEQ ('current SEQ [N]': MISSION_SET_CURRENT)",
     False,
     Param("action", str),
-    Param("sysid", str, "", "the Cobot (default: the one heard)"),
+    Param("first", str, "", "start, pause: the Cobot (default: the one heard); current: the item"),
+    Param("second", str, "", "current: the Cobot"),
 )
-def mission(session: GcsSession, action: str, sysid: str) -> CommandResult:
+def mission(session: GcsSession, action: str, first: str, second: str) -> CommandResult:
     name = f"mission {action}"
     modes = {
         "start": (px4_modes.MAIN_AUTO, px4_modes.SUB_AUTO_MISSION),
         "pause": (px4_modes.MAIN_AUTO, px4_modes.SUB_AUTO_LOITER),
     }
+    if action == "current":
+        try:
+            seq = int(first)
+        except ValueError:
+            return refused(name, "-", f"which item? usage: mission current SEQ [sysid], got {first!r}")
+        target = _target(session, name, second)
+        if isinstance(target, CommandResult):
+            return target
+        try:
+            protocol.set_current(session, target, seq)
+        except MissionTransferError as exc:
+            return _failed(name, target, exc, "")
+        return CommandResult(name, f"{target}/1", True, mavlink.MAV_RESULT_ACCEPTED, f"item {seq} is current")
     if action not in modes:
-        return refused(name, "-", f"'{action}' is none of start, pause (a mission file: mission FILE.toml)")
-    target = _target(session, name, sysid)
+        return refused(
+            name, "-", f"'{action}' is none of start, pause, current (a mission file: mission FILE.toml)"
+        )
+    target = _target(session, name, first)
     if isinstance(target, CommandResult):
         return target
     return set_mode(session, target, name, *modes[action])

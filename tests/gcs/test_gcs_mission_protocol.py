@@ -267,7 +267,14 @@ def test_commands_and_their_local_refusals(gcs: tuple[GcsSession, MissionPeer], 
     assert "item 1: type must be SimpleItem or ComplexItem" in res.reason
     assert "no Cobot 7 heard" in session.command("plan", "download", "7").reason
     assert "none of upload, download, clear" in session.command("plan", "fly").reason
-    assert "none of start, pause" in session.command("mission", "go").reason
+    assert "none of start, pause, current" in session.command("mission", "go").reason
+    assert session.command("plan", "upload", str(EXAMPLE)).accepted
+    res = session.command("mission", "current", "3")
+    assert res.accepted, res
+    assert _peer.current == 3
+    assert "usage: mission current SEQ" in session.command("mission", "current", "x").reason
+    lost = session.command("mission", "current", "9")  # beyond the plan: PX4 answers nothing
+    assert lost.result == NO_ACK
     assert session.command("plan", "clear").accepted  # the one Cobot heard
 
 
