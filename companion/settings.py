@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from companion.control.ground_estimate import CrrSettings
 from companion.control.roll_control import RollGains
 from companion.control.roll_supervisor import RollLimits
 from companion.control.safety import WatchdogLimits
@@ -42,6 +43,7 @@ class CompanionSettings:
     docking: DockingParams = field(default_factory=DockingParams)
     roll: RollLimits = field(default_factory=RollLimits)
     loop: LoopLimits = field(default_factory=LoopLimits)
+    ground: CrrSettings = field(default_factory=CrrSettings)  # the C_rr learnt while rolling
 
     def __post_init__(self) -> None:
         if self.motor_message not in (MOTOR_MSG_DIALECT, MOTOR_MSG_LEGACY):

@@ -149,5 +149,16 @@
       <field type="float" name="range_roll" units="m">Estimated range left rolling at the optimal speed (NaN if unknown).</field>
       <field type="float" name="range_fly" units="m">Estimated range left flying at the optimal speed (NaN if unknown).</field>
     </message>
+    <message id="54105" name="SHAPESHIFTER_GROUND_ESTIMATE">
+      <description>The ground's rolling resistance learnt by the companion while the docked pair rolls steadily: one estimate over the last few metres of steady rolling (companion, on every new estimate).</description>
+      <field type="uint64_t" name="time_usec" units="us">Timestamp (the leading Cobot's time since boot) of the sample that completed the estimate.</field>
+      <field type="float" name="north" units="m">Mean north position of the window in the leading Cobot's local frame.</field>
+      <field type="float" name="east" units="m">Mean east position of the window in the leading Cobot's local frame.</field>
+      <field type="float" name="crr">Rolling-resistance coefficient C_rr (dimensionless).</field>
+      <field type="float" name="crr_sigma">One standard deviation of crr (dimensionless).</field>
+      <field type="float" name="slope" units="rad">Slope along the direction of travel, positive uphill.</field>
+      <field type="float" name="distance" units="m">Distance of steady rolling the estimate spans.</field>
+      <field type="uint16_t" name="samples">IMU samples in the estimate (saturates at 65535).</field>
+    </message>
   </messages>
 </mavlink>

@@ -41,7 +41,7 @@ from shapeshifter.parent_watch import watch_parent
 from sitl_models.vehicle.mavlink.link import UdpMavLink
 
 from .sim_loop import LoopOptions, SimLoop
-from .terrain import terrain_by_name
+from .terrain import TERRAIN_NAMES, terrain_by_name
 from .vehicle.vehicle import Vehicle
 from .world import World
 
@@ -73,7 +73,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--cobots", type=int, default=2, help="number of Cobots (default 2)")
     parser.add_argument(
         "--terrain",
-        choices=("flat", "slope", "sotra", "sotra-flank"),
+        choices=TERRAIN_NAMES,
         default="flat",
         help="terrain (default flat)",
     )

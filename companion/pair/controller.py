@@ -24,7 +24,8 @@ import math
 from typing import Any
 
 from companion.airframe.params import Airframe
-from companion.control.allocation import ZERO_SPEEDS
+from companion.control.allocation import ZERO_SPEEDS, torque_from_speeds
+from companion.control.ground_estimate import CrrEstimate, CrrEstimator, GroundModel, GroundSample
 from companion.pair import gcs_requests as g
 from companion.pair.gcs_requests import GcsRequests, PairStatus
 from companion.pair.procedures import (
@@ -101,6 +102,10 @@ class PairController:
         self.loop_delay_s = 0.0  # the round trip to the Cobots (the larger of their TIMESYNC medians)
         self.loop = RateLoop(cfg, settings.gains, settings.roll, settings.loop)
         self.roll = self.loop.roll  # the roll asked and the distance rolled (the loop's supervisor)
+        # The ground's C_rr learnt while rolling steadily (sent as SHAPESHIFTER_GROUND_ESTIMATE).
+        self.ground = CrrEstimator(GroundModel.from_airframe(cfg), settings.ground)
+        self._ground_pos: Vec3 | None = None  # the last position handed to it (new ones only)
+        self.ground_sent = 0
         self.requests = GcsRequests(settings.own_sysid, settings.guards, self.roll)
         self.motors = MotorOutput(
             self.enc,
@@ -214,7 +219,9 @@ class PairController:
             self.motor_hold = [True, True]
             if old == PairConfig.DOCKING:
                 self.roll.reset()
+                self.ground.reset()  # the rolled distance starts again: so does the track
         elif new == PairConfig.SINGLE_FLIGHT:
+            self.ground.reset()
             self.procedure = None
             self.rate_procedure = None
             self.direct_speeds.clear()
@@ -376,6 +383,7 @@ class PairController:
                 self.roll_latched = event.reason  # the setpoint stream went quiet mid-roll
         if out.motors is not None:
             self._send_motors(out.motors, imu.time_us, now_s)
+        self._learn_ground(index, demand, out.motors, imu)
         for event in out.events:
             if isinstance(event, RollFinished):
                 self._enter(PairConfig.DOCKED, now_s, event.reason)
@@ -383,6 +391,49 @@ class PairController:
                 self.report(self.safety.at_rest(event.rolled_m), d.MAV_SEVERITY_CRITICAL)
             elif isinstance(event, Creeping) and self.safety.source is not None:
                 self.report(self.safety.creeping(event.omega_y_rad_s), d.MAV_SEVERITY_CRITICAL)
+
+    def _learn_ground(self, index: int, demand: Demand, motors: MotorSpeeds | None, imu: ImuSample) -> None:
+        """Feed the C_rr estimator with what this sample commanded; send a new estimate to the GCS."""
+        omega = self.loop.omega_P
+        if demand != Demand.ROLL or motors is None or index != self.imu or omega is None:
+            self.ground.interrupt()
+            return
+        view = self.views[self.imu]
+        pos = view.local_ned_m
+        if pos is self._ground_pos:
+            pos = None  # no new LOCAL_POSITION_NED since the last sample
+        else:
+            self._ground_pos = pos
+        speeds = motors.speeds_rad_s
+        tau = torque_from_speeds(self.loop.alloc, speeds[self.top], speeds[self.base])
+        roll = self.roll
+        est = self.ground.update(
+            GroundSample(
+                imu.time_us * 1e-6,
+                omega[1],
+                roll.omega_cmd[1],
+                roll.alpha_cmd_y_rad_s2,
+                tau[1],
+                roll.distance_m,
+                pos,
+            )
+        )
+        if est is not None:
+            self._send_ground(est, imu.time_us)
+
+    def _send_ground(self, est: CrrEstimate, time_us: int) -> None:
+        raw = self.enc.ground_estimate(
+            time_us,
+            est.north_m,
+            est.east_m,
+            est.crr,
+            est.crr_sigma,
+            est.slope_rad,
+            est.distance_m,
+            est.samples,
+        )
+        self.out.send_to_gcs(raw)
+        self.ground_sent += 1
 
     def _send_motors(self, m: MotorSpeeds, time_us: int, now_s: float) -> None:
         order = (self.top, self.base)
@@ -585,6 +636,10 @@ class PairController:
                 list(self.loop.gains_in_use.ki_Nm_rad),
             ],
             "command_timeouts": self.commands.timeouts,
+            "ground_estimates": self.ground_sent,
+            "ground_estimate": None
+            if self.ground.state.latest is None
+            else self.ground.state.latest._asdict(),
             "links": [
                 {
                     "sysid": v.sysid,

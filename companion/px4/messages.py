@@ -75,6 +75,23 @@ class Encoder:
         )
         return self._pack(msg)
 
+    def ground_estimate(
+        self,
+        time_usec: int,
+        north_m: float,
+        east_m: float,
+        crr: float,
+        crr_sigma: float,
+        slope_rad: float,
+        distance_m: float,
+        samples: int,
+    ) -> bytes:
+        """SHAPESHIFTER_GROUND_ESTIMATE: C_rr learnt over the last metres of steady rolling."""
+        msg = self.mav.shapeshifter_ground_estimate_encode(
+            time_usec, north_m, east_m, crr, crr_sigma, slope_rad, distance_m, min(max(samples, 0), 0xFFFF)
+        )
+        return self._pack(msg)
+
     def statustext(self, text: str, severity: int) -> list[bytes]:
         """STATUSTEXT frames; a text longer than 50 bytes goes in chunks (MAVLink 2 id/chunk_seq)."""
         raw = text.encode("utf-8", errors="replace")

@@ -6410,6 +6410,7 @@ MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION = 54101
 MAVLINK_MSG_ID_SHAPESHIFTER_ROLL_SETPOINT = 54102
 MAVLINK_MSG_ID_SHAPESHIFTER_MOTOR_COMMAND = 54103
 MAVLINK_MSG_ID_SHAPESHIFTER_ENERGY_STATUS = 54104
+MAVLINK_MSG_ID_SHAPESHIFTER_GROUND_ESTIMATE = 54105
 MAVLINK_MSG_ID_SYS_STATUS = 1
 MAVLINK_MSG_ID_SYSTEM_TIME = 2
 MAVLINK_MSG_ID_PING = 4
@@ -6850,6 +6851,53 @@ class MAVLink_shapeshifter_energy_status_message(MAVLink_message):
 # Define name on the class for backwards compatibility (it is now msgname).
 # Done with setattr to hide the class variable from mypy.
 setattr(MAVLink_shapeshifter_energy_status_message, "name", mavlink_msg_deprecated_name_property())
+
+
+class MAVLink_shapeshifter_ground_estimate_message(MAVLink_message):
+    """
+    The ground's rolling resistance learnt by the companion while the
+    docked pair rolls steadily: one estimate over the last few metres
+    of steady rolling (companion, on every new estimate).
+    """
+
+    id = MAVLINK_MSG_ID_SHAPESHIFTER_GROUND_ESTIMATE
+    msgname = "SHAPESHIFTER_GROUND_ESTIMATE"
+    fieldnames = ["time_usec", "north", "east", "crr", "crr_sigma", "slope", "distance", "samples"]
+    ordered_fieldnames = ["time_usec", "north", "east", "crr", "crr_sigma", "slope", "distance", "samples"]
+    fieldtypes = ["uint64_t", "float", "float", "float", "float", "float", "float", "uint16_t"]
+    fielddisplays_by_name: Dict[str, str] = {}
+    fieldenums_by_name: Dict[str, str] = {}
+    fieldunits_by_name: Dict[str, str] = {"time_usec": "us", "north": "m", "east": "m", "slope": "rad", "distance": "m"}
+    native_format = bytearray(b"<QffffffH")
+    orders = [0, 1, 2, 3, 4, 5, 6, 7]
+    lengths = [1, 1, 1, 1, 1, 1, 1, 1]
+    array_lengths = [0, 0, 0, 0, 0, 0, 0, 0]
+    crc_extra = 163
+    unpacker = struct.Struct("<QffffffH")
+    instance_field = None
+    instance_offset = -1
+
+    def __init__(self, time_usec: int, north: float, east: float, crr: float, crr_sigma: float, slope: float, distance: float, samples: int):
+        MAVLink_message.__init__(self, MAVLink_shapeshifter_ground_estimate_message.id, MAVLink_shapeshifter_ground_estimate_message.msgname)
+        self._fieldnames = MAVLink_shapeshifter_ground_estimate_message.fieldnames
+        self._instance_field = MAVLink_shapeshifter_ground_estimate_message.instance_field
+        self._instance_offset = MAVLink_shapeshifter_ground_estimate_message.instance_offset
+        self.time_usec = time_usec
+        self.north = north
+        self.east = east
+        self.crr = crr
+        self.crr_sigma = crr_sigma
+        self.slope = slope
+        self.distance = distance
+        self.samples = samples
+
+    def pack(self, mav: "MAVLink", force_mavlink1: bool = False) -> bytes:
+        return self._pack(mav, self.crc_extra, self.unpacker.pack(self.time_usec, self.north, self.east, self.crr, self.crr_sigma, self.slope, self.distance, self.samples), force_mavlink1=force_mavlink1)
+
+
+# Define name on the class for backwards compatibility (it is now msgname).
+# Done with setattr to hide the class variable from mypy.
+setattr(MAVLink_shapeshifter_ground_estimate_message, "name", mavlink_msg_deprecated_name_property())
 
 
 class MAVLink_sys_status_message(MAVLink_message):
@@ -16930,6 +16978,7 @@ mavlink_map: Dict[int, Type[MAVLink_message]] = {
     MAVLINK_MSG_ID_SHAPESHIFTER_ROLL_SETPOINT: MAVLink_shapeshifter_roll_setpoint_message,
     MAVLINK_MSG_ID_SHAPESHIFTER_MOTOR_COMMAND: MAVLink_shapeshifter_motor_command_message,
     MAVLINK_MSG_ID_SHAPESHIFTER_ENERGY_STATUS: MAVLink_shapeshifter_energy_status_message,
+    MAVLINK_MSG_ID_SHAPESHIFTER_GROUND_ESTIMATE: MAVLink_shapeshifter_ground_estimate_message,
     MAVLINK_MSG_ID_SYS_STATUS: MAVLink_sys_status_message,
     MAVLINK_MSG_ID_SYSTEM_TIME: MAVLink_system_time_message,
     MAVLINK_MSG_ID_PING: MAVLink_ping_message,
@@ -17705,6 +17754,42 @@ class MAVLink(object):
 
         """
         self.send(self.shapeshifter_energy_status_encode(time_usec, electrical_power, energy_used, energy_remaining, range_roll, range_fly), force_mavlink1=force_mavlink1)
+
+    def shapeshifter_ground_estimate_encode(self, time_usec: int, north: float, east: float, crr: float, crr_sigma: float, slope: float, distance: float, samples: int) -> MAVLink_shapeshifter_ground_estimate_message:
+        """
+        The ground's rolling resistance learnt by the companion while the
+        docked pair rolls steadily: one estimate over the last few
+        metres of steady rolling (companion, on every new estimate).
+
+        time_usec                 : Timestamp (the leading Cobot's time since boot) of the sample that completed the estimate. [us] (type:uint64_t)
+        north                     : Mean north position of the window in the leading Cobot's local frame. [m] (type:float)
+        east                      : Mean east position of the window in the leading Cobot's local frame. [m] (type:float)
+        crr                       : Rolling-resistance coefficient C_rr (dimensionless). (type:float)
+        crr_sigma                 : One standard deviation of crr (dimensionless). (type:float)
+        slope                     : Slope along the direction of travel, positive uphill. [rad] (type:float)
+        distance                  : Distance of steady rolling the estimate spans. [m] (type:float)
+        samples                   : IMU samples in the estimate (saturates at 65535). (type:uint16_t)
+
+        """
+        return MAVLink_shapeshifter_ground_estimate_message(time_usec, north, east, crr, crr_sigma, slope, distance, samples)
+
+    def shapeshifter_ground_estimate_send(self, time_usec: int, north: float, east: float, crr: float, crr_sigma: float, slope: float, distance: float, samples: int, force_mavlink1: bool = False) -> None:
+        """
+        The ground's rolling resistance learnt by the companion while the
+        docked pair rolls steadily: one estimate over the last few
+        metres of steady rolling (companion, on every new estimate).
+
+        time_usec                 : Timestamp (the leading Cobot's time since boot) of the sample that completed the estimate. [us] (type:uint64_t)
+        north                     : Mean north position of the window in the leading Cobot's local frame. [m] (type:float)
+        east                      : Mean east position of the window in the leading Cobot's local frame. [m] (type:float)
+        crr                       : Rolling-resistance coefficient C_rr (dimensionless). (type:float)
+        crr_sigma                 : One standard deviation of crr (dimensionless). (type:float)
+        slope                     : Slope along the direction of travel, positive uphill. [rad] (type:float)
+        distance                  : Distance of steady rolling the estimate spans. [m] (type:float)
+        samples                   : IMU samples in the estimate (saturates at 65535). (type:uint16_t)
+
+        """
+        self.send(self.shapeshifter_ground_estimate_encode(time_usec, north, east, crr, crr_sigma, slope, distance, samples), force_mavlink1=force_mavlink1)
 
     def sys_status_encode(self, onboard_control_sensors_present: int, onboard_control_sensors_enabled: int, onboard_control_sensors_health: int, load: int, voltage_battery: int, current_battery: int, battery_remaining: int, drop_rate_comm: int, errors_comm: int, errors_count1: int, errors_count2: int, errors_count3: int, errors_count4: int, onboard_control_sensors_present_extended: int = 0, onboard_control_sensors_enabled_extended: int = 0, onboard_control_sensors_health_extended: int = 0) -> MAVLink_sys_status_message:
         """

@@ -48,7 +48,8 @@ def test_every_field_has_a_description_and_a_unit_where_physical() -> None:
         assert name
         unitless = {"target_system", "target_component", "seq", "flags", "pem_state", "contact",
                     "partner_sysid", "docked", "dock_pose", "configuration", "imu_sysid",
-                    "base_sysid", "top_sysid", "link_ok", "safety_stop", "cobot_sysid", "frames_withheld"}
+                    "base_sysid", "top_sysid", "link_ok", "safety_stop", "cobot_sysid", "frames_withheld",
+                    "crr", "crr_sigma", "samples"}
         if name.group(1) not in unitless:
             assert "units=" in attrs or re.search(r"\[(N|J|hJ)", desc), attrs
 

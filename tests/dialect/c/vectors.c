@@ -188,6 +188,19 @@ static int pack(const char *name, char **cur, uint8_t sysid, uint8_t compid, mav
         if (ok) {
             mavlink_msg_shapeshifter_energy_status_pack(sysid, compid, msg, time_usec, p, used, left, roll, fly);
         }
+    } else if (strcmp(name, "SHAPESHIFTER_GROUND_ESTIMATE") == 0) {
+        uint64_t time_usec = take_u(cur, UINT64_MAX, &ok);
+        float north = take_f(cur, &ok);
+        float east = take_f(cur, &ok);
+        float crr = take_f(cur, &ok);
+        float sigma = take_f(cur, &ok);
+        float slope = take_f(cur, &ok);
+        float distance = take_f(cur, &ok);
+        uint16_t samples = (uint16_t)take_u(cur, UINT16_MAX, &ok);
+        if (ok) {
+            mavlink_msg_shapeshifter_ground_estimate_pack(sysid, compid, msg, time_usec, north, east, crr, sigma,
+                                                          slope, distance, samples);
+        }
     } else if (strcmp(name, "COMMAND_LONG") == 0) {
         uint8_t ts = (uint8_t)take_u(cur, UINT8_MAX, &ok);
         uint8_t tc = (uint8_t)take_u(cur, UINT8_MAX, &ok);
@@ -273,6 +286,20 @@ static int print_decoded(const mavlink_message_t *m)
         print_f("energy_remaining", d.energy_remaining);
         print_f("range_roll", d.range_roll);
         print_f("range_fly", d.range_fly);
+        break;
+    }
+    case MAVLINK_MSG_ID_SHAPESHIFTER_GROUND_ESTIMATE: {
+        mavlink_shapeshifter_ground_estimate_t d;
+        mavlink_msg_shapeshifter_ground_estimate_decode(m, &d);
+        print_header("SHAPESHIFTER_GROUND_ESTIMATE", m);
+        printf(" time_usec=%" PRIu64, d.time_usec);
+        print_f("north", d.north);
+        print_f("east", d.east);
+        print_f("crr", d.crr);
+        print_f("crr_sigma", d.crr_sigma);
+        print_f("slope", d.slope);
+        print_f("distance", d.distance);
+        printf(" samples=%u", (unsigned)d.samples);
         break;
     }
     case MAVLINK_MSG_ID_COMMAND_LONG: {

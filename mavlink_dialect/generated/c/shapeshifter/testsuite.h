@@ -351,6 +351,72 @@ static void mavlink_test_shapeshifter_energy_status(uint8_t system_id, uint8_t c
 #endif
 }
 
+static void mavlink_test_shapeshifter_ground_estimate(uint8_t system_id, uint8_t component_id, mavlink_message_t *last_msg)
+{
+#ifdef MAVLINK_STATUS_FLAG_OUT_MAVLINK1
+    mavlink_status_t *status = mavlink_get_channel_status(MAVLINK_COMM_0);
+        if ((status->flags & MAVLINK_STATUS_FLAG_OUT_MAVLINK1) && MAVLINK_MSG_ID_SHAPESHIFTER_GROUND_ESTIMATE >= 256) {
+            return;
+        }
+#endif
+    mavlink_message_t msg;
+        uint8_t buffer[MAVLINK_MAX_PACKET_LEN];
+        uint16_t i;
+    mavlink_shapeshifter_ground_estimate_t packet_in = {
+        93372036854775807ULL,73.0,101.0,129.0,157.0,185.0,213.0,18899
+    };
+    mavlink_shapeshifter_ground_estimate_t packet1, packet2;
+        memset(&packet1, 0, sizeof(packet1));
+        packet1.time_usec = packet_in.time_usec;
+        packet1.north = packet_in.north;
+        packet1.east = packet_in.east;
+        packet1.crr = packet_in.crr;
+        packet1.crr_sigma = packet_in.crr_sigma;
+        packet1.slope = packet_in.slope;
+        packet1.distance = packet_in.distance;
+        packet1.samples = packet_in.samples;
+        
+        
+#ifdef MAVLINK_STATUS_FLAG_OUT_MAVLINK1
+        if (status->flags & MAVLINK_STATUS_FLAG_OUT_MAVLINK1) {
+           // cope with extensions
+           memset(MAVLINK_MSG_ID_SHAPESHIFTER_GROUND_ESTIMATE_MIN_LEN + (char *)&packet1, 0, sizeof(packet1)-MAVLINK_MSG_ID_SHAPESHIFTER_GROUND_ESTIMATE_MIN_LEN);
+        }
+#endif
+        memset(&packet2, 0, sizeof(packet2));
+    mavlink_msg_shapeshifter_ground_estimate_encode(system_id, component_id, &msg, &packet1);
+    mavlink_msg_shapeshifter_ground_estimate_decode(&msg, &packet2);
+        MAVLINK_ASSERT(memcmp(&packet1, &packet2, sizeof(packet1)) == 0);
+
+        memset(&packet2, 0, sizeof(packet2));
+    mavlink_msg_shapeshifter_ground_estimate_pack(system_id, component_id, &msg , packet1.time_usec , packet1.north , packet1.east , packet1.crr , packet1.crr_sigma , packet1.slope , packet1.distance , packet1.samples );
+    mavlink_msg_shapeshifter_ground_estimate_decode(&msg, &packet2);
+        MAVLINK_ASSERT(memcmp(&packet1, &packet2, sizeof(packet1)) == 0);
+
+        memset(&packet2, 0, sizeof(packet2));
+    mavlink_msg_shapeshifter_ground_estimate_pack_chan(system_id, component_id, MAVLINK_COMM_0, &msg , packet1.time_usec , packet1.north , packet1.east , packet1.crr , packet1.crr_sigma , packet1.slope , packet1.distance , packet1.samples );
+    mavlink_msg_shapeshifter_ground_estimate_decode(&msg, &packet2);
+        MAVLINK_ASSERT(memcmp(&packet1, &packet2, sizeof(packet1)) == 0);
+
+        memset(&packet2, 0, sizeof(packet2));
+        mavlink_msg_to_send_buffer(buffer, &msg);
+        for (i=0; i<mavlink_msg_get_send_buffer_length(&msg); i++) {
+            comm_send_ch(MAVLINK_COMM_0, buffer[i]);
+        }
+    mavlink_msg_shapeshifter_ground_estimate_decode(last_msg, &packet2);
+        MAVLINK_ASSERT(memcmp(&packet1, &packet2, sizeof(packet1)) == 0);
+        
+        memset(&packet2, 0, sizeof(packet2));
+    mavlink_msg_shapeshifter_ground_estimate_send(MAVLINK_COMM_1 , packet1.time_usec , packet1.north , packet1.east , packet1.crr , packet1.crr_sigma , packet1.slope , packet1.distance , packet1.samples );
+    mavlink_msg_shapeshifter_ground_estimate_decode(last_msg, &packet2);
+        MAVLINK_ASSERT(memcmp(&packet1, &packet2, sizeof(packet1)) == 0);
+
+#ifdef MAVLINK_HAVE_GET_MESSAGE_INFO
+    MAVLINK_ASSERT(mavlink_get_message_info_by_name("SHAPESHIFTER_GROUND_ESTIMATE") != NULL);
+    MAVLINK_ASSERT(mavlink_get_message_info_by_id(MAVLINK_MSG_ID_SHAPESHIFTER_GROUND_ESTIMATE) != NULL);
+#endif
+}
+
 static void mavlink_test_shapeshifter(uint8_t system_id, uint8_t component_id, mavlink_message_t *last_msg)
 {
     mavlink_test_shapeshifter_dock_status(system_id, component_id, last_msg);
@@ -358,6 +424,7 @@ static void mavlink_test_shapeshifter(uint8_t system_id, uint8_t component_id, m
     mavlink_test_shapeshifter_roll_setpoint(system_id, component_id, last_msg);
     mavlink_test_shapeshifter_motor_command(system_id, component_id, last_msg);
     mavlink_test_shapeshifter_energy_status(system_id, component_id, last_msg);
+    mavlink_test_shapeshifter_ground_estimate(system_id, component_id, last_msg);
 }
 
 #ifdef __cplusplus

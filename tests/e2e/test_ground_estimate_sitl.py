@@ -1,0 +1,85 @@
+"""End to end: the companion learns the ground's C_rr while the pair rolls (issue 15, item 2).
+
+The real SITL (lockstep, free ports) on each terrain and the real companion; the test is the GCS.
+The pair docks and rolls 7 m at 1.5 rad/s (0.3 m/s); the companion's SHAPESHIFTER_GROUND_ESTIMATE
+after 5 m of steady rolling must be within 15 % (or 0.005) of the true C_rr under the pair, which
+only the SITL's terrain knows (``GroundedTerrain.crr_at``; elsewhere ``pair.rolling_resistance``).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import pytest
+from pair_rig import COMPANION, PairRig
+
+from companion.airframe import load_airframe
+from companion.pair.state import PairConfig
+from sitl_models.terrain import GroundedTerrain, terrain_by_name
+
+pytestmark = [pytest.mark.sitl, pytest.mark.slow, pytest.mark.timeout(900)]
+
+RATE_RAD_S = 1.5
+STEADY_M = 5.0
+
+CASES = {
+    "flat": ["--terrain", "flat"],
+    "flat-sand": ["--terrain", "flat", "--set", "pair.rolling_resistance=0.12"],
+    "slope": ["--terrain", "slope", "--slope-deg", "3"],
+    "sotra-mixed": ["--terrain", "sotra-mixed"],
+}
+
+
+def true_crr(args: list[str], north_m: float, east_m: float) -> float:
+    slope_deg = float(args[args.index("--slope-deg") + 1]) if "--slope-deg" in args else 5.0
+    terrain = terrain_by_name(args[1], slope_deg)
+    if isinstance(terrain, GroundedTerrain):
+        return terrain.crr_at(north_m, east_m)
+    sets = [a.split("=", 1)[1] for a in args if a.startswith("pair.rolling_resistance=")]
+    return float(sets[0]) if sets else load_airframe("titan").pair.rolling_resistance
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_the_learnt_crr_converges_to_the_ground_under_the_pair(tmp_path: Path, case: str) -> None:
+    args = CASES[case]
+    rig = PairRig(tmp_path, sitl_args=args)
+    estimates: list[tuple[float, Any]] = []  # (rolled distance since the roll started, message)
+    start = [math.nan]
+
+    def record(m: Any) -> None:
+        if m.get_type() == "SHAPESHIFTER_GROUND_ESTIMATE" and m.get_srcSystem() == COMPANION:
+            conf = rig.last.get((COMPANION, "SHAPESHIFTER_CONFIGURATION"))
+            rolled = abs(conf.rolled_distance - start[0]) if conf is not None else math.nan
+            estimates.append((rolled, m))
+
+    rig.hooks.append(record)
+    try:
+        rig.wait_ready()
+        rig.dock()
+        start[0] = rig.last[(COMPANION, "SHAPESHIFTER_CONFIGURATION")].rolled_distance
+        rig.roll(7.0, RATE_RAD_S)
+        rig.wait(lambda: rig.config() == PairConfig.DOCKED, 60, "the 7 m roll done")
+        rig.pump(0.3)
+    finally:
+        rig.close()
+    assert estimates, f"{case}: no SHAPESHIFTER_GROUND_ESTIMATE in a 7 m roll"
+    # Steady from about 0.3 m on (the 0.5 s ramp and the 1 s settling at 0.3 m/s): the estimate
+    # sent once 5 m of steady rolling lie behind it.
+    after = [m for rolled, m in estimates if rolled >= STEADY_M + 0.5]
+    assert after, f"{case}: no estimate after {STEADY_M} m steady: {[r for r, _ in estimates]}"
+    m = after[0]
+    truth = true_crr(args, m.north, m.east)
+    err = m.crr - truth
+    print(
+        f"{case}: C_rr {m.crr:.4f} +- {m.crr_sigma:.4f} vs true {truth:.4f} ({100 * err / truth:+.1f} %), "
+        f"slope {math.degrees(m.slope):+.2f} deg over {m.distance:.2f} m, {m.samples} samples, "
+        f"at ({m.north:.1f}, {m.east:.1f}); {len(estimates)} estimates in the roll"
+    )
+    assert abs(err) <= max(0.15 * truth, 0.005), f"{case}: {m.crr} vs {truth}"
+    assert 0.0 < m.crr_sigma < 0.05
+    if case == "slope":  # rolled along the slope: up or down 3 deg
+        assert abs(abs(math.degrees(m.slope)) - 3.0) < 0.3
+    if case.startswith("flat"):
+        assert abs(math.degrees(m.slope)) < 0.3
