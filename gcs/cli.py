@@ -118,6 +118,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--mission", type=Path, default=None, help="run this mission file (TOML), then exit")
     parser.add_argument(
+        "--crr-map",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="on exit, write the C_rr learnt along the track as a ground map (shapeshifter plan --crr-map)",
+    )
+    parser.add_argument(
         "--duration", type=float, default=None, help="record for this many seconds, no console"
     )
     parser.add_argument(
@@ -227,6 +234,14 @@ def run(args: argparse.Namespace) -> int:
         except Exception as exc:
             _say(f"gcs: closing the session: {type(exc).__name__}: {exc}", err=True)
             code = code or 1
+        if args.crr_map is not None:
+            ground = session.fleet.ground
+            try:
+                ground.write(args.crr_map)
+                _say(f"gcs: ground map {args.crr_map}: {len(ground.points)} C_rr estimates")
+            except OSError as exc:
+                _say(f"gcs: cannot write the ground map {args.crr_map}: {exc}", err=True)
+                code = code or 1
         c = session.decoder.counters
         _say(
             f"gcs: {c.messages} messages received, {c.rejected} rejected ({c.malformed} malformed, "

@@ -20,6 +20,7 @@ from mavlink_dialect.generated import shapeshifter as mavlink
 
 from .alarms import AlarmMonitor
 from .events import Event, Kind, Level, severity_level
+from .ground_map import GroundMap
 from .mission_track import MSGIDS as MISSION_MSGIDS
 from .mission_track import OUTGOING_MSGIDS as MISSION_OUTGOING_MSGIDS
 from .mission_track import MissionTracks
@@ -72,6 +73,7 @@ class Fleet:
         self._last_command_wall: dict[int, float] = {}
         self.missions = MissionTracks(gcs_sysid)  # plans, progress, the mission protocol's inbox
         self.alarms = AlarmMonitor()  # the GCS's own alarms, checked by check_alarms
+        self.ground = GroundMap()  # the companion's C_rr estimates along the track
         self._next_alarm_check_wall = -math.inf
         self._handlers: dict[int, Callable[[Any, CobotTrack], None]] = {
             mavlink.MAVLINK_MSG_ID_HEARTBEAT: self._heartbeat,
@@ -113,6 +115,9 @@ class Fleet:
                 self._statustext_event(sysid, msg, t_wall_s)
             elif mid == mavlink.MAVLINK_MSG_ID_COMMAND_ACK:
                 self._record_ack(msg, sysid, compid, t_wall_s)
+            elif mid == mavlink.MAVLINK_MSG_ID_SHAPESHIFTER_GROUND_ESTIMATE:
+                lead = self.cobots.get(comp.imu_sysid) if comp is not None else None
+                self.ground.add(msg, lead.offset_ned_m if lead is not None else (0.0, 0.0, 0.0))
             elif mid == mavlink.MAVLINK_MSG_ID_SHAPESHIFTER_MOTOR_COMMAND:
                 target = self.cobots.get(msg.target_system)
                 if target is not None:

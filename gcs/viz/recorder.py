@@ -82,6 +82,13 @@ class TelemetryRecorder:
         self._pair_sp = self.batcher.scalars(ent.PAIR_OMEGA_SETPOINT, 3)
         self._pair_rolled = self.batcher.scalars(ent.PAIR_ROLLED)
         self._pair_config = self.batcher.scalars(ent.PAIR_CONFIG)
+        self._ground_crr = self.batcher.scalars(ent.GROUND_CRR)
+        self._ground_sigma = self.batcher.scalars(ent.GROUND_CRR_SIGMA)
+        # The drawn ground map: an estimate is drawn once 2 m from the last drawn one, the map
+        # logged at most every 5 s of vehicle time (a long roll makes thousands of estimates).
+        self._ground_drawn: list[tuple[float, float, float, float]] = []
+        self._ground_next_s = -math.inf
+        self._ground_dirty = False
         self._imu_seen: set[int] = set()
         self._plans_drawn: dict[int, tuple[int, int]] = {}  # sysid -> (plan_version, current_seq)
         self._cylinder_on: int = 0  # sysid the cylinder is drawn on, 0 when none
@@ -150,6 +157,8 @@ class TelemetryRecorder:
                 self._cobot_viz(target.sysid).motors_cmd.add(
                     target.t_vehicle_s, t_wall_s, target.rotor_cmd_rad_s
                 )
+        elif mid == mavlink.MAVLINK_MSG_ID_SHAPESHIFTER_GROUND_ESTIMATE:
+            self._ground(t_wall_s)
         elif mid == mavlink.MAVLINK_MSG_ID_SHAPESHIFTER_ROLL_SETPOINT:
             self._pair_sp.add(fleet.t_vehicle_s, t_wall_s, fleet.roll_setpoint_P_rad_s)
         elif (
@@ -181,7 +190,30 @@ class TelemetryRecorder:
             self.batcher.flush(min_rows=self.batching.max_rows)
 
     def flush(self) -> None:
+        self._log_ground_map(self.fleet.t_vehicle_s, self._last_flush_wall, force=True)
         self.batcher.flush()
+
+    def _ground(self, wall: float) -> None:
+        """A C_rr estimate (already in ``fleet.ground``): its series, and the map if it moved on."""
+        p = self.fleet.ground.latest
+        if p is None:
+            return
+        vt = p.t_vehicle_s if math.isfinite(p.t_vehicle_s) else self.fleet.t_vehicle_s
+        self._ground_crr.add(vt, wall, p.crr)
+        self._ground_sigma.add(vt, wall, p.crr_sigma)
+        drawn = self._ground_drawn
+        if not drawn or math.hypot(p.north_m - drawn[-1][0], p.east_m - drawn[-1][1]) >= 2.0:
+            drawn.append((p.north_m, p.east_m, p.crr, p.crr_sigma))
+            self._ground_dirty = True
+        self._log_ground_map(vt, wall)
+
+    def _log_ground_map(self, vt: float, wall: float, force: bool = False) -> None:
+        if not self._ground_dirty or not (force or vt >= self._ground_next_s):
+            return
+        self._ground_dirty = False
+        self._ground_next_s = vt + 5.0
+        scene.at(self.rec, vt, wall if math.isfinite(wall) else 0.0)
+        scene.log_ground_map(self.rec, self._ground_drawn, self._terrain)
 
     def close(self, timeout_s: float = 30.0) -> None:
         """End the recording: send what is buffered, flush and disconnect the sinks, then compact

@@ -53,6 +53,30 @@ def log_trail(
     rec.log(ent.trail(sysid), rr.LineStrips3D([list(points)], colors=[colour], radii=0.03))
 
 
+def crr_colour(crr: float) -> tuple[int, int, int]:
+    """Green (firm, C_rr 0) through yellow (0.1) to red (loose sand, >= 0.2)."""
+    x = min(max(crr / 0.2, 0.0), 1.0)
+    if x <= 0.5:
+        return (int(510 * x), 200, 60)
+    return (255, int(200 * (2.0 - 2.0 * x)), 60)
+
+
+def log_ground_map(
+    rec: rr.RecordingStream, points: Iterable[tuple[float, float, float, float]], terrain: geometry.HeightFn
+) -> None:
+    """The learnt ground: one point per drawn estimate (north, east, C_rr, sigma) on the terrain."""
+    pts = list(points)
+    rec.log(
+        ent.GROUND_MAP,
+        rr.Points3D(
+            [[n, e, -terrain(n, e) - 0.05] for n, e, _, _ in pts],
+            radii=0.25,
+            colors=[crr_colour(c) for _, _, c, _ in pts],
+            labels=[f"C_rr {c:.3f} +- {s:.3f}" for _, _, c, s in pts],
+        ),
+    )
+
+
 def log_pems(rec: rr.RecordingStream, cfg: Airframe, sysid: int, dock: DockTrack) -> None:
     """The two docking plates: green engaged, grey released; labels say whether they touch."""
     centres, half = geometry.pem_boxes_B(cfg)

@@ -1,0 +1,127 @@
+"""The learnt ground in the GCS: SHAPESHIFTER_GROUND_ESTIMATE into the fleet's map, the planner's
+ground-map file (read back by ``sitl_models.api.load_crr_field`` and ``shapeshifter plan``), and the
+rerun recording (the C_rr series and the map's points, read back from the ``.rrd``)."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from companion.airframe import load_airframe
+from gcs.app import GcsOptions, new_recorder
+from gcs.fleet.fleet import Fleet
+from gcs.link.decode import FrameDecoder
+from gcs.viz import entities as ent
+from gcs.viz.readback import read_recording
+from gcs.viz.scene import crr_colour
+from mavlink_dialect.generated import shapeshifter as mavlink
+from mavlink_dialect.loader import new_codec
+from shapeshifter.cli import main
+from sitl_models.api import load_crr_field
+
+CFG = load_airframe("titan")
+ROLLING = mavlink.SHAPESHIFTER_CONFIG_ROLLING
+
+
+def estimate_frames(n: int, crr_of: Any, step_m: float = 0.63) -> list[bytes]:
+    """The companion's configuration (leading IMU sysid 1), then ``n`` estimates northward."""
+    comp: Any = new_codec(191, 191)
+    out = [comp.shapeshifter_configuration_encode(0, ROLLING, 1, 2, 1, 3, 0, 0.0).pack(comp)]
+    for k in range(n):
+        north = 2.0 + k * step_m
+        out.append(
+            comp.shapeshifter_ground_estimate_encode(
+                int((10 + 2.1 * k) * 1e6), north, 0.5, crr_of(north), 0.002, 0.01, 4.4, 3675
+            ).pack(comp)
+        )
+    return out
+
+
+def soft_after_20m(north: float) -> float:
+    return 0.02 if north < 20.0 else 0.15
+
+
+def test_fleet_keeps_the_estimates_and_refuses_nonsense() -> None:
+    fleet, decoder = Fleet(), FrameDecoder()
+    comp: Any = new_codec(191, 191)
+    frames = estimate_frames(5, soft_after_20m)
+    frames.append(
+        comp.shapeshifter_ground_estimate_encode(1, math.nan, 0.0, 0.1, 0.0, 0.0, 4.0, 1).pack(comp)
+    )
+    for f in frames:
+        for msg in decoder.decode(f):
+            fleet.apply(msg, 1.7e9)
+    assert len(fleet.ground.points) == 5
+    assert fleet.ground.refused == 1
+    p = fleet.ground.latest
+    assert p is not None
+    assert (p.north_m, p.east_m, p.crr, p.samples) == pytest.approx((2.0 + 4 * 0.63, 0.5, 0.02, 3675))
+    assert p.t_vehicle_s == pytest.approx(10 + 2.1 * 4)
+
+
+def test_the_map_file_is_the_planners_ground_map(tmp_path: Path) -> None:
+    fleet, decoder = Fleet(), FrameDecoder()
+    for f in estimate_frames(60, soft_after_20m):
+        for msg in decoder.decode(f):
+            fleet.apply(msg, 1.7e9)
+    path = tmp_path / "learnt.json"
+    fleet.ground.write(path)
+    data = json.loads(path.read_text())
+    assert data["background_crr"] == pytest.approx(0.15, abs=1e-6)  # the median of the estimates
+    field = load_crr_field(path)
+    assert len(field.patches) == 60
+    assert field.crr_at(5.0, 0.5) == pytest.approx(0.02)
+    assert field.crr_at(30.0, 0.5) == pytest.approx(0.15)
+
+
+def test_plan_reads_the_learnt_map(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    fleet, decoder = Fleet(), FrameDecoder()
+    for f in estimate_frames(60, soft_after_20m):
+        for msg in decoder.decode(f):
+            fleet.apply(msg, 1.7e9)
+    path = tmp_path / "learnt.json"
+    fleet.ground.write(path)
+    capsys.readouterr()
+    assert main(["plan", "--terrain", "flat", "--from", "2,0.5", "--to", "38,0.5", "--crr-map", str(path),
+                 "--json"]) == 0  # fmt: skip
+    plan = json.loads(capsys.readouterr().out)
+    crrs = [s["crr"] for s in plan["segments"]]
+    assert min(crrs) == pytest.approx(0.02, abs=0.01)
+    assert max(crrs) == pytest.approx(0.15, abs=0.01)
+
+
+def test_the_recording_holds_the_series_and_the_coloured_map(tmp_path: Path) -> None:
+    path = tmp_path / "ground.rrd"
+    recorder = new_recorder(CFG, GcsOptions(save_rrd=path))
+    decoder = FrameDecoder()
+    for k, f in enumerate(estimate_frames(40, soft_after_20m)):
+        for msg in decoder.decode(f):
+            recorder.handle(msg, 1.7e9 + k)
+        recorder.tick(1.7e9 + k)
+    recorder.close()
+    rec = read_recording(path)
+    crr = rec.series("/" + ent.GROUND_CRR, "Scalars:scalars").array()[:, 0]
+    assert len(crr) == 40
+    assert crr[0] == pytest.approx(0.02)
+    assert crr[-1] == pytest.approx(0.15)
+    sigma = rec.series("/" + ent.GROUND_CRR_SIGMA, "Scalars:scalars").array()[:, 0]
+    assert np.allclose(sigma, 0.002)
+    pts = rec.series("/" + ent.GROUND_MAP, "Points3D:positions")
+    last = np.asarray(pts.values[-1])
+    # drawn every 2 m of track (one estimate in four at 0.63 m), on the terrain
+    assert 10 <= len(last) <= 14
+    assert last[0][0] == pytest.approx(2.0)
+    colours = rec.series("/" + ent.GROUND_MAP, "Points3D:colors").values[-1]
+    assert len(colours) == len(last)
+    assert colours[0] != colours[-1]  # firm and soft are told apart
+
+
+def test_crr_colour_runs_green_to_red() -> None:
+    assert crr_colour(0.0) == (0, 200, 60)
+    assert crr_colour(0.1) == (255, 200, 60)
+    assert crr_colour(0.3) == (255, 0, 60)
