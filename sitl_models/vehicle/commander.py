@@ -34,6 +34,7 @@ from sitl_models.vehicle.fc.rows import Column, flag, integer, new_rows, number,
 from sitl_models.vehicle.fc.takeoff import TakeoffPhase, TakeoffState, on_the_ground, takeoff_step
 
 from . import commander_row as cr
+from .mission.navigator import Leg, Navigator, NavParams
 from .params import ParamStore
 from .px4_modes import FlightMode
 
@@ -110,6 +111,8 @@ class Commander:
         self.failsafe = ""
         self.home_changed = True
         self.outbox: list[tuple[int, str]] = []
+        self.navigator: Navigator | None = None  # AUTO.MISSION (the vehicle hands it its plans)
+        self.leg: Leg | None = None  # the mission leg of the last tick
 
     # ---- helpers -------------------------------------------------------------------------
     @property
@@ -119,10 +122,15 @@ class Commander:
     def _say(self, severity: int, text: str) -> None:
         self.outbox.append((severity, text))
 
-    def _limits(self, cruise: bool = False, v_up_m_s: float = math.inf) -> Limits:
+    def _limits(
+        self, cruise: bool = False, v_up_m_s: float = math.inf, v_xy_m_s: float | None = None
+    ) -> Limits:
         g = self.params.get
         v_xy = g("MPC_XY_CRUISE") if cruise else g("MPC_XY_VEL_MAX")
-        v_up = g("MPC_TKO_SPEED") if self.mode is FlightMode.TAKEOFF else g("MPC_Z_VEL_MAX_UP")
+        if v_xy_m_s is not None:
+            v_xy = v_xy_m_s
+        climb = self.mode is FlightMode.TAKEOFF or (self.leg is not None and self.leg.kind == "climb")
+        v_up = g("MPC_TKO_SPEED") if climb else g("MPC_Z_VEL_MAX_UP")
         return Limits(
             v_xy_m_s=min(v_xy, g("MPC_XY_VEL_MAX")),
             v_up_m_s=max(0.0, min(v_up, v_up_m_s)),
@@ -184,8 +192,10 @@ class Commander:
     def set_mode(self, mode: FlightMode, s: Sensed) -> Outcome:
         if mode is FlightMode.OFFBOARD and not self.offboard_available(s.t_s):
             return Outcome(TEMP_REJECTED, "Switching to Offboard is currently not available")
-        if mode is FlightMode.TAKEOFF and (s.docked or s.dock_pose):
-            return Outcome(TEMP_REJECTED, "Takeoff denied: docked or in dock pose")
+        if mode in (FlightMode.TAKEOFF, FlightMode.MISSION) and (s.docked or s.dock_pose):
+            return Outcome(TEMP_REJECTED, f"{mode.name.capitalize()} denied: docked or in dock pose")
+        if mode is FlightMode.MISSION and (self.navigator is None or not self.navigator.valid):
+            return Outcome(TEMP_REJECTED, "Mission denied: no valid mission uploaded")
         self.failsafe = ""
         self._enter(mode, s)
         return OK
@@ -237,7 +247,13 @@ class Commander:
             alt = self.params.get("MIS_TAKEOFF_ALT")
             z = z_target_ned_m if z_target_ned_m is not None else min(self.home_ned_m[2], p[2]) - alt
             self._auto = cr.Auto((p[0], p[1], z), Reference(p, (0.0, 0.0, 0.0) if self.landed else v))
-        elif mode in (FlightMode.HOLD, FlightMode.LAND):
+        elif mode is FlightMode.MISSION and self.navigator is not None:
+            self.navigator.start(self.landed)
+            self.leg = None
+            self._auto = cr.Auto(
+                stopping_point(p, v, lim), Reference(p, (0.0, 0.0, 0.0) if self.landed else v)
+            )
+        elif mode in (FlightMode.HOLD, FlightMode.LAND, FlightMode.MISSION):  # no navigator: hold
             self._auto = cr.Auto(stopping_point(p, v, lim), Reference(p, v))
         elif mode is FlightMode.RTL:
             climb_z = min(p[2], self.home_ned_m[2] - self.params.get("RTL_RETURN_ALT"))
@@ -260,6 +276,8 @@ class Commander:
             self.last_thrust_cmd_N,
             self.hover_thrust_N,
         )
+        if self.landed and self.mode is FlightMode.MISSION and self.navigator is not None:
+            self.navigator.on_landed()
         self.constraints = FREE
         if not self.armed:
             self.engaged = False
@@ -305,6 +323,8 @@ class Commander:
     def _wants_lift(self, s: Sensed) -> bool:
         if self.mode is FlightMode.TAKEOFF:
             return True
+        if self.mode is FlightMode.MISSION:
+            return self.navigator is not None and self.navigator.wants_lift()
         if self.mode is not FlightMode.OFFBOARD:
             return False
         sp = self.offboard_sp
@@ -328,6 +348,8 @@ class Commander:
             self._enter(mode, s)
             a = self._auto
             assert a is not None
+        if mode is FlightMode.MISSION and self.navigator is not None:
+            return self._mission_setpoint(s, dt_s)
         if mode is FlightMode.LAND or a.rtl_phase == "land":
             a.ref = advance(a.ref, (a.target[0], a.target[1], s.p_ned_m[2]), self._limits(), dt_s)
             land_v = self.params.get("MPC_LAND_SPEED")
@@ -356,6 +378,44 @@ class Commander:
                 self._say(SEV_INFO, "Return: landing at home")
         return TrajectorySetpoint(
             p_ned_m=a.ref.p_ned_m, v_ned_m_s=a.ref.v_ned_m_s, a_ned_m_s2=(NAN, NAN, a.ref.a_ned_m_s2[2])
+        )
+
+    def nav_params(self) -> NavParams:
+        g = self.params.get
+        return NavParams(
+            g("NAV_ACC_RAD"), g("NAV_MC_ALT_RAD"), math.radians(g("MIS_YAW_ERR")), g("MIS_TAKEOFF_ALT"),
+            min(g("MPC_XY_CRUISE"), g("MPC_XY_VEL_MAX")),
+        )  # fmt: skip
+
+    def _mission_setpoint(self, s: Sensed, dt_s: float) -> Setpoint:
+        """AUTO.MISSION: the navigator's leg flown as the other auto modes fly their targets."""
+        nav, a = self.navigator, self._auto
+        assert nav is not None, "AUTO.MISSION without a navigator"
+        assert a is not None, "AUTO.MISSION without its reference"
+        leg = nav.step(s.t_s, s.p_ned_m, yaw_of(s.q_ned_frd), self.landed, self.home_ned_m, self.nav_params())
+        self.leg = leg
+        if leg.kind == "rtl":
+            self._say(SEV_INFO, "Mission: return to launch")
+            self._enter(FlightMode.RTL, s)
+            return self._mode_setpoint(s, dt_s)
+        v_xy = min(leg.speed_m_s, self.params.get("MPC_XY_VEL_MAX")) if leg.speed_m_s > 0.0 else None
+        if leg.kind == "land":
+            a.ref = advance(
+                a.ref, (leg.target_ned_m[0], leg.target_ned_m[1], s.p_ned_m[2]), self._limits(), dt_s
+            )
+            return TrajectorySetpoint(
+                p_ned_m=(a.ref.p_ned_m[0], a.ref.p_ned_m[1], NAN),
+                v_ned_m_s=(a.ref.v_ned_m_s[0], a.ref.v_ned_m_s[1], self.params.get("MPC_LAND_SPEED")),
+                yaw_rad=leg.yaw_rad,
+            )
+        v_up = self.constraints.speed_up_m_s if leg.kind == "climb" else math.inf
+        a.target = leg.target_ned_m
+        a.ref = advance(a.ref, a.target, self._limits(True, v_up, v_xy), dt_s)
+        return TrajectorySetpoint(
+            p_ned_m=a.ref.p_ned_m,
+            v_ned_m_s=a.ref.v_ned_m_s,
+            a_ned_m_s2=(NAN, NAN, a.ref.a_ned_m_s2[2]),
+            yaw_rad=leg.yaw_rad,
         )
 
     def _offboard_lost(self, s: Sensed) -> None:

@@ -3,7 +3,7 @@
 Main modes: MANUAL 1, ALTCTL 2, POSCTL 3, AUTO 4, ACRO 5, OFFBOARD 6, STABILIZED 7;
 AUTO sub modes: READY 1, TAKEOFF 2, LOITER 3, MISSION 4, RTL 5, LAND 6 (px4_custom_mode.h).
 The emulated vehicle flies the modes in ``FlightMode``; the rest decode (so that a request for
-them is answered with a reason) but are refused: they need manual input (RC) or a mission.
+them is answered with a reason) but are refused: they need manual input (RC).
 """
 
 from __future__ import annotations
@@ -61,6 +61,7 @@ class FlightMode(Enum):
     LAND = (MAIN_AUTO, SUB_AUTO_LAND)
     RTL = (MAIN_AUTO, SUB_AUTO_RTL)
     OFFBOARD = (MAIN_OFFBOARD, 0)
+    MISSION = (MAIN_AUTO, SUB_AUTO_MISSION)
 
     @property
     def custom_mode(self) -> int:

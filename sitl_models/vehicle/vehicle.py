@@ -46,7 +46,8 @@ from sitl_models.vehicle.mavlink.mission_link import MissionLink
 from sitl_models.vehicle.mavlink.motor_direct import MotorDirect
 from sitl_models.vehicle.mavlink.streams import StreamTable
 from sitl_models.vehicle.mavlink.telemetry import API_RATES_HZ, BUILDERS, GCS_RATES_HZ, Snapshot
-from sitl_models.vehicle.mission.store import MISSION, PlanStore
+from sitl_models.vehicle.mission.navigator import Navigator
+from sitl_models.vehicle.mission.store import PlanStore
 from sitl_models.vehicle.px4_modes import FlightMode
 from sitl_models.world_api import CobotState, DockStatus, WorldLike
 
@@ -134,6 +135,8 @@ class Vehicle:
         self._said: dict[str, float] = {}
         self.plans = PlanStore()
         self.mission = MissionLink(self.plans)
+        self.navigator = Navigator(self.plans, self.geo)
+        self.commander.navigator = self.navigator
 
     def attach(self, V: Arr, K: Arr, j: int) -> None:
         """Move this Cobot's rows to row ``j`` of a fleet's arrays (values kept)."""
@@ -403,7 +406,7 @@ class Vehicle:
 
     def cold_due_at(self) -> float:
         """The vehicle time from which a stream that is not hot may be due (or HOME on change)."""
-        if self.commander.home_changed:
+        if self.commander.home_changed or self.navigator.changed:
             return -math.inf
         return min(self.mission.due_at(), *(table.soonest for _, table in self._tables))
 
@@ -430,10 +433,10 @@ class Vehicle:
 
     def mission_progress(self) -> tuple[int, int, int]:
         """(MISSION_CURRENT seq, the last item reached or -1, MISSION_STATE) as PX4 reports them."""
-        plans = self.plans
-        if plans.count(MISSION) == 0:
-            return plans.current_seq, -1, int(mavlink.MISSION_STATE_UNKNOWN)
-        return plans.current_seq, -1, int(mavlink.MISSION_STATE_NOT_STARTED)
+        nav, mode = self.navigator, self.commander.mode
+        state = nav.state(mode is FlightMode.MISSION, mode is FlightMode.HOLD)
+        nav.changed = False
+        return self.plans.current_seq, nav.reached, state
 
     def send_message_now(self, link: UdpMavLink, msg_id: int) -> bool:
         """One message on request (MAV_CMD_REQUEST_MESSAGE); False if it cannot be built."""

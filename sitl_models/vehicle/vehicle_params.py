@@ -47,6 +47,9 @@ def default_specs(cfg: Airframe, sysid: int) -> list[ParamSpec]:
         ),
         i("MAV_COMP_ID", 1, 1, 250, "MAVLink component id", readonly=True),
         f("MIS_TAKEOFF_ALT", 2.5, 0.5, 100.0, "takeoff altitude above home [m]"),
+        f("NAV_ACC_RAD", 2.0, 0.05, 200.0, "mission waypoint acceptance radius, horizontal [m]"),
+        f("NAV_MC_ALT_RAD", 0.8, 0.05, 200.0, "mission waypoint acceptance radius, vertical [m]"),
+        f("MIS_YAW_ERR", 12.0, 0.0, 90.0, "mission waypoint heading acceptance [deg]"),
         f("COM_OF_LOSS_T", 1.0, 0.0, 60.0, "offboard setpoint loss timeout [s of vehicle time]"),
         f("COM_SPOOLUP_TIME", 1.0, 0.0, 30.0, "rotors idle this long after arming before a take-off [s]"),
         i(

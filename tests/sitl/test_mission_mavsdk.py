@@ -1,23 +1,30 @@
 """Missions with MAVSDK 4 (mission, mission_raw, geofence and action plugins) against the real
-``shapeshifter sitl`` over UDP: upload, download and compare; the rally points; the geofence."""
+``shapeshifter sitl`` over UDP: upload, download and compare; the rally points; the geofence; a
+mission flown to completion in AUTO.MISSION with MISSION_ITEM_REACHED for every item (read on the
+vehicle's GCS link). Waits are on conditions, bounded in wall time."""
 
 from __future__ import annotations
 
 import asyncio
 import math
+import socket
+import threading
 from collections.abc import AsyncGenerator, Callable
 from typing import Any
 
 import pytest
 
 from companion.airframe import load_airframe
+from mavlink_dialect.generated import shapeshifter as mavlink
 from sitl_models.sitl_process import SitlProcess, free_udp_port
 
 mavsdk = pytest.importorskip("mavsdk.asyncio", reason="mavsdk >= 4 (native binding) is a dependency")
 from mavsdk.asyncio import ComponentType, Configuration, Mavsdk, System  # noqa: E402
+from mavsdk.asyncio.plugins.action import ActionAsync  # noqa: E402
 from mavsdk.asyncio.plugins.geofence import GeofenceAsync  # noqa: E402
 from mavsdk.asyncio.plugins.mission import MissionAsync  # noqa: E402
 from mavsdk.asyncio.plugins.mission_raw import MissionRawAsync  # noqa: E402
+from mavsdk.asyncio.plugins.telemetry import FlightMode, TelemetryAsync  # noqa: E402
 from mavsdk.plugins.geofence import Circle, FenceType, GeofenceData, Point, Polygon  # noqa: E402
 from mavsdk.plugins.mission import MissionItem, MissionPlan  # noqa: E402
 from mavsdk.plugins.mission_raw import MissionItem as RawItem  # noqa: E402
@@ -137,3 +144,117 @@ def test_mavsdk_mission_round_trip() -> None:
     c = stopped["vehicles"][0]["vehicle"]
     assert c.get("handler_error", 0) == 0
     assert c.get("mission_ack_0", 0) >= 4  # mission, rally, fence, clear: MAV_MISSION_ACCEPTED
+
+
+class GcsListener:
+    """The vehicle's GCS link read on a thread: every MISSION_ITEM_REACHED and MISSION_CURRENT, the
+    vehicle time (LOCAL_POSITION_NED), STATUSTEXTs."""
+
+    def __init__(self) -> None:
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.sock.bind(("127.0.0.1", 0))
+        self.sock.settimeout(0.2)
+        self.port = self.sock.getsockname()[1]
+        self.codec = mavlink.MAVLink(None)
+        self.codec.robust_parsing = True
+        self.reached: list[int] = []
+        self.reached_t_s: list[float] = []
+        self.current: list[tuple[int, int, int]] = []  # (seq, total, mission_state) on change
+        self.texts: list[str] = []
+        self.modes: list[int] = []
+        self.t_s = 0.0
+        self.pos: list[tuple[float, float, float, float]] = []  # (t, n, e, d)
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        while not self._stop.is_set():
+            try:
+                data = self.sock.recv(65536)
+            except TimeoutError:
+                continue
+            for m in self.codec.parse_buffer(data) or []:
+                t = m.get_type()
+                if t == "MISSION_ITEM_REACHED" and (not self.reached or self.reached[-1] != m.seq):
+                    self.reached.append(m.seq)
+                    self.reached_t_s.append(self.t_s)
+                elif t == "MISSION_CURRENT":
+                    c = (m.seq, m.total, m.mission_state)
+                    if not self.current or self.current[-1] != c:
+                        self.current.append(c)
+                elif t == "STATUSTEXT":
+                    self.texts.append(m.text)
+                elif t == "HEARTBEAT" and (not self.modes or self.modes[-1] != m.custom_mode):
+                    self.modes.append(m.custom_mode)
+                elif t == "LOCAL_POSITION_NED":
+                    self.t_s = m.time_boot_ms / 1000.0
+                    self.pos.append((self.t_s, m.x, m.y, m.z))
+
+    def close(self) -> None:
+        self._stop.set()
+        self._thread.join(2.0)
+        self.sock.close()
+
+
+def raw(seq: int, cmd: int, n: float = 0.0, e: float = 0.0, alt: float = 0.0, p1: float = 0.0,
+        p2: float = 0.0, p4: float = math.nan) -> RawItem:  # fmt: skip
+    lat, lon = offset(n, e)
+    if cmd == 178:  # DO_CHANGE_SPEED: MAV_FRAME_MISSION, no position
+        return RawItem(seq, 2, cmd, 1 if seq == 0 else 0, 1, p1, p2, -1.0, 0.0, 0, 0, 0.0, 0)
+    return RawItem(
+        seq, 6, cmd, 1 if seq == 0 else 0, 1, p1, p2, 0.0, p4, int(lat * 1e7), int(lon * 1e7), alt, 0
+    )
+
+
+MISSION_ITEMS = [
+    raw(0, 22, alt=3.0),  # NAV_TAKEOFF to 3 m above home
+    raw(1, 16, 8.0, 0.0, 3.0, p2=1.0, p4=90.0),  # WAYPOINT, 1 m acceptance, heading east
+    raw(2, 19, 8.0, 6.0, 4.0, p1=2.0),  # LOITER_TIME 2 s
+    raw(3, 178, p1=1.0, p2=0.6),  # DO_CHANGE_SPEED 0.6 m/s
+    raw(4, 16, 2.0, 6.0, 3.0),  # WAYPOINT
+    raw(5, 21, 2.0, 6.0, 0.0),  # NAV_LAND
+]
+
+
+async def _fly(port: int, gcs: GcsListener) -> dict[str, Any]:
+    mav, system = await connect(port)
+    try:
+        raw_plugin, action = MissionRawAsync(system), ActionAsync(system)
+        tel = TelemetryAsync(system)
+        await raw_plugin.upload_mission(MISSION_ITEMS)
+        await first(tel.subscribe_health(), lambda h: h.is_armable and h.is_home_position_ok)
+        await action.arm()
+        await raw_plugin.start_mission()
+        await first(tel.subscribe_flight_mode(), lambda m: m == FlightMode.MISSION)
+        await first(tel.subscribe_in_air(), bool, timeout_s=60.0)
+        await first(tel.subscribe_in_air(), lambda a: a is False, timeout_s=180.0)
+        await first(tel.subscribe_armed(), lambda a: a is False, timeout_s=60.0)
+        progress = await raw_plugin.mission_progress()
+        return {"progress": progress}
+    finally:
+        mav.destroy()
+
+
+def test_mavsdk_flies_a_mission_to_completion() -> None:
+    port = free_udp_port()
+    gcs = GcsListener()
+    try:
+        with SitlProcess(cobots=1, speed=SPEED, api_remote_ports=[port], gcs_remote_port=gcs.port) as sitl:
+            r = asyncio.run(asyncio.wait_for(_fly(port, gcs), 240.0))
+            stopped = sitl.stop()
+    finally:
+        gcs.close()
+    print("reached at vehicle time", list(zip(gcs.reached, gcs.reached_t_s, strict=True)))
+    assert gcs.reached == [0, 1, 2, 3, 4, 5]  # MISSION_ITEM_REACHED for every item, in order
+    assert gcs.reached_t_s[2] - gcs.reached_t_s[1] > 2.0  # LOITER_TIME held its 2 s
+    seqs = [c[0] for c in gcs.current]
+    assert seqs == sorted(seqs)
+    assert gcs.current[-1][2] == mavlink.MISSION_STATE_COMPLETE
+    assert r["progress"].total == 6
+    # landed near the LAND item, the Cobot on the ground, no hard landing
+    _, n, e, _ = gcs.pos[-1]
+    assert math.hypot(n - 2.0, e - 6.0) < 1.0
+    c = stopped["vehicles"][0]["vehicle"]
+    assert c.get("handler_error", 0) == 0
+    assert stopped["world"]["hard_landings"] == 0

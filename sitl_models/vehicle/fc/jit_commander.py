@@ -7,8 +7,9 @@ nothing discrete happens: it reads the commander's state from the row (the colum
 rules) and writes the new state, this tick's constraints and the setpoint for the cascade. When the
 Python commander would do something discrete this tick (a battery level reached, offboard lost,
 "Landing detected", an auto-disarm, take-off complete, a Return phase done, an auto mode without
-its reference) it returns False and changes nothing: the caller runs ``Commander.update`` instead,
-which then does exactly that. Everything is computed into locals first and written at the end.
+its reference; every tick of AUTO.MISSION) it returns False and changes nothing: the caller runs
+``Commander.update`` instead, which then does exactly that. Everything is computed into locals
+first and written at the end.
 """
 
 from __future__ import annotations
@@ -212,6 +213,8 @@ def commander_tick(r: Arr, k: Arr, dt_s: float) -> bool:
     t = r[L.S_T]
     armed = r[L.C_ARMED] != 0.0
     mode = r[L.C_MODE]
+    if mode >= L.MODE_MISSION:
+        return False  # AUTO.MISSION and the orbit: the navigator is Python's
     engaged = r[L.C_ENGAGED] != 0.0
     if _battery_level(k, r[L.S_BATTERY]) > r[L.C_BAT_LEVEL]:
         return False

@@ -98,6 +98,7 @@ MODE_TAKEOFF = 1
 MODE_LAND = 2
 MODE_RTL = 3
 MODE_OFFBOARD = 4
+MODE_MISSION = 5  # and every mode after it: the Python commander flies them (its navigator)
 SP_NONE = 0
 SP_TRAJECTORY = 1
 SP_ATTITUDE = 2

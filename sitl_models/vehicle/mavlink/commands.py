@@ -53,6 +53,7 @@ _FINITE_PARAMS = {
 _MODE_COMMANDS = frozenset(
     (
         mavlink.MAV_CMD_DO_SET_MODE,
+        mavlink.MAV_CMD_MISSION_START,
         mavlink.MAV_CMD_NAV_TAKEOFF,
         mavlink.MAV_CMD_NAV_LAND,
         mavlink.MAV_CMD_NAV_RETURN_TO_LAUNCH,
@@ -100,6 +101,10 @@ def _execute(v: Vehicle, link: UdpMavLink, cmd: int, p: tuple[float, ...], frame
         return c.set_mode(px4_modes.FlightMode.LAND, s)
     if cmd == mavlink.MAV_CMD_NAV_RETURN_TO_LAUNCH:
         return c.set_mode(px4_modes.FlightMode.RTL, s)
+    if cmd == mavlink.MAV_CMD_MISSION_START:
+        return _mission_start(v, p)
+    if cmd == mavlink.MAV_CMD_DO_SET_MISSION_CURRENT:
+        return _set_mission_current(v, p)
     if cmd == mavlink.MAV_CMD_DO_REPOSITION:
         return _reposition(v, p, frame)
     if cmd == mavlink.MAV_CMD_DO_CHANGE_SPEED:
@@ -145,7 +150,7 @@ def _set_mode(v: Vehicle, base: int, main: int, sub: int) -> Outcome:
     if mode is None:
         name = px4_modes.mode_name(main, sub)
         if px4_modes.known(main, sub):
-            return Outcome(TEMP, f"Mode {name} not available: needs manual control or a mission")
+            return Outcome(TEMP, f"Mode {name} not available: needs manual control")
         return Outcome(DENIED, f"Mode change: unknown mode {name}")
     return v.commander.set_mode(mode, v.sensed)
 
@@ -160,6 +165,27 @@ def set_mode_message(v: Vehicle, link: UdpMavLink, msg: Any) -> None:
     if out.result == A:
         v.reclaim_rotors("SET_MODE")
     v.ack(link, msg, mavlink.MAV_CMD_DO_SET_MODE, out.result, out.reason)
+
+
+def _mission_start(v: Vehicle, p: tuple[float, ...]) -> Outcome:
+    """MAV_CMD_MISSION_START: AUTO.MISSION from item param1 (if given and in the mission)."""
+    n = v.plans.count(0)
+    if math.isfinite(p[0]) and p[0] > 0.0:
+        if int(p[0]) >= n:
+            return Outcome(DENIED, f"Mission start: item {int(p[0])} is not in the mission of {n}")
+        v.plans.set_current(int(p[0]))
+    return v.commander.set_mode(px4_modes.FlightMode.MISSION, v.sensed)
+
+
+def _set_mission_current(v: Vehicle, p: tuple[float, ...]) -> Outcome:
+    """MAV_CMD_DO_SET_MISSION_CURRENT: the mission's current item (MISSION_SET_CURRENT's rules)."""
+    n = v.plans.count(0)
+    if not math.isfinite(p[0]) or not 0 <= int(p[0]) < n:
+        return Outcome(DENIED, f"Set mission current: item {p[0]:g} is not in the mission of {n}")
+    if v.mission.protocol.handle_set_current(v.world.t_s, int(p[0])):
+        return Outcome(TEMP, "Set mission current: a mission transfer is running")
+    v.mission.poke()
+    return Outcome(A)
 
 
 def _reposition(v: Vehicle, p: tuple[float, ...], frame: int | None) -> Outcome:
