@@ -115,6 +115,10 @@ class DockingParams:
     lift_thrust_factor: float = 1.3  # top's thrust / its weight while lifting off the base
     prestream_s: float = 0.6
     phase_timeout_s: float = 40.0
+    # DOCK_PREPARE 1 answered TEMPORARILY_REJECTED (the base still turning back onto its feet, its
+    # rotors still spinning down) is sent again this often, this many times, before it fails.
+    prepare_retry_s: float = 0.5
+    prepare_retries: int = 10
 
 
 def set_mode_params(main: int, sub: int = 0) -> tuple[float, ...]:
@@ -219,6 +223,20 @@ class Docking(Sequencer):
         self.descent_z_m = 0.0
         self.off_axis_ne_m: tuple[float, float] | None = None  # low-passed, in the descent
         self.centre_waits = 0  # descent steps held while the top was off the base's axis
+        self.prepare_rejections = 0  # DOCK_PREPARE 1 answers TEMPORARILY_REJECTED, sent again
+        self._prepare_again = False
+        self._prepare_due_s: float | None = None
+
+    def on_result(self, tag: str, result: int) -> None:
+        """A base that cannot turn yet (TEMPORARILY_REJECTED: retry may succeed) is asked again."""
+        temporary = result == d.MAV_RESULT_TEMPORARILY_REJECTED
+        if tag == "dock_prepare" and temporary and self.prepare_rejections < self.p.prepare_retries:
+            self.prepare_rejections += 1
+            self.issued.discard(tag)
+            self._prepare_again = True
+            self._prepare_due_s = None
+            return
+        super().on_result(tag, result)
 
     def _off_axis_m(self, top_ned_m: Vec3, target: Vec3, dt: float) -> float:
         """The top's horizontal offset from the base's axis, each component low-passed (the
@@ -249,6 +267,12 @@ class Docking(Sequencer):
                 return [Offboard(self.top, OffboardSetpoint(top.local_ned_m, top.yaw_rad))]
             if self._timed_out(now_s, 15.0):
                 return self._finish(False, f"docking failed: Cobot {base.sysid} not in dock pose after 15 s")
+            if self._prepare_again:
+                if self._prepare_due_s is None:
+                    self._prepare_due_s = now_s + p.prepare_retry_s
+                if now_s >= self._prepare_due_s:
+                    self._prepare_again = False
+                    return self._cmd(self.base, loader.CMD_DOCK_PREPARE, (1.0,), "dock_prepare")
             return []
         if self.phase == "top_offboard":
             if top.in_offboard:

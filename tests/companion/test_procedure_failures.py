@@ -25,6 +25,7 @@ from mavlink_dialect.generated import shapeshifter as d
 
 C = PairConfig
 DENIED, FAILED = d.MAV_RESULT_DENIED, d.MAV_RESULT_FAILED
+TEMP = d.MAV_RESULT_TEMPORARILY_REJECTED
 ERROR, CRITICAL = d.MAV_SEVERITY_ERROR, d.MAV_SEVERITY_CRITICAL
 SET_MODE, ARM = d.MAV_CMD_DO_SET_MODE, d.MAV_CMD_COMPONENT_ARM_DISARM
 PEM, PREPARE = loader.CMD_PEM, loader.CMD_DOCK_PREPARE
@@ -81,6 +82,8 @@ def _answer(who: str, command: int, how: Any) -> Callable[[ScriptedPair], None]:
 DOCKING = [
     Case("base refuses DOCK_PREPARE", _answer("base", PREPARE, DENIED),
          "docking failed: dock_prepare refused (MAV_RESULT 2)", C.SINGLE_FLIGHT),
+    Case("base refuses DOCK_PREPARE for now, every time", _answer("base", PREPARE, TEMP),
+         "docking failed: dock_prepare refused (MAV_RESULT 1)", C.SINGLE_FLIGHT),
     Case("base never answers DOCK_PREPARE", _answer("base", PREPARE, "ignore"),
          "docking failed: dock_prepare refused (no answer after retries)", C.SINGLE_FLIGHT),
     Case("base accepts but does not turn", _set(base_stuck_dock_pose=True),
@@ -164,6 +167,19 @@ def test_docking_failure(pair: ScriptedPair, case: Case) -> None:
     assert not (base.docked)
     assert top.armed
     assert top.in_air
+
+
+def test_a_base_still_turning_is_asked_again(pair: ScriptedPair) -> None:
+    """DOCK_PREPARE 1 answered TEMPORARILY_REJECTED (as the SITL's base still turning back onto its
+    feet after an undocking): sent again every 0.5 s; accepted the third time, the docking goes on."""
+    pair.start()
+    answers = iter([TEMP, TEMP])
+    pair.base.answers[PREPARE] = lambda m: next(answers, d.MAV_RESULT_ACCEPTED)
+    assert pair.request(C.DOCKED) == d.MAV_RESULT_ACCEPTED
+    pair.run_until(lambda: pair.configuration() == C.DOCKED, 60.0, "DOCKED")
+    sent = pair.commands_to(pair.base, PREPARE)
+    assert len(sent) == 3
+    assert not pair.said("docking failed")
 
 
 def test_the_descent_waits_while_the_top_is_off_the_base_s_axis(pair: ScriptedPair) -> None:
