@@ -63,8 +63,9 @@ def _until(rig: PairRig, send: Callable[[], None], cond: Callable[[], bool], wha
     raise AssertionError(f"not {what} after 10 tries: {rig.texts[-5:]}")
 
 
-def _dock_or_abort(rig: PairRig) -> bool:
-    """One docking attempt: True if DOCKED, False if it aborted with its reason; never hangs."""
+def _dock_or_abort(rig: PairRig) -> str | None:
+    """One docking attempt: None if DOCKED, else the reason it aborted with (said to the operator
+    in a STATUSTEXT and in the configuration change to SINGLE_FLIGHT); never hangs."""
     n = len(rig.texts)
     result = rig.command_acked(COMPANION, loader.CMD_SET_CONFIGURATION, PairConfig.DOCKED, 2, 1, 1, sim_s=10)
     assert result == d.MAV_RESULT_ACCEPTED, rig.texts[-5:]
@@ -76,9 +77,12 @@ def _dock_or_abort(rig: PairRig) -> bool:
         wall_s=600,
     )
     if rig.config() == PairConfig.DOCKED:
-        return True
-    assert rig.said(COMPANION, "docking failed: ", n), rig.texts[n:]  # aborted, with its reason
-    return False
+        return None
+    reasons = [t for s, t, _ in rig.texts[n:] if s == COMPANION and t.startswith("docking failed: ")]
+    assert reasons, rig.texts[n:]  # aborted, with its reason
+    rig.wait(lambda: rig.said(COMPANION, f"configuration DOCKING -> SINGLE_FLIGHT: {reasons[0]}", n), 5,
+             "the configuration change with the same reason")  # fmt: skip
+    return reasons[0]
 
 
 def test_a_roll_over_lossy_late_links_in_real_time_on_a_loaded_machine(tmp_path: Path) -> None:
@@ -101,13 +105,13 @@ def test_a_roll_over_lossy_late_links_in_real_time_on_a_loaded_machine(tmp_path:
             "lift-off",
         )
         rig.wait(lambda: rig.alt_m(1) > 2.0, 60, "top airborne")
-        attempts = []
+        attempts: list[str | None] = []  # None: docked; else the reason the attempt aborted with
         for _ in range(3):
             attempts.append(_dock_or_abort(rig))
-            if attempts[-1]:
+            if attempts[-1] is None:
                 break
             rig.pump(2.0)
-        assert attempts[-1], f"three docking attempts aborted: {rig.texts[-10:]}"
+        assert attempts[-1] is None, f"three docking attempts aborted: {attempts}"
         rig.pump(1.0)
         start = rig.last[(COMPANION, "SHAPESHIFTER_CONFIGURATION")].rolled_distance
         x0, y0 = _axis_mean(rig)
