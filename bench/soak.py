@@ -15,7 +15,8 @@ Last line, one JSON object: ``cycles``; ``messages_lost`` per link and direction
 the companion and the companion's motor commands to each Cobot from sequence gaps, the companion
 to the GCS and back from datagrams sent and received: see ``_losses``); ``messages_lost_total``;
 ``rss_growth_mb`` per process (sitl, companion, gcs: this process) from the end of the first
-cycle to the end of the last; ``failures``.
+cycle to the end of the last, ``rss_growth_mb_second_half`` from the end of the middle cycle to
+the end of the last (three cycles at least), ``rss_mb_per_cycle``; ``failures``.
 """
 
 from __future__ import annotations
@@ -168,6 +169,7 @@ def soak(args: argparse.Namespace) -> dict[str, Any]:
     failures: list[str] = []
     rss0: dict[str, float] = {}
     rss1: dict[str, float] = {}
+    per_cycle: list[dict[str, float]] = []  # RSS of each process at the end of each cycle
     try:
         start_children(
             children, launch, session.link.local_address[1], out, sim_limit_s=8.0 * limit_s + 600.0
@@ -197,6 +199,7 @@ def soak(args: argparse.Namespace) -> dict[str, Any]:
             if len(cycles) == 1:
                 rss0 = rss()
             rss1 = rss()
+            per_cycle.append(rss1)
             done = cycles[-1]
             print(f"soak: cycle {len(cycles)}: {done['wall_s']} s wall, {done['vehicle_s']} s vehicle; "
                   f"RSS MB {rss1}", file=sys.stderr, flush=True)  # fmt: skip
@@ -210,11 +213,18 @@ def soak(args: argparse.Namespace) -> dict[str, Any]:
         session.close()
     losses = _losses(children, out, gcs_in, gcs_out)
     growth = {n: round(rss1[n] - rss0[n], 1) for n in rss0 if n in rss1}
+    # The second half alone: buffers that fill up and then stay (a trail of the last 600 points,
+    # histories that are bounded deques, allocator pools) grow in the first cycles; a leak grows
+    # in the last ones as well.
+    mid = per_cycle[(len(per_cycle) - 1) // 2] if len(per_cycle) >= 3 else None
+    growth_late = {n: round(rss1[n] - mid[n], 1) for n in mid} if mid is not None else None
     return {
         "cycles": len(cycles),
         "messages_lost": losses,
         "messages_lost_total": sum(losses.values()),
         "rss_growth_mb": growth,
+        "rss_growth_mb_second_half": growth_late,
+        "rss_mb_per_cycle": {n: [c[n] for c in per_cycle] for n in rss0},
         "rss_mb_after_first_cycle": rss0,
         "rss_mb_end": rss1,
         "failures": len(failures),
