@@ -20,7 +20,7 @@ from mavlink_dialect.generated import shapeshifter as mavlink
 
 from .alarms import AlarmMonitor
 from .events import Event, Kind, Level, severity_level
-from .ground_map import GroundMap
+from .ground_map import GroundMap, GroundPoint
 from .mission_track import MSGIDS as MISSION_MSGIDS
 from .mission_track import OUTGOING_MSGIDS as MISSION_OUTGOING_MSGIDS
 from .mission_track import MissionTracks
@@ -74,6 +74,9 @@ class Fleet:
         self.missions = MissionTracks(gcs_sysid)  # plans, progress, the mission protocol's inbox
         self.alarms = AlarmMonitor()  # the GCS's own alarms, checked by check_alarms
         self.ground = GroundMap()  # the companion's C_rr estimates along the track
+        # Called with each new estimate (the operator's ``route``: gcs/planner/replan.py); what it
+        # returns (a replan, a failure) becomes a MISSION event.
+        self.ground_watch: Callable[[GroundPoint], str | None] | None = None
         self._next_alarm_check_wall = -math.inf
         self._handlers: dict[int, Callable[[Any, CobotTrack], None]] = {
             mavlink.MAVLINK_MSG_ID_HEARTBEAT: self._heartbeat,
@@ -117,7 +120,11 @@ class Fleet:
                 self._record_ack(msg, sysid, compid, t_wall_s)
             elif mid == mavlink.MAVLINK_MSG_ID_SHAPESHIFTER_GROUND_ESTIMATE:
                 lead = self.cobots.get(comp.imu_sysid) if comp is not None else None
-                self.ground.add(msg, lead.offset_ned_m if lead is not None else (0.0, 0.0, 0.0))
+                point = self.ground.add(msg, lead.offset_ned_m if lead is not None else (0.0, 0.0, 0.0))
+                if point is not None and self.ground_watch is not None:
+                    said = self.ground_watch(point)
+                    if said:
+                        self._event(sysid, Kind.MISSION, Level.WARN, said)
             elif mid == mavlink.MAVLINK_MSG_ID_SHAPESHIFTER_MOTOR_COMMAND:
                 target = self.cobots.get(msg.target_system)
                 if target is not None:

@@ -23,12 +23,14 @@ prepare   MAV_CMD_SHAPESHIFTER_DOCK_PREPARE (1: docking pose, 0: on its feet) to
 plan      ``upload FILE [N]``, ``download [N] [FILE]``, ``clear [N]``: a QGroundControl .plan's
           mission, fence and rally items through the mission protocol (mission_protocol.py)
 mission   ``start [N]``: MAV_CMD_DO_SET_MODE AUTO.MISSION; ``pause [N]``: AUTO.LOITER
+route     ``N E [crr] [terrain] [slope_deg] [max_time_s]``: roll or fly to N,E (gcs/planner) on the
+          learnt C_rr, replanned as the companion learns more (nothing is sent)
 ========  =============================================================================================
 """
 
 from __future__ import annotations
 
-from . import cobot_commands, pair_commands, plan_commands
+from . import cobot_commands, pair_commands, plan_commands, route_commands
 from .table import COMMANDS, OperatorCommand, Param, UsageError, bind, execute
 
 __all__ = [
@@ -41,4 +43,5 @@ __all__ = [
     "execute",
     "pair_commands",
     "plan_commands",
+    "route_commands",
 ]

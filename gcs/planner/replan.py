@@ -1,0 +1,123 @@
+"""Replanning on the ground learnt while rolling (pure: no socket, no clock).
+
+A :class:`RouteWatch` holds a goal (terrain, destination, the C_rr the operator assumed), the plan
+made for it and the ground that plan assumed. Each C_rr the companion learns
+(``gcs.fleet.ground_map.GroundPoint``) is compared with that ground where it was learnt; when
+they differ by more than ``max(15 %, 0.005, 3 sigma)`` (the estimate's own accuracy bound, issue
+15) and the pair has moved ``min_replan_m`` since the last plan, the leg from there to the goal is
+planned again on the assumed ground overlaid with everything learnt: each estimate a disc of half
+its window, the latest one a disc of ``persist_m`` (the ground is assumed to go on as it was just
+found for that far; beyond it the assumed C_rr holds again). ``on_estimate`` returns a
+:class:`Replanned` (why, the energy before and after) or None.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from sitl_models.api import CrrField, CrrPatch, EnergyModel, terrain_by_name
+
+from .plan import Plan, plan_route
+from .route import split_route
+
+if TYPE_CHECKING:
+    from gcs.fleet.ground_map import GroundPoint
+
+
+@dataclass(frozen=True, slots=True)
+class RouteGoal:
+    terrain: str
+    to_ne: tuple[float, float]
+    assumed: CrrField  # what the operator assumed (``--crr`` or a map)
+    slope_deg: float = 5.0  # of the ``slope`` terrain
+    max_time_s: float | None = None
+    sample_m: float = 5.0
+    max_segment_m: float = 100.0
+
+
+@dataclass(frozen=True, slots=True)
+class Replanned:
+    why: str
+    from_ne: tuple[float, float]
+    old_energy_J: float  # of the old plan's remaining legs as it was made
+    new_energy_J: float
+    plan: Plan
+
+    def line(self) -> str:
+        modes = "/".join(dict.fromkeys(s.mode for s in self.plan.segments))
+        flown = sum(s.distance_m for s in self.plan.segments if s.mode == "fly")
+        return (
+            f"replanned from ({self.from_ne[0]:.0f}, {self.from_ne[1]:.0f}): {self.why}; "
+            f"{len(self.plan.segments)} segments ({modes}, {flown:.0f} m flown), "
+            f"{self.new_energy_J / 1e3:.2f} kJ (was {self.old_energy_J / 1e3:.2f} kJ)"
+        )
+
+
+def overlay(
+    assumed: CrrField, learnt: Sequence[GroundPoint], persist_m: float = 25.0, min_radius_m: float = 1.0
+) -> CrrField:
+    """The assumed ground with the learnt estimates laid on it (module doc); newest wins."""
+    patches = list(assumed.patches)
+    for k, p in enumerate(learnt):
+        r = persist_m if k == len(learnt) - 1 else max(0.5 * p.distance_m, min_radius_m)
+        patches.append(CrrPatch(p.north_m, p.east_m, r, min(max(p.crr, 0.0), 1.0)))
+    return CrrField(assumed.background_crr, tuple(patches))
+
+
+def disagreement(
+    ground: CrrField, p: GroundPoint, rel: float = 0.15, abs_crr: float = 0.005, n_sigma: float = 3.0
+) -> str | None:
+    """Why the learnt ``p`` contradicts ``ground`` where it was learnt, or None."""
+    assumed = ground.crr_at(p.north_m, p.east_m)
+    tol = max(rel * assumed, abs_crr, n_sigma * p.crr_sigma)
+    if abs(p.crr - assumed) <= tol:
+        return None
+    where = f"({p.north_m:.0f}, {p.east_m:.0f})"
+    return f"learnt C_rr {p.crr:.3f} +- {p.crr_sigma:.3f} at {where}, assumed {assumed:.3f}"
+
+
+def make_plan(model: EnergyModel, goal: RouteGoal, ground: CrrField, from_ne: tuple[float, float]) -> Plan:
+    """The plan from ``from_ne`` to the goal on ``ground`` (docked at the start: ``roll``)."""
+    terrain = terrain_by_name(goal.terrain, goal.slope_deg)
+    segs = split_route(terrain, ground, from_ne, goal.to_ne, goal.sample_m, goal.max_segment_m)
+    return plan_route(model, segs, "roll", goal.max_time_s)
+
+
+class RouteWatch:
+    """The plan in force and when to make it again (module doc)."""
+
+    def __init__(
+        self,
+        model: EnergyModel,
+        goal: RouteGoal,
+        from_ne: tuple[float, float],
+        min_replan_m: float = 5.0,
+        persist_m: float = 25.0,
+    ) -> None:
+        self.model = model
+        self.goal = goal
+        self.min_replan_m = min_replan_m
+        self.persist_m = persist_m
+        self.ground = goal.assumed
+        self.plan = make_plan(model, goal, self.ground, from_ne)
+        self.planned_from = from_ne
+        self.replans = 0
+
+    def on_estimate(self, p: GroundPoint, learnt: Sequence[GroundPoint]) -> Replanned | None:
+        why = disagreement(self.ground, p)
+        if why is None:
+            return None
+        here = (p.north_m, p.east_m)
+        if self.replans and math.dist(here, self.planned_from) < self.min_replan_m:
+            return None
+        if math.dist(here, self.goal.to_ne) < self.goal.sample_m:
+            return None  # there: nothing left to plan
+        ground = overlay(self.goal.assumed, learnt, self.persist_m)
+        old = self.plan.total_energy_J
+        plan = make_plan(self.model, self.goal, ground, here)
+        self.plan, self.ground, self.planned_from = plan, ground, here
+        self.replans += 1
+        return Replanned(why, here, old, plan.total_energy_J, plan)
