@@ -82,7 +82,7 @@ def fly_plan(session: GcsSession, sysid_text: str, plan: Plan, start: bool) -> C
     res = upload_plan(session, sysid, plan, name)
     if not res.accepted or not start:
         return res
-    started = mission(session, "start", str(sysid))
+    started = mission(session, "start", str(sysid), "")
     reason = f"{res.reason}; {started}"
     return CommandResult(name, res.target, started.accepted, started.result, reason, started.attempts)
 
