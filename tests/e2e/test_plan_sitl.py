@@ -1,10 +1,11 @@
 """A QGroundControl plan through the whole chain: the SITL (lockstep, two Cobots), the companion
 (lockstep) and an in-process GCS session on free ports. The example plan goes up to Cobot 1
 through the companion, comes back by download equal item by item (mission, fence, rally), Cobot 2
-holds nothing of it; the recording shows the plan under world/plan/1."""
+holds nothing of it; then the plan is flown to completion in AUTO.MISSION (every item reached)."""
 
 from __future__ import annotations
 
+import math
 import signal
 import subprocess
 import sys
@@ -15,6 +16,7 @@ import pytest
 
 from companion.airframe import load_airframe
 from gcs.app import GcsOptions, open_gcs
+from gcs.operator.mission_file import parse_mission, run_mission
 from gcs.operator.plan_commands import download_plan
 from gcs.plan.items import FENCE, MISSION, RALLY
 from gcs.plan.plan_file import load_plan
@@ -47,6 +49,9 @@ def chain(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[GcsSession
     session = open_gcs(CFG, GcsOptions(connect=f"udpin:127.0.0.1:{gcs_port}", save_rrd=d / "plan.rrd"))
     try:
         assert session.wait_for_cobots((1, 2), timeout_s=90.0), (d / "sitl.err").read_text()
+        # Running, not only started: a SITL whose compiled kernels are not cached yet (a fresh
+        # checkout) sends its first heartbeats, then compiles before its first lockstep tick.
+        assert session.wait_until(lambda f: f.t_vehicle_s > 2.0, math.inf, wall_timeout_s=600.0)
         yield session, d
     finally:
         session.close()
@@ -74,3 +79,41 @@ def test_a_plan_goes_up_through_the_companion_and_comes_back_equal(chain: tuple[
     out = d / "back.plan"
     assert session.command("plan", "download", "1", str(out)).accepted
     assert len(load_plan(out).mission) == len(plan.mission)
+
+
+def test_the_plan_is_flown_to_completion_in_auto_mission(chain: tuple[GcsSession, Path]) -> None:
+    """Take off, DO_CHANGE_SPEED, four waypoints, land: every item reached in order
+    (MISSION_ITEM_REACHED), on vehicle time, and the Cobot lands where the plan ends."""
+    session, _d = chain
+    mission = parse_mission(
+        f"""
+[mission]
+name = "square"
+timeout_s = 30
+
+[[step]]
+command = "arm"
+args = [1]
+until = "armed(1)"
+retry_s = 0.5
+
+[[step]]
+plan = "{EXAMPLE}"
+args = [1]
+until = "mission_done(1)"
+timeout_s = 240
+
+[[step]]
+until = "landed(1)"
+""",
+        "square.toml",
+    )
+    result = run_mission(session, mission)
+    assert result.ok, [s.line() for s in result.steps]
+    with session.locked():
+        progress = session.fleet.missions.get(1)
+        assert progress.reached == list(range(7))
+        t = session.fleet.cobot(1)
+        north, east, _down = t.p_world_ned_m
+    assert abs(north) < 0.6  # the plan lands at the Home-base (0, 0)
+    assert abs(east) < 0.6
