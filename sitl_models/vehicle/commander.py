@@ -226,6 +226,18 @@ class Commander:
         self._say(SEV_EMERGENCY, "Flight termination active: motors off")
         return OK
 
+    def geofence_breach(self, s: Sensed, action: int, why: str) -> None:
+        """GF_ACTION on a breach (PX4: 1 warn, 2 Hold, 3 Return, 4 terminate, 5 Land)."""
+        names = {2: "Hold", 3: "Return", 4: "terminate", 5: "Land"}
+        self._say(SEV_CRITICAL, f"Geofence breach: {why}" + (f", {names[action]}" if action in names else ""))
+        if action == 4:
+            self.terminate(s)
+            return
+        mode = {2: FlightMode.HOLD, 3: FlightMode.RTL, 5: FlightMode.LAND}.get(action)
+        if mode is not None:
+            self.failsafe = "geofence"
+            self._enter(mode, s)
+
     def offboard_setpoint(self, sp: OffboardSetpoint, t_s: float) -> None:
         self.offboard_sp = sp
         self.offboard_t_s = t_s

@@ -46,8 +46,9 @@ from sitl_models.vehicle.mavlink.mission_link import MissionLink
 from sitl_models.vehicle.mavlink.motor_direct import MotorDirect
 from sitl_models.vehicle.mavlink.streams import StreamTable
 from sitl_models.vehicle.mavlink.telemetry import API_RATES_HZ, BUILDERS, GCS_RATES_HZ, Snapshot
+from sitl_models.vehicle.mission.geofence import Geofence
 from sitl_models.vehicle.mission.navigator import Navigator
-from sitl_models.vehicle.mission.store import PlanStore
+from sitl_models.vehicle.mission.store import FENCE, PlanStore
 from sitl_models.vehicle.px4_modes import FlightMode
 from sitl_models.world_api import CobotState, DockStatus, WorldLike
 
@@ -63,6 +64,7 @@ Arr = NDArray[np.float64]
 _STATUSTEXT = mavlink.MAVLINK_MSG_ID_STATUSTEXT
 _ENERGY = mavlink.MAVLINK_MSG_ID_SHAPESHIFTER_ENERGY_STATUS
 _HOME = mavlink.MAVLINK_MSG_ID_HOME_POSITION
+GEOFENCE_PERIOD_S = 0.05
 _COMM_ERRORS = ("bad_crc", "signature_rejected", "bad_prefix", "bad_length", "malformed", "truncated")
 
 _TARGETED = {
@@ -137,6 +139,10 @@ class Vehicle:
         self.mission = MissionLink(self.plans)
         self.navigator = Navigator(self.plans, self.geo)
         self.commander.navigator = self.navigator
+        self.geofence = Geofence()
+        self._fence_version = -1
+        self._fence_next_t = 0.0
+        self.fence_breach: str | None = None  # the breach being acted on (cleared back inside)
 
     def attach(self, V: Arr, K: Arr, j: int) -> None:
         """Move this Cobot's rows to row ``j`` of a fleet's arrays (values kept)."""
@@ -297,6 +303,36 @@ class Vehicle:
             self._flush_commander()
         if bad:
             self.world.nan_commands += bad
+        if self.row[L.S_T] >= self._fence_next_t:
+            self._geofence_tick()
+
+    def _geofence_tick(self) -> None:
+        """The geofence at GEOFENCE_PERIOD_S of vehicle time (PX4's navigator loop, 20 Hz) while
+        armed and in the air; GF_ACTION once per breach, again only after being back inside."""
+        c = self.commander
+        self._fence_next_t = float(self.row[L.S_T]) + GEOFENCE_PERIOD_S
+        if self.plans.version[FENCE] != self._fence_version:
+            self._fence_version = self.plans.version[FENCE]
+            self.geofence = Geofence.of(self.plans.items[FENCE], self.geo)
+        hor, ver = self.params.get("GF_MAX_HOR_DIST"), self.params.get("GF_MAX_VER_DIST")
+        if (self.geofence.empty and hor <= 0.0 and ver <= 0.0) or not c.armed or c.landed:
+            self.fence_breach = None
+            return
+        s = self.sensed
+        why = self.geofence.check(s.p_ned_m, c.home_ned_m, hor, ver)
+        if why is None or self.fence_breach is not None:
+            self.fence_breach = why
+            return
+        self.fence_breach = why
+        self.counters["geofence_breaches"] += 1
+        action = self.params.get_int("GF_ACTION")
+        if action == 0:
+            return
+        mode_before = c.mode
+        c.geofence_breach(s, action, why)
+        if c.mode is not mode_before or not c.armed:
+            self.reclaim_rotors("geofence")
+        self._flush_commander()
 
     def python_tick(self, dt_s: float) -> int:
         """The tick with ``Commander.update`` in Python (its events), then the compiled rest."""

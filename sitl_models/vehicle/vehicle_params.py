@@ -50,6 +50,9 @@ def default_specs(cfg: Airframe, sysid: int) -> list[ParamSpec]:
         f("NAV_ACC_RAD", 2.0, 0.05, 200.0, "mission waypoint acceptance radius, horizontal [m]"),
         f("NAV_MC_ALT_RAD", 0.8, 0.05, 200.0, "mission waypoint acceptance radius, vertical [m]"),
         f("MIS_YAW_ERR", 12.0, 0.0, 90.0, "mission waypoint heading acceptance [deg]"),
+        i("GF_ACTION", 2, 0, 5, "geofence breach: 0 none, 1 warn, 2 Hold, 3 Return, 4 terminate, 5 Land"),
+        f("GF_MAX_HOR_DIST", 0.0, 0.0, 10000.0, "geofence: max horizontal distance from home [m]; 0 off"),
+        f("GF_MAX_VER_DIST", 0.0, 0.0, 10000.0, "geofence: max height above home [m]; 0 off"),
         f("COM_OF_LOSS_T", 1.0, 0.0, 60.0, "offboard setpoint loss timeout [s of vehicle time]"),
         f("COM_SPOOLUP_TIME", 1.0, 0.0, 30.0, "rotors idle this long after arming before a take-off [s]"),
         i(

@@ -258,3 +258,48 @@ def test_mavsdk_flies_a_mission_to_completion() -> None:
     c = stopped["vehicles"][0]["vehicle"]
     assert c.get("handler_error", 0) == 0
     assert stopped["world"]["hard_landings"] == 0
+
+
+async def _breach(port: int, gcs: GcsListener) -> dict[str, Any]:
+    mav, system = await connect(port)
+    try:
+        raw_plugin, action, fence = MissionRawAsync(system), ActionAsync(system), GeofenceAsync(system)
+        tel = TelemetryAsync(system)
+        square = [Point(*offset(n, e)) for n, e in ((-8, -8), (-8, 8), (8, 8), (8, -8))]
+        await fence.upload_geofence(GeofenceData([Polygon(square, FenceType.INCLUSION)], []))
+        await raw_plugin.upload_mission([raw(0, 22, alt=3.0), raw(1, 16, 20.0, 0.0, 3.0)])
+        await first(tel.subscribe_health(), lambda h: h.is_armable and h.is_home_position_ok)
+        await action.arm()
+        await raw_plugin.start_mission()
+        await first(tel.subscribe_flight_mode(), lambda m: m == FlightMode.MISSION)
+        await first(tel.subscribe_flight_mode(), lambda m: m == FlightMode.HOLD, timeout_s=120.0)
+        t_breach = gcs.t_s
+        while gcs.t_s < t_breach + 6.0:  # six seconds of vehicle time in Hold
+            await asyncio.sleep(0.1)
+        mode = await first(tel.subscribe_flight_mode())
+        await action.land()
+        await first(tel.subscribe_armed(), lambda a: a is False, timeout_s=120.0)
+        return {"mode_after": mode}
+    finally:
+        mav.destroy()
+
+
+def test_geofence_breach_holds_the_mission() -> None:
+    """An inclusion square of 16 m, a waypoint 20 m north: GF_ACTION 2 (PX4's default) stops the
+    mission in Hold just past the fence, on vehicle time."""
+    port = free_udp_port()
+    gcs = GcsListener()
+    try:
+        with SitlProcess(cobots=1, speed=SPEED, api_remote_ports=[port], gcs_remote_port=gcs.port) as sitl:
+            r = asyncio.run(asyncio.wait_for(_breach(port, gcs), 240.0))
+            stopped = sitl.stop()
+    finally:
+        gcs.close()
+    breach = [t for t in gcs.texts if t.startswith("Geofence breach")]
+    assert breach == ["Geofence breach: outside inclusion fence, Hold"]
+    assert r["mode_after"] == FlightMode.HOLD
+    north_max = max(n for _, n, _, _ in gcs.pos)
+    print("furthest north", north_max)
+    assert 8.0 < north_max < 9.5  # the stopping distance past the fence at 1 m/s
+    assert any(c[2] == mavlink.MISSION_STATE_PAUSED for c in gcs.current)
+    assert stopped["vehicles"][0]["vehicle"]["geofence_breaches"] == 1
