@@ -28,6 +28,7 @@ class Kind(Enum):
     DOCK = "dock"
     LINK = "link"
     ALARM = "alarm"  # raised by the GCS itself (alarms.py) or a companion's safety stop
+    PROGRESS = "progress"  # how far a goto, take-off or landing has come; "arrived" (goals.py)
     MISSION = "mission"  # the mission protocol: a plan uploaded, downloaded, an item reached
     COMMAND = "command"  # a command the GCS sent (from the outgoing stream)
     OPERATOR = "operator"  # live-only: results the operator code decided (timeouts, local refusals)

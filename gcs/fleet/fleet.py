@@ -20,6 +20,7 @@ from mavlink_dialect.generated import shapeshifter as mavlink
 
 from .alarms import AlarmMonitor
 from .events import Event, Kind, Level, severity_level
+from .goals import GoalWatch
 from .ground_map import GroundMap, GroundPoint
 from .mission_track import MSGIDS as MISSION_MSGIDS
 from .mission_track import OUTGOING_MSGIDS as MISSION_OUTGOING_MSGIDS
@@ -45,6 +46,7 @@ _MODE_COMMANDS = {
     mavlink.MAV_CMD_DO_REPOSITION,  # with MAV_DO_REPOSITION_FLAGS_CHANGE_MODE: PX4 goes to AUTO.LOITER
 }
 _COMMANDED_WINDOW_S = 5.0
+_PROCEDURES = (mavlink.SHAPESHIFTER_CONFIG_DOCKING, mavlink.SHAPESHIFTER_CONFIG_UNDOCKING)
 # A vehicle time past this is not a clock (PX4 counts from boot; even Unix time stays below it):
 # a corrupted frame. It is not taken, so that one frame cannot push the GCS's vehicle time past
 # what a recording's timeline holds (rerun: 2^63 ns, 292 years).
@@ -71,6 +73,8 @@ class Fleet:
         self.messages_seen = 0
         self._texts = TextJoiner()
         self._last_command_wall: dict[int, float] = {}
+        self._pair_procedure_wall_s = -math.inf  # last heard DOCKING or UNDOCKING
+        self.goals = GoalWatch()  # where each Cobot was sent: "arrived" and progress events
         self.missions = MissionTracks(gcs_sysid)  # plans, progress, the mission protocol's inbox
         self.alarms = AlarmMonitor()  # the GCS's own alarms, checked by check_alarms
         self.ground = GroundMap()  # the companion's C_rr estimates along the track
@@ -146,6 +150,9 @@ class Fleet:
             handler = self._handlers.get(mid)
             if handler is not None:
                 handler(msg, track)
+        if sysid in self.goals.active:
+            for note in self.goals.update(track):
+                self._event(*note)
         return track
 
     def check_alarms(self, t_wall_s: float, period_s: float = 0.5) -> None:
@@ -195,6 +202,7 @@ class Fleet:
 
     def _outgoing(self, msg: Any, mid: int, t_wall_s: float) -> None:
         if mid == mavlink.MAVLINK_MSG_ID_COMMAND_LONG:
+            self.goals.command(msg, mid, self.origin)
             if msg.command in _MODE_COMMANDS:
                 self._last_command_wall[msg.target_system] = t_wall_s
             if msg.confirmation == 0:
@@ -208,6 +216,7 @@ class Fleet:
                     f"{msg.target_system}/{msg.target_component}",
                 )
         elif mid == mavlink.MAVLINK_MSG_ID_COMMAND_INT:  # no confirmation counter: every send
+            self.goals.command(msg, mid, self.origin)
             if msg.command in _MODE_COMMANDS:
                 self._last_command_wall[msg.target_system] = t_wall_s
             p = [msg.param1, msg.param2, msg.param3, msg.param4]
@@ -248,7 +257,9 @@ class Fleet:
                 commanded = (
                     self.t_wall_s - self._last_command_wall.get(t.sysid, -math.inf) < _COMMANDED_WINDOW_S
                 )
-                if t.mode in _FAILSAFE_MODES and not commanded:
+                if t.mode in _FAILSAFE_MODES and not commanded and self._handed_back(t):
+                    self._event(t.sysid, Kind.MODE, Level.INFO, f"mode {old} -> {t.mode} (by the companion)")
+                elif t.mode in _FAILSAFE_MODES and not commanded:
                     self._event(t.sysid, Kind.FAILSAFE, Level.WARN, f"mode {old} -> {t.mode} (not commanded)")
                 else:
                     self._event(t.sysid, Kind.MODE, Level.INFO, f"mode {old} -> {t.mode}")
@@ -256,6 +267,15 @@ class Fleet:
             if msg.system_status >= mavlink.MAV_STATE_CRITICAL and not first:
                 self._event(t.sysid, Kind.FAILSAFE, Level.ERROR, f"system status {msg.system_status}")
             t.system_status = msg.system_status
+
+    def _handed_back(self, t: CobotTrack) -> bool:
+        """A switch to AUTO.LOITER that the companion made: it hands the top Cobot back in Hold at
+        the end of an undocking or an aborted docking (while DOCKING/UNDOCKING, or the HEARTBEAT
+        that shows it up to _COMMANDED_WINDOW_S after)."""
+        c = self.companion
+        if c is None or t.mode != "AUTO.LOITER" or t.sysid not in (c.top_sysid, c.base_sysid):
+            return False
+        return self.t_wall_s - self._pair_procedure_wall_s < _COMMANDED_WINDOW_S
 
     def _extended_sys_state(self, msg: Any, t: CobotTrack) -> None:
         if msg.landed_state != t.landed_state:
@@ -317,6 +337,9 @@ class Fleet:
         )
         self.ack_count += 1
         self.acks.append(rec)
+        if compid == AUTOPILOT_COMPID and msg.target_system in (0, self.gcs_sysid):
+            mode_command = msg.command in _MODE_COMMANDS
+            self.goals.ack(sysid, msg.command, msg.result, mode_command, self.cobots.get(sysid))
         ok = msg.result in (mavlink.MAV_RESULT_ACCEPTED, mavlink.MAV_RESULT_IN_PROGRESS)
         text = f"{command_name(msg.command)}: {result_name(msg.result)}"
         self._event(sysid, Kind.ACK if ok else Kind.REFUSAL, Level.INFO if ok else Level.WARN, text)
@@ -349,6 +372,8 @@ class Fleet:
             self._event(sysid, Kind.CONFIG, Level.INFO, f"configuration {config_name(msg.configuration)}")
         comp.seen_configuration = True
         comp.configuration = msg.configuration
+        if msg.configuration in _PROCEDURES:
+            self._pair_procedure_wall_s = t_wall_s
         comp.imu_sysid = msg.imu_sysid
         comp.base_sysid = msg.base_sysid
         comp.top_sysid = msg.top_sysid
