@@ -200,9 +200,9 @@ class GcsRequests:
         if status.config == PairConfig.ROLLING:
             return []
         if status.config != PairConfig.DOCKED:
+            state = status.config.name.lower().replace("_", " ")
             return Refusal(
-                f"roll refused: the pair is {status.config.name}, not DOCKED",
-                status.config == PairConfig.DOCKING,
+                f"roll refused: the pair is in {state}, not docked", status.config == PairConfig.DOCKING
             )
         return transition_actions(status, PairConfig.ROLLING, self.guards)
 

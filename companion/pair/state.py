@@ -144,6 +144,13 @@ def _undock_guards(facts: PairFacts, guards: Guards) -> Refusal | None:
     return _speed(facts, "undock", guards, tuple(range(len(facts.cobots))))
 
 
+def _verb(wanted: PairConfig) -> str:
+    """The operator's word for asking ``wanted`` (as a GCS names the request: dock, roll, undock)."""
+    if wanted == PairConfig.ROLLING:
+        return "roll"
+    return "undock" if wanted in (PairConfig.UNDOCKING, PairConfig.SINGLE_FLIGHT) else "dock"
+
+
 def request_transition(
     current: PairConfig, wanted: PairConfig, facts: PairFacts, guards: Guards
 ) -> PairConfig | Refusal:
@@ -154,27 +161,25 @@ def request_transition(
     if current == C.SINGLE_FLIGHT:
         if wanted in (C.DOCKING, C.DOCKED):
             return _dock_guards(facts, guards) or C.DOCKING
-        return Refusal(f"{wanted.name.lower()} refused: the pair is not docked", False)
+        return Refusal(f"{_verb(wanted)} refused: the pair is not docked, dock it first", False)
     if current == C.DOCKING:
         if wanted == C.SINGLE_FLIGHT:
             return C.SINGLE_FLIGHT  # abort: always allowed
-        return Refusal(
-            f"{wanted.name.lower()} refused: docking in progress (wait, or abort with SINGLE_FLIGHT)", True
-        )
+        return Refusal(f"{_verb(wanted)} refused: docking in progress (wait, or undock to abort it)", True)
     if current == C.DOCKED:
         if wanted == C.ROLLING:
             return _roll_guards(facts, guards) or C.ROLLING
         if wanted in (C.UNDOCKING, C.SINGLE_FLIGHT):
             return _undock_guards(facts, guards) or C.UNDOCKING
-        return Refusal("docking refused: already docked", False)
+        return Refusal("dock refused: already docked", False)
     if current == C.ROLLING:
         if wanted == C.DOCKED:
             return C.DOCKED  # stop: always allowed
-        return Refusal(f"{wanted.name.lower()} refused: rolling, stop first (request DOCKED)", True)
+        return Refusal(f"{_verb(wanted)} refused: the pair is rolling, stop it first", True)
     # UNDOCKING
     if wanted == C.SINGLE_FLIGHT:
         return C.UNDOCKING
-    return Refusal(f"{wanted.name.lower()} refused: undocking in progress", True)
+    return Refusal(f"{_verb(wanted)} refused: undocking in progress, wait for it", True)
 
 
 def roll_facts_ok(facts: PairFacts) -> Refusal | None:

@@ -97,7 +97,7 @@ def test_roll_needs_docked_confirmed_by_both() -> None:
 def test_back_to_flight_only_from_docked_through_undocking() -> None:
     r = request_transition(C.ROLLING, C.SINGLE_FLIGHT, DOCKED, G)
     assert isinstance(r, Refusal)
-    assert "stop first" in r.reason
+    assert r.reason == "undock refused: the pair is rolling, stop it first"  # the operator's words
     r = request_transition(C.ROLLING, C.UNDOCKING, DOCKED, G)
     assert isinstance(r, Refusal)
     assert request_transition(C.ROLLING, C.DOCKED, DOCKED, G) == C.DOCKED
