@@ -129,6 +129,7 @@ class Console(cmd.Cmd):
         self.session = session
         self.show_events = True
         self._out_lock = threading.Lock()
+        self._at_prompt = False  # reading a line: an event draws the prompt again below itself
         session.on_event.append(self._event)
 
     def _event(self, ev: Event) -> None:
@@ -144,9 +145,13 @@ class Console(cmd.Cmd):
                 typed = readline.get_line_buffer()
         with self._out_lock:
             self.stdout.write(f"\r\x1b[K  {ev.line()}\n" if self.use_rawinput else f"\n  {ev.line()}\n")
-            if self.use_rawinput:
+            if self.use_rawinput and self._at_prompt:
                 self.stdout.write(self.prompt + typed)
             self.stdout.flush()
+
+    def precmd(self, line: str) -> str:
+        self._at_prompt = False  # the line is in: a command runs, events print without a prompt
+        return line
 
     # -- the loop: Ctrl-C cancels, never leaves ----------------------------------------------
 
@@ -169,6 +174,7 @@ class Console(cmd.Cmd):
         self.stdout.write(f"\ninterrupted{what} (quit or Ctrl-D leaves)\n")
 
     def preloop(self) -> None:
+        self._at_prompt = True
         if not self.use_rawinput:
             return
         with contextlib.suppress(ImportError, OSError):
@@ -180,6 +186,7 @@ class Console(cmd.Cmd):
                 readline.read_history_file(str(path))
 
     def postcmd(self, stop: bool, line: str) -> bool:
+        self._at_prompt = not stop
         if self.use_rawinput and line.strip() and line != "EOF":
             with contextlib.suppress(ImportError, OSError):
                 import readline
@@ -204,7 +211,10 @@ class Console(cmd.Cmd):
         self.stdout.write(f"{self.session.command(name, *args, **kwargs)}\n")
 
     def complete_operator(self, cmd_: OperatorCommand, text: str, line: str) -> list[str]:
-        position = len(line.split()) - (0 if line.endswith(" ") else 1)
+        words = line.split()
+        if words and not line.endswith(" ") and "=" in words[-1]:
+            return []  # after "alt_m=" comes a value: nothing to offer (not "alt_m=" again)
+        position = len(words) - (0 if line.endswith(" ") else 1)
         options: list[str] = []
         if cmd_.targeted and position == 1:
             with self.session.locked():

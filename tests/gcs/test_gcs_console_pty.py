@@ -140,3 +140,22 @@ def test_mode_names_as_mavproxy_and_qgc_take_them(typed: str, mode: str) -> None
     assert px4_modes.parse_mode(typed) == px4_modes.MODES[mode]
     with pytest.raises(ValueError, match="or loiter, hold"):
         px4_modes.parse_mode("hover")
+
+
+def test_a_second_tab_after_a_name_does_not_repeat_it() -> None:
+    import io
+
+    from gcs.link.udp import open_link
+    from gcs.operator.commands import COMMANDS
+    from gcs.operator.console import Console
+    from gcs.session.session import GcsSession
+
+    session = GcsSession(open_link("udpin:127.0.0.1:0"))
+    try:
+        console = Console(session, stdin=io.StringIO(), stdout=io.StringIO())
+        takeoff = COMMANDS["takeoff"]
+        assert console.complete_operator(takeoff, "al", "takeoff 1 al") == ["alt_m="]
+        assert console.complete_operator(takeoff, "", "takeoff 1 alt_m=") == []  # readline splits at "="
+        assert console.complete_operator(takeoff, "", "takeoff 1 alt_m=5 ") == []
+    finally:
+        session.close()
