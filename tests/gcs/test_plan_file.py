@@ -211,3 +211,19 @@ def test_a_fence_of_broken_polygons_from_a_vehicle_is_refused() -> None:
     vertex = MissionItem(mavlink.MAV_CMD_NAV_FENCE_POLYGON_VERTEX_INCLUSION, 0, 4.0, x=1.0, y=2.0)
     with pytest.raises(PlanError, match="fence item 1: a polygon of 4 vertices is not whole"):
         plan_from_items((), (vertex, vertex, vertex))
+
+
+def test_the_demo_mission_with_its_survey_as_plans_loads() -> None:
+    from gcs.demo.mission import load_demo_mission, phases
+
+    folder = EXAMPLE.parent
+    flown = load_demo_mission(folder / "titan_demo_plan.toml")
+    shipped = load_demo_mission(None)
+    assert [key for key, _ in phases(flown)] == [key for key, _ in phases(shipped)]
+    plans = [s for s in flown.steps if s.plan is not None]
+    assert [s.args for s in plans] == [(1,), (2,)]
+    for s in plans:
+        assert s.start
+        assert s.plan is not None
+        assert [it.command for it in s.plan.mission] == [22, 16, 16, 16, 16]
+    assert not [s for s in flown.steps if s.command == "goto" and s.name.startswith("survey")]
