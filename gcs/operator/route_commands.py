@@ -5,13 +5,15 @@ The leg from the leading Cobot's position (world NED) to the point is planned by
 the companion has learnt so far (``fleet.ground``), and printed as runs of one mode. The plan
 stays in force: each new C_rr estimate is checked against the ground it assumed, and where they
 differ (``gcs/planner/replan.py``) the rest of the leg is planned again, which the console shows
-as a MISSION event. ``route off`` (N = nan) forgets it. Carrying the plan out (``go``) is not
-built yet.
+as a MISSION event. ``route`` with no point (N = nan) forgets it. ``go`` carries out a route
+that only rolls: one ROLL_DISTANCE of its length at its mean speed, along the pair's axis
+(``replan.roll_command``; a flown segment or a leg the axis does not point along is refused).
 """
 
 from __future__ import annotations
 
 import math
+import weakref
 from typing import TYPE_CHECKING
 
 from companion.airframe import load_airframe
@@ -23,6 +25,10 @@ from .table import Param, register
 
 if TYPE_CHECKING:
     from gcs.planner.plan import Plan
+    from gcs.planner.replan import RouteWatch
+
+# The route in force per session (the console's): ``go`` carries it out, estimates replan it.
+_ROUTES: weakref.WeakKeyDictionary[GcsSession, tuple[RouteWatch, float]] = weakref.WeakKeyDictionary()
 
 
 def _runs(plan: Plan) -> str:
@@ -57,6 +63,7 @@ def _runs(plan: Plan) -> str:
     Param("terrain", str, "flat"),
     Param("slope_deg", float, 5.0, "of the slope terrain"),
     Param("max_time_s", float, 0.0, "0: range-optimal, else a time budget"),
+    Param("world", str, "titan", "the airframe's world (as --world)"),
 )
 def route(
     session: GcsSession,
@@ -66,7 +73,9 @@ def route(
     terrain: str,
     slope_deg: float,
     max_time_s: float,
+    world: str,
 ) -> CommandResult:
+    from companion.airframe.loader import ConfigError
     from gcs.planner.plan import PlanError
     from gcs.planner.replan import RouteGoal, RouteWatch, make_plan, overlay
     from gcs.planner.route import RouteError
@@ -75,6 +84,7 @@ def route(
     if math.isnan(north_m):
         with session.locked():
             session.fleet.ground_watch = None
+        _ROUTES.pop(session, None)
         return CommandResult("route", "planner", True, mavlink.MAV_RESULT_ACCEPTED, "route ended")
     if terrain not in TERRAIN_NAMES:
         return refused("route", "planner", f"unknown terrain {terrain!r}; choose {', '.join(TERRAIN_NAMES)}")
@@ -90,12 +100,13 @@ def route(
         assumed = uniform_field(crr)
         budget = max_time_s if max_time_s > 0 else None
         goal = RouteGoal(terrain, (north_m, east_m), assumed, slope_deg, budget)
-        model = build_model(load_airframe("titan"))
+        cfg = load_airframe(world)
+        model = build_model(cfg)
         watch = RouteWatch(model, goal, (here[0], here[1]))
         if learnt:  # plan on what is known already
             watch.ground = overlay(assumed, learnt)
             watch.plan = make_plan(model, goal, watch.ground, (here[0], here[1]))
-    except (GroundError, ModelError, PlanError, RouteError, ValueError) as exc:
+    except (ConfigError, GroundError, ModelError, PlanError, RouteError, ValueError) as exc:
         return refused("route", "planner", str(exc))
 
     def on_estimate(p: GroundPoint) -> str | None:
@@ -107,9 +118,37 @@ def route(
 
     with session.locked():
         session.fleet.ground_watch = on_estimate
+    _ROUTES[session] = (watch, cfg.pair.cylinder_radius_m)
     plan = watch.plan
     text = (
         f"{plan.total_energy_J / 1e3:.2f} kJ, {plan.total_time_s:.0f} s: {_runs(plan)}; "
         f"always roll {plan.always_roll_J / 1e3:.2f} kJ, always fly {plan.always_fly_J / 1e3:.2f} kJ"
     )
     return CommandResult("route", "planner", True, mavlink.MAV_RESULT_ACCEPTED, text)
+
+
+@register("go", "carry out the route in force: one roll along the pair's axis (rolling routes only)", False)
+def go(session: GcsSession) -> CommandResult:
+    from gcs.planner.replan import roll_command, rolling_direction_ne
+
+    from .pair_commands import roll
+
+    held = _ROUTES.get(session)
+    if held is None:
+        return refused("go", "planner", "no route: plan one with 'route N E' first")
+    watch, radius_m = held
+    with session.locked():
+        fleet = session.fleet
+        comp = fleet.companion
+        base = fleet.cobots.get(comp.base_sysid) if comp is not None else None
+        q = base.q_ned_frd if base is not None else None
+        limit = comp.max_roll_rate_rad_s if comp is not None else math.nan
+    if q is None:
+        return refused("go", "planner", "no attitude of the pair's base Cobot yet")
+    try:
+        # Capped at the companion's reported limit; unreported, the companion judges the rate.
+        cap = limit if math.isfinite(limit) else math.inf
+        distance_m, rate = roll_command(watch.plan, rolling_direction_ne(q), radius_m, cap)
+    except ValueError as exc:
+        return refused("go", "planner", str(exc))
+    return roll(session, "distance", distance_m, rate)

@@ -86,6 +86,47 @@ def make_plan(model: EnergyModel, goal: RouteGoal, ground: CrrField, from_ne: tu
     return plan_route(model, segs, "roll", goal.max_time_s)
 
 
+def rolling_direction_ne(q_base_ned_frd: tuple[float, float, float, float]) -> tuple[float, float]:
+    """Where a positive omega_y rolls the pair (unit N, E): e = y_P x n_up, y_P the base's FRD y
+    (the base's FRD is P) in NED, as the SITL's no-slip rolling moves it (``physics/rolling.py``)."""
+    w, x, y, z = q_base_ned_frd
+    y_n, y_e = 2.0 * (x * y - w * z), 1.0 - 2.0 * (x * x + z * z)  # R (0, 1, 0), horizontal part
+    norm = math.hypot(y_n, y_e)
+    if norm < 1e-6:
+        raise ValueError("the pair's axis is vertical: it is not on its side")
+    return (-y_e / norm, y_n / norm)
+
+
+def roll_command(
+    plan: Plan,
+    e_ne: tuple[float, float],
+    radius_m: float,
+    max_rate_rad_s: float,
+    max_misalignment_deg: float = 10.0,
+) -> tuple[float, float]:
+    """(distance along +x_P, rate) of the one ROLL_DISTANCE that carries out an all-roll plan:
+    its whole length at the distance-weighted mean of its speeds (capped at ``max_rate_rad_s``).
+    ``ValueError`` says why it cannot: a flown segment, or a leg the pair's axis does not point
+    along (the cylinder cannot turn on the spot)."""
+    if any(s.mode != "roll" for s in plan.segments):
+        flown = sum(s.distance_m for s in plan.segments if s.mode == "fly")
+        raise ValueError(f"the route flies {flown:.0f} m: undocking, flying and docking are not automated")
+    (n0, e0), (n1, e1) = plan.segments[0].start_ne, plan.segments[-1].end_ne
+    leg = math.hypot(n1 - n0, e1 - e0)
+    if leg <= 0.0:
+        raise ValueError("the route has no length")
+    cos = ((n1 - n0) * e_ne[0] + (e1 - e0) * e_ne[1]) / leg
+    if abs(cos) < math.cos(math.radians(max_misalignment_deg)):
+        heading = math.degrees(math.atan2(e_ne[1], e_ne[0])) % 180.0
+        bearing = math.degrees(math.atan2(e1 - e0, n1 - n0)) % 360.0
+        axis = f"{heading:.0f} / {heading + 180.0:.0f} deg"
+        raise ValueError(f"the pair rolls along {axis} and the route heads {bearing:.0f} deg: it cannot turn")
+    distance = sum(s.distance_m for s in plan.segments)
+    speed = sum(s.speed_m_s * s.distance_m for s in plan.segments) / distance
+    rate = min(speed / radius_m, max_rate_rad_s)
+    return (math.copysign(distance, cos), rate)
+
+
 class RouteWatch:
     """The plan in force and when to make it again (module doc)."""
 

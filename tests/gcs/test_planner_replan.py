@@ -8,6 +8,7 @@ Cobot's position, then raises a MISSION event when the learnt ground contradicts
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Iterator
 from typing import Any
@@ -20,8 +21,15 @@ from gcs.fleet.events import Event, Kind
 from gcs.fleet.ground_map import GroundPoint
 from gcs.link.decode import FrameDecoder
 from gcs.operator.commands import execute
-from gcs.planner.replan import RouteGoal, RouteWatch, disagreement, overlay
-from gcs.session.session import GcsSession
+from gcs.planner.replan import (
+    RouteGoal,
+    RouteWatch,
+    disagreement,
+    overlay,
+    roll_command,
+    rolling_direction_ne,
+)
+from gcs.session.session import LOCAL, NO_ACK, GcsSession
 from mavlink_dialect.generated import shapeshifter as mavlink
 from mavlink_dialect.loader import new_codec
 from sitl_models.api import build_model, uniform_field
@@ -130,3 +138,51 @@ def test_route_plans_from_the_pair_and_replans_on_the_learnt_ground(session: Gcs
     assert execute(session, "route").accepted  # nan: the route ends
     with session.locked():
         assert session.fleet.ground_watch is None
+
+
+def test_the_rolling_direction_is_the_base_axis_cross_up() -> None:
+    # the SITL's docked base lies on its back (180 deg about x): y_P west, rolls north for omega_y > 0
+    assert rolling_direction_ne((0.0, 1.0, 0.0, 0.0)) == pytest.approx((1.0, 0.0))
+    c = math.sqrt(0.5)  # upright, yawed 90 deg (facing east): y_P south, e = south x up = west
+    assert rolling_direction_ne((c, 0.0, 0.0, c)) == pytest.approx((0.0, -1.0), abs=1e-12)
+
+
+def test_roll_command_carries_out_an_all_roll_plan_along_the_axis() -> None:
+    plan = RouteWatch(MODEL, RouteGoal("flat", (0.0, 30.0), FIRM), (0.0, 0.0)).plan
+    l = CFG.pair.cylinder_radius_m
+    d, rate = roll_command(plan, (0.0, -1.0), l, 4.0)  # the axis rolls west for omega_y > 0
+    assert d == pytest.approx(-30.0, rel=1e-6)
+    assert rate == pytest.approx(plan.segments[0].speed_m_s / l)
+    assert roll_command(plan, (0.0, 1.0), l, 0.5)[1] == 0.5  # capped at the companion's limit
+    with pytest.raises(ValueError, match="cannot turn"):
+        roll_command(plan, (1.0, 0.0), l, 4.0)
+    sandy = RouteWatch(MODEL, RouteGoal("flat", (300.0, 0.0), uniform_field(0.3)), (0.0, 0.0)).plan
+    with pytest.raises(ValueError, match="not automated"):
+        roll_command(sandy, (1.0, 0.0), l, 4.0)
+
+
+def test_go_refuses_without_a_route_and_rolls_one(session: GcsSession) -> None:
+    refusal = execute(session, "go")
+    assert not refusal.accepted
+    assert "no route" in refusal.reason
+    comp: Any = new_codec(191, 191)
+    base: Any = new_codec(2, 1)
+    top: Any = new_codec(1, 1)
+    rolling = mavlink.SHAPESHIFTER_CONFIG_ROLLING
+    _feed(
+        session,
+        [
+            comp.shapeshifter_configuration_encode(0, rolling, 1, 2, 1, 3, 0, 0.0).pack(comp),
+            top.local_position_ned_encode(1000, 0.0, 0.0, -0.2, 0.0, 0.0, 0.0).pack(top),
+            base.local_position_ned_encode(1000, 0.0, 0.0, -0.2, 0.0, 0.0, 0.0).pack(base),
+            base.attitude_quaternion_encode(1000, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, [0.0] * 4).pack(base),
+        ],
+    )
+    assert execute(session, "route", [0.0, 20.0], {"crr": 0.02}).accepted  # east: across the axis
+    across = execute(session, "go")
+    assert not across.accepted
+    assert "cannot turn" in across.reason
+    assert execute(session, "route", [20.0, 0.0], {"crr": 0.02}).accepted  # north: along it
+    sent = execute(session, "go")  # the ROLL_DISTANCE, to a link that heard no one (nothing to send to)
+    assert sent.name == "roll distance 20 m"  # north: +x_P, the whole leg
+    assert sent.result in (NO_ACK, LOCAL)
