@@ -14,6 +14,13 @@ Once everything is stopped and written, :meth:`StopSignals.ignore` ignores the s
 the last milliseconds: while the interpreter shuts down, Python puts the default action back for its
 own handlers, and a signal then would end the process with -15 instead of its exit code.
 
+A process-directed signal goes to any thread that does not block it (rerun's and the session's
+threads too), and then the main thread, asleep in ``time.sleep`` or ``input``, is not woken: its
+handler would run only when the sleep ends. So the handlers write each signal's number to a wakeup
+pipe (``signal.set_wakeup_fd``) whose reader thread sends the main thread a ``SIGURG`` (its handler
+does nothing; its default action is to ignore it): the main thread's system call ends with EINTR,
+and Python runs the pending stop handler there at once.
+
 Exit codes follow the shell's convention, 128 + the first signal: 130 for SIGINT, 143 for SIGTERM,
 129 for SIGHUP (:meth:`StopSignals.exit_code`).
 """
@@ -21,6 +28,8 @@ Exit codes follow the shell's convention, 128 + the first signal: 130 for SIGINT
 from __future__ import annotations
 
 import _thread
+import contextlib
+import os
 import signal
 import threading
 from collections.abc import Sequence
@@ -28,6 +37,11 @@ from types import FrameType, TracebackType
 from typing import Any
 
 STOP_SIGNALS: tuple[signal.Signals, ...] = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+NUDGE = signal.SIGURG  # wakes the main thread; ignored by default, so a late one is harmless
+
+
+def _no_op(_signum: int, _frame: FrameType | None) -> None:
+    """The nudge's handler: its only effect is the EINTR of the main thread's system call."""
 
 
 def signal_name(signum: int) -> str:
@@ -63,6 +77,8 @@ class StopSignals:
         self._pending_reason: str | None = None
         self._watchdog_reason = ""
         self._old: dict[int, Any] = {}
+        self._wakeup_w: int | None = None
+        self._old_wakeup_fd = -1
 
     # -- life cycle ------------------------------------------------------------------------------
 
@@ -71,7 +87,36 @@ class StopSignals:
             raise RuntimeError("StopSignals must be installed from the main thread")
         for s in self.signals:
             self._old[s] = signal.signal(s, self._handle)
+        self._old[NUDGE] = signal.signal(NUDGE, _no_op)
+        self._start_nudger()
         return self
+
+    def _start_nudger(self) -> None:
+        """The wakeup pipe and its reader thread (see the module's docstring)."""
+        r, w = os.pipe()
+        os.set_blocking(w, False)  # the C handler must never block on a full pipe
+        self._old_wakeup_fd = signal.set_wakeup_fd(w, warn_on_full_buffer=False)
+        self._wakeup_w = w
+        main = threading.main_thread().ident
+        assert main is not None
+        wanted = frozenset(int(s) for s in self.signals)
+
+        def nudge_main() -> None:
+            with contextlib.closing(os.fdopen(r, "rb", buffering=0)) as pipe:
+                while data := pipe.read(512):  # b"" once restore() closed the write end
+                    if wanted.intersection(data):
+                        with contextlib.suppress(OSError):
+                            signal.pthread_kill(main, NUDGE)
+
+        threading.Thread(target=nudge_main, name="stop-signals-nudge", daemon=True).start()
+
+    def _stop_nudger(self) -> None:
+        w, self._wakeup_w = self._wakeup_w, None
+        if w is None:
+            return
+        with contextlib.suppress(ValueError):  # not the main thread: leave the fd to the exit
+            if signal.set_wakeup_fd(self._old_wakeup_fd) == w:
+                os.close(w)
 
     def ignore(self) -> None:
         """Ignore the stop signals from now on: call it last, once everything is stopped and written.
@@ -82,6 +127,7 @@ class StopSignals:
 
     def restore(self) -> None:
         """Put the previous handlers back (after the clean-up; a signal from here on acts as before)."""
+        self._stop_nudger()
         old, self._old = self._old, {}
         for s, handler in old.items():
             signal.signal(s, handler)
@@ -122,6 +168,9 @@ class StopSignals:
             return
         self._pending_reason = reason
         _thread.interrupt_main(signal.SIGINT)
+        if self._wakeup_w is not None:  # a main thread asleep in a system call sees it now
+            with contextlib.suppress(OSError):
+                signal.pthread_kill(threading.main_thread().ident or 0, NUDGE)
 
     # -- the handler -----------------------------------------------------------------------------
 

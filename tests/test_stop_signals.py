@@ -139,3 +139,54 @@ def test_ignore_keeps_the_exit_code_of_a_process_signalled_while_it_exits() -> N
 def test_signal_names() -> None:
     assert signal_name(signal.SIGHUP) == "SIGHUP"
     assert signal_name(999) == "signal 999"
+
+
+_ASLEEP = (
+    "import signal, sys, threading, time\n"
+    f"sys.path.insert(0, {str(ROOT)!r})\n"
+    "from shapeshifter.stop_signals import Stopped, StopSignals\n"
+    "stops = StopSignals().install()\n"
+    "def other():\n"
+    "    time.sleep(0.2)\n"
+    "    {action}\n"
+    "threading.Thread(target=other, daemon=True).start()\n"
+    "try:\n"
+    "    time.sleep(600)\n"
+    "except Stopped as exc:\n"
+    "    print('stopped:', exc.reason, flush=True)\n"
+    "    sys.exit(3)\n"
+    "sys.exit(0)\n"
+)
+
+
+@pytest.mark.parametrize(
+    "action",
+    [
+        # the kernel may hand a process-directed signal to any thread: here, to the other one
+        "signal.pthread_kill(threading.get_ident(), signal.SIGTERM)",
+        "signal.pthread_kill(threading.get_ident(), signal.SIGHUP); "
+        "signal.pthread_kill(threading.get_ident(), signal.SIGINT)",
+        "stops.interrupt('watchdog: no progress')",
+    ],
+    ids=["term-to-a-thread", "hup-int-to-a-thread", "interrupt"],
+)
+def test_a_main_thread_asleep_is_woken_whichever_thread_took_the_signal(action: str) -> None:
+    """Without the wakeup pipe's nudge the main thread sleeps on (here for 600 s, past the cap)."""
+    done = subprocess.run(
+        [sys.executable, "-c", _ASLEEP.replace("{action}", action)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert done.returncode == 3, done.stderr
+    reason = "watchdog: no progress" if "interrupt" in action else "stopped by SIG"
+    assert done.stdout.startswith(f"stopped: {reason}"), done.stdout
+
+
+def test_restore_gives_back_the_wakeup_fd_and_the_nudge_handler() -> None:
+    before_urg = signal.getsignal(stop_signals.NUDGE)
+    with StopSignals():
+        assert signal.getsignal(stop_signals.NUDGE) is not before_urg
+    assert signal.getsignal(stop_signals.NUDGE) is before_urg
+    assert signal.set_wakeup_fd(-1) == -1  # none left behind
