@@ -16,8 +16,10 @@ import sys
 import threading
 import time
 from collections.abc import Iterator
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import pytest
 from rerun.chunk import RrdReader
@@ -247,10 +249,20 @@ def _gone(procs: set[tuple[int, str]]) -> list[int]:
     return left
 
 
-@pytest.fixture(scope="module")
-def finished(tmp_path_factory: pytest.TempPathFactory) -> Iterator[DemoRun]:
-    """The short demo with MAVLink 2 signing on every link (``--key``)."""
-    d = tmp_path_factory.mktemp("demo")
+@dataclass
+class Ended:
+    """A demo run that was stopped on purpose: its exit code and what it left behind, or the
+    failure that stopped the run early (re-raised by its test)."""
+
+    run: DemoRun | None = None
+    rc: int | None = None
+    left: list[int] = field(default_factory=list)
+    error: BaseException | None = None
+
+
+def _signed_demo(d: Path) -> DemoRun:
+    """The short demo with MAVLink 2 signing on every link (``--key``), run to its end."""
+    d.mkdir(parents=True, exist_ok=True)
     key = d / "demo.key"
     assert (
         subprocess.run([sys.executable, "-m", "shapeshifter.cli", "keygen", str(key)], check=False).returncode
@@ -263,16 +275,83 @@ def finished(tmp_path_factory: pytest.TempPathFactory) -> Iterator[DemoRun]:
         run.proc.wait(timeout=220)
         time.sleep(0.3)
         assert _gone(kids) == [], f"processes left behind: {_gone(kids)}"
-        yield run
+        return run
     finally:
         if run.proc.poll() is None:
             os.killpg(run.proc.pid, signal.SIGKILL)
             run.proc.wait(10)
 
 
+def _ended(out: Path, stop: str) -> Ended:
+    """The short demo, stopped inside phase 2: ``stop`` = ``sigint`` (the demo gets SIGINT) or
+    ``sitl-killed`` (its SITL gets SIGKILL)."""
+    ended = Ended()
+    try:
+        run = ended.run = _start_demo(out)
+        try:
+            run.wait_line("phase 1/5 survey", 200)  # SITL and companion up, the mission under way
+            time.sleep(1.0)  # well inside phase 2 (docking takes ~8 s of wall time)
+            kids = _descendants(run.proc.pid)
+            assert {pid for pid, _ in kids} >= set(run.children.values())
+            if stop == "sigint":
+                os.kill(run.proc.pid, signal.SIGINT)
+            else:
+                os.kill(run.children["sitl"], signal.SIGKILL)
+            ended.rc = run.proc.wait(timeout=60)
+            time.sleep(0.3)
+            ended.left = _gone(kids)
+        finally:
+            if run.proc.poll() is None:
+                os.killpg(run.proc.pid, signal.SIGKILL)
+                run.proc.wait(10)
+    except BaseException as exc:  # pytest.fail's Failed too
+        ended.error = exc
+    return ended
+
+
+_ENDED_TESTS = {
+    "sigint": "test_sigint_mid_mission_stops_every_child",
+    "sitl-killed": "test_a_dying_sitl_ends_the_mission_with_the_reason_and_no_process_left",
+}
+
+
+@pytest.fixture(scope="module")
+def demos(
+    request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory
+) -> Iterator[dict[str, Future[Any]]]:
+    """The module's demo runs that the selected tests need, started together on threads (each its
+    own process tree on free ports), so their start-up chains and waits overlap: the signed one
+    run to its end, one stopped by SIGINT and one whose SITL is killed, both inside phase 2."""
+    items = [item for item in request.session.items if item.module is request.module]
+    d = tmp_path_factory.mktemp("demo")
+    with ThreadPoolExecutor(3) as pool:
+        runs: dict[str, Future[Any]] = {}
+        if any("finished" in item.fixturenames for item in items):
+            runs["finished"] = pool.submit(_signed_demo, d / "signed")
+        for stop, test in _ENDED_TESTS.items():
+            if any(item.originalname == test for item in items):
+                runs[stop] = pool.submit(_ended, d / stop / "mission_out", stop)
+        yield runs
+
+
+@pytest.fixture(scope="module")
+def finished(demos: dict[str, Future[Any]]) -> DemoRun:
+    run: DemoRun = demos["finished"].result()
+    return run
+
+
+def _ended_of(demos: dict[str, Future[Any]], name: str) -> tuple[DemoRun, int | None]:
+    ended: Ended = demos[name].result()
+    if ended.error is not None:
+        raise ended.error
+    assert ended.run is not None
+    assert ended.left == [], f"processes left behind: {ended.left}"
+    return ended.run, ended.rc
+
+
 @pytest.mark.slow
 @pytest.mark.sitl
-@pytest.mark.timeout(300)
+@pytest.mark.timeout(600)  # its set-up flies the demo, beside the two stopped ones
 def test_demo_mission_report_invariants(finished: DemoRun) -> None:
     out = "".join(finished.lines)
     assert finished.proc.returncode == 0, out[-4000:]
@@ -416,23 +495,10 @@ def test_demo_tlog_reads_in_mavlogdump(finished: DemoRun) -> None:
 @pytest.mark.slow
 @pytest.mark.sitl
 @pytest.mark.timeout(300)
-def test_sigint_mid_mission_stops_every_child(tmp_path: Path) -> None:
-    run = _start_demo(tmp_path / "mission_out")
-    try:
-        run.wait_line("phase 1/5 survey", 200)  # SITL and companion up, the mission under way
-        time.sleep(1.0)  # well inside phase 2 (docking takes ~8 s of wall time)
-        kids = _descendants(run.proc.pid)
-        assert {pid for pid, _ in kids} >= set(run.children.values())
-        os.kill(run.proc.pid, signal.SIGINT)
-        rc = run.proc.wait(timeout=60)
-        time.sleep(0.3)
-        assert _gone(kids) == [], f"processes left behind: {_gone(kids)}"
-    finally:
-        if run.proc.poll() is None:
-            os.killpg(run.proc.pid, signal.SIGKILL)
-            run.proc.wait(10)
+def test_sigint_mid_mission_stops_every_child(demos: dict[str, Future[Any]]) -> None:
+    run, rc = _ended_of(demos, "sigint")
     assert rc == 130, "".join(run.lines)[-3000:]
-    report = json.loads((tmp_path / "mission_out" / "mission_report.json").read_text())
+    report = json.loads((run.out / "mission_report.json").read_text())
     assert report["meta"]["interrupted"]
     assert not report["summary"]["ok"]
     stopped = [p for p in report["phases"] if p["ran"] and not p["ok"]]
@@ -446,22 +512,12 @@ def test_sigint_mid_mission_stops_every_child(tmp_path: Path) -> None:
 @pytest.mark.slow
 @pytest.mark.sitl
 @pytest.mark.timeout(300)
-def test_a_dying_sitl_ends_the_mission_with_the_reason_and_no_process_left(tmp_path: Path) -> None:
-    run = _start_demo(tmp_path / "mission_out")
-    try:
-        run.wait_line("phase 1/5 survey", 200)
-        time.sleep(1.0)  # inside phase 2
-        kids = _descendants(run.proc.pid)
-        os.kill(run.children["sitl"], signal.SIGKILL)
-        rc = run.proc.wait(timeout=60)
-        time.sleep(0.3)
-        assert _gone(kids) == [], f"processes left behind: {_gone(kids)}"
-    finally:
-        if run.proc.poll() is None:
-            os.killpg(run.proc.pid, signal.SIGKILL)
-            run.proc.wait(10)
+def test_a_dying_sitl_ends_the_mission_with_the_reason_and_no_process_left(
+    demos: dict[str, Future[Any]],
+) -> None:
+    run, rc = _ended_of(demos, "sitl-killed")
     assert rc == 1, "".join(run.lines)[-3000:]
-    report = json.loads((tmp_path / "mission_out" / "mission_report.json").read_text())
+    report = json.loads((run.out / "mission_report.json").read_text())
     failed = [p for p in report["phases"] if p["ran"] and not p["ok"]]
     assert len(failed) == 1
     assert "sitl exited with code -9" in failed[0]["reason"]
