@@ -51,10 +51,12 @@ def _typed_dirs() -> list[str]:
 
 def _parallel(extra: list[str]) -> list[str]:
     """pytest-xdist on two workers, one test file each at a time (module fixtures run once), unless
-    the caller chose (-n / -p no:xdist). Every test takes free ports, so files run side by side."""
+    the caller chose (-n / -p no:xdist). Every test takes free ports, so files run side by side.
+    Files go out in collection order (tests/conftest.py: the slow files first), not xdist's
+    default of the files with the most tests first."""
     if any(a == "-n" or a.startswith(("-n", "--numprocesses")) or a == "no:xdist" for a in extra):
         return []
-    return ["-n", "2", "--dist", "loadfile"]
+    return ["-n", "2", "--dist", "loadfile", "--no-loadscope-reorder"]
 
 
 def test(extra: list[str]) -> int:
