@@ -1,10 +1,12 @@
 """A QGroundControl plan through the whole chain: the SITL (lockstep, two Cobots), the companion
 (lockstep) and an in-process GCS session on free ports. The example plan goes up to Cobot 1
 through the companion, comes back by download equal item by item (mission, fence, rally), Cobot 2
-holds nothing of it; then the plan is flown to completion in AUTO.MISSION (every item reached)."""
+holds nothing of it (also across a lossy GCS link); then the plan is flown to completion in
+AUTO.MISSION (every item reached)."""
 
 from __future__ import annotations
 
+import contextlib
 import math
 import signal
 import subprocess
@@ -22,6 +24,8 @@ from gcs.plan.items import FENCE, MISSION, RALLY
 from gcs.plan.plan_file import load_plan
 from gcs.session import mission_protocol as protocol
 from gcs.session.session import GcsSession
+from sitl_models.netem.proxy import NetemProxy
+from sitl_models.netem.settings import NetemSettings
 from sitl_models.sitl_process import free_udp_port
 
 pytestmark = [pytest.mark.sitl, pytest.mark.slow]
@@ -30,10 +34,13 @@ EXAMPLE = ROOT / "gcs" / "missions" / "home_base_square.plan"
 CFG = load_airframe("titan")
 
 
-@pytest.fixture(scope="module")
-def chain(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[GcsSession, Path]]:
-    d = tmp_path_factory.mktemp("plan_sitl")
+@contextlib.contextmanager
+def _chain(d: Path, netem: NetemSettings | None = None) -> Iterator[tuple[GcsSession, NetemProxy | None]]:
+    """SITL + companion (lockstep) + a GCS session; with ``netem`` a fault-injection proxy on the
+    companion's GCS link (both directions)."""
     gcs_port, c0, c1, b0, b1 = (free_udp_port() for _ in range(5))
+    proxy = NetemProxy(("127.0.0.1", gcs_port), netem).start() if netem is not None else None
+    companion_gcs = proxy.address[1] if proxy is not None else gcs_port
     py = sys.executable
     with open(d / "sitl.err", "wb") as sitl_err, open(d / "companion.err", "wb") as comp_err:
         sitl = subprocess.Popen(
@@ -43,7 +50,7 @@ def chain(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[GcsSession
         )  # fmt: skip
         companion = subprocess.Popen(
             [py, "-m", "shapeshifter.cli", "companion", "--cobot0", f"udpin:127.0.0.1:{c0}",
-             "--cobot1", f"udpin:127.0.0.1:{c1}", "--gcs", f"udpout:127.0.0.1:{gcs_port}", "--lockstep"],
+             "--cobot1", f"udpin:127.0.0.1:{c1}", "--gcs", f"udpout:127.0.0.1:{companion_gcs}", "--lockstep"],
             stdout=subprocess.DEVNULL, stderr=comp_err, start_new_session=True, cwd=ROOT,
         )  # fmt: skip
     session = open_gcs(CFG, GcsOptions(connect=f"udpin:127.0.0.1:{gcs_port}", save_rrd=d / "plan.rrd"))
@@ -52,7 +59,7 @@ def chain(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[GcsSession
         # Running, not only started: a SITL whose compiled kernels are not cached yet (a fresh
         # checkout) sends its first heartbeats, then compiles before its first lockstep tick.
         assert session.wait_until(lambda f: f.t_vehicle_s > 2.0, math.inf, wall_timeout_s=600.0)
-        yield session, d
+        yield session, proxy
     finally:
         session.close()
         for p in (companion, sitl):
@@ -62,10 +69,18 @@ def chain(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[GcsSession
             except subprocess.TimeoutExpired:
                 p.kill()
                 p.wait(10)
+        if proxy is not None:
+            proxy.stop()
 
 
-def test_a_plan_goes_up_through_the_companion_and_comes_back_equal(chain: tuple[GcsSession, Path]) -> None:
-    session, d = chain
+@pytest.fixture(scope="module")
+def chain(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[GcsSession, Path]]:
+    d = tmp_path_factory.mktemp("plan_sitl")
+    with _chain(d) as (session, _proxy):
+        yield session, d
+
+
+def _round_trip(session: GcsSession) -> None:
     plan = load_plan(EXAMPLE)
     res = session.command("plan", "upload", str(EXAMPLE), "1")
     assert res.accepted, res
@@ -75,10 +90,15 @@ def test_a_plan_goes_up_through_the_companion_and_comes_back_equal(chain: tuple[
         assert len(got) == len(sent), part
         for i, (a, b) in enumerate(zip(sent, got, strict=True)):
             assert a.same_as(b), (part, i, a, b)
+
+
+def test_a_plan_goes_up_through_the_companion_and_comes_back_equal(chain: tuple[GcsSession, Path]) -> None:
+    session, d = chain
+    _round_trip(session)
     assert protocol.download(session, 2, MISSION) == ()  # the other Cobot holds nothing of it
     out = d / "back.plan"
     assert session.command("plan", "download", "1", str(out)).accepted
-    assert len(load_plan(out).mission) == len(plan.mission)
+    assert len(load_plan(out).mission) == len(load_plan(EXAMPLE).mission)
 
 
 def test_the_plan_is_flown_to_completion_in_auto_mission(chain: tuple[GcsSession, Path]) -> None:
@@ -117,3 +137,15 @@ until = "landed(1)"
         north, east, _down = t.p_world_ned_m
     assert abs(north) < 0.6  # the plan lands at the Home-base (0, 0)
     assert abs(east) < 0.6
+
+
+def test_a_lossy_gcs_link_costs_retries_not_the_plan(tmp_path: Path) -> None:
+    """15 % of the datagrams lost each way between the companion and the GCS, 20 +- 10 ms: the
+    lost requests, items and acks are sent again (the GCS after 1.5 s, the vehicle after 0.25 s)
+    and the plan still comes back equal."""
+    lossy = NetemSettings(drop_pct=15.0, delay_ms=20.0, jitter_ms=10.0, seed=7)
+    with _chain(tmp_path, lossy) as (session, proxy):
+        _round_trip(session)
+        assert proxy is not None
+        dropped = sum(c.dropped for c in proxy.counters.values())
+        assert dropped > 0
