@@ -259,6 +259,8 @@ class Console(cmd.Cmd):
             self.stdout.write(f"wait: {exc}\n")
             return False
         ctx = Context(self.session.fleet, self.session.fleet.t_vehicle_s)
+        self.stdout.write(f"waiting up to {timeout:g} s (vehicle time) for {cond.text}; Ctrl-C cancels\n")
+        self.stdout.flush()
         ok = self.session.wait_until(lambda _f: cond.holds(ctx), timeout, wall_timeout_s=3.0 * timeout + 2.0)
         self.stdout.write(f"wait: {'met' if ok else 'TIMED OUT'}: {cond.text}\n")
         return False
