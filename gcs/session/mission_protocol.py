@@ -9,10 +9,10 @@
 Each step waits ``timeout_s`` (QGC: 1.5 s) of wall time for its answer and then sends its last
 message again, at most ``retries`` times (QGC and MAVSDK: 5); then the transfer ends with
 ``MissionTimeoutError`` (an upload also tells the vehicle MISSION_ACK OPERATION_CANCELLED, as MAVSDK
-does). A MISSION_ACK that is not ACCEPTED ends it with ``MissionRefusedError``, which names the
-MAV_MISSION_RESULT and the STATUSTEXT that explains it. Answers are taken from the vehicle and
-from its companion, which answers in the vehicle's name with compid MAV_COMP_ID_ONBOARD_COMPUTER
-when it refuses (docs/companion.md). Runs in the caller's thread under the session's condition,
+does, and so does an upload interrupted by Ctrl-C). A MISSION_ACK that is not ACCEPTED ends it
+with ``MissionRefusedError``, which names the MAV_MISSION_RESULT and the STATUSTEXT that explains
+it. Answers are taken from the vehicle and from its companion, which answers in the vehicle's
+name with compid MAV_COMP_ID_ONBOARD_COMPUTER when it refuses (docs/companion.md). Runs in the caller's thread under the session's condition,
 which the I/O thread notifies on every step; the messages come from ``fleet.missions.inbox``.
 """
 
@@ -219,7 +219,7 @@ def upload(
             what = "MISSION_ACK" if sent_last else f"MISSION_REQUEST_INT {last_seq + 1}"
             try:
                 msg = ex.wait(request_or_ack, resend, what)
-            except MissionTimeoutError:
+            except (MissionTimeoutError, KeyboardInterrupt):  # given up, or Ctrl-C in the console
                 cancel(session, sysid, mission_type, compid)
                 raise
             if msg._header.msgId == _ACK:

@@ -348,3 +348,30 @@ def test_the_console_runs_plan_and_mission_commands(gcs: tuple[GcsSession, Missi
     assert peer.mode == px4_modes.custom_mode(px4_modes.MAIN_AUTO, px4_modes.SUB_AUTO_MISSION)
     assert console.completenames("pl") == ["plan"]
     assert console.complete_plan("up", "plan up", 0, 0) == ["upload"]
+
+
+def test_an_upload_interrupted_half_way_is_cancelled(
+    gcs: tuple[GcsSession, MissionPeer], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Ctrl-C in the console raises KeyboardInterrupt in the command: the vehicle is told
+    OPERATION_CANCELLED at once instead of waiting out its own time-out, and keeps its plan."""
+    session, peer = gcs
+    protocol.upload(session, 1, load_plan(EXAMPLE).mission[:2], MISSION, **FAST)
+    real_wait = protocol._Exchange.wait
+    calls = 0
+
+    def wait(self: Any, *args: Any) -> Any:
+        nonlocal calls
+        calls += 1
+        if calls == 3:  # two items sent, the third asked: the operator presses Ctrl-C
+            raise KeyboardInterrupt
+        return real_wait(self, *args)
+
+    monkeypatch.setattr(protocol._Exchange, "wait", wait)
+    with pytest.raises(KeyboardInterrupt):
+        protocol.upload(session, 1, load_plan(EXAMPLE).mission, MISSION, **FAST)
+    deadline = time.monotonic() + 2.0
+    while time.monotonic() < deadline and not peer.of("MISSION_ACK"):
+        time.sleep(0.01)
+    assert peer.of("MISSION_ACK")[-1].type == mavlink.MAV_MISSION_OPERATION_CANCELLED
+    assert len(peer.stored[MISSION]) == 2  # the plan before stays whole
