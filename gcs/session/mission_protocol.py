@@ -12,8 +12,9 @@ message again, at most ``retries`` times (QGC and MAVSDK: 5); then the transfer 
 does, and so does an upload interrupted by Ctrl-C). A MISSION_ACK that is not ACCEPTED ends it
 with ``MissionRefusedError``, which names the MAV_MISSION_RESULT and the STATUSTEXT that explains
 it. Answers are taken from the vehicle and from its companion, which answers in the vehicle's
-name with compid MAV_COMP_ID_ONBOARD_COMPUTER when it refuses (docs/companion.md). Runs in the caller's thread under the session's condition,
-which the I/O thread notifies on every step; the messages come from ``fleet.missions.inbox``.
+name with compid MAV_COMP_ID_ONBOARD_COMPUTER when it refuses (docs/companion.md). Runs in the
+caller's thread under the session's condition, which the I/O thread notifies on every step; the
+messages come from ``fleet.missions.inbox``.
 """
 
 from __future__ import annotations
