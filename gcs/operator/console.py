@@ -224,7 +224,7 @@ class Console(cmd.Cmd):
         elif cmd_.name == "roll" and position == 1:
             options = ["rate", "distance"]
         elif cmd_.name == "plan" and position == 1:
-            options = ["upload", "download", "clear"]
+            options = ["upload", "download", "clear", "show"]
         else:
             index = position - (2 if cmd_.targeted else 1)
             if 0 <= index < len(cmd_.params):

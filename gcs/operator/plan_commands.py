@@ -98,7 +98,7 @@ def download_plan(session: GcsSession, sysid: int) -> Plan:
 
 @register(
     "plan",
-    "QGroundControl plans: 'upload FILE [sysid]', 'download [sysid] [FILE]', 'clear [sysid]'",
+    "QGroundControl plans: 'upload FILE [sysid]', 'download [sysid] [FILE]', 'clear [sysid]', 'show FILE'",
     False,
     Param("action", str),
     Param("first", str, "", "upload: the .plan file; download, clear: the Cobot"),
@@ -117,6 +117,15 @@ def plan(session: GcsSession, action: str, first: str, second: str) -> CommandRe
         if isinstance(sysid, CommandResult):
             return sysid
         return upload_plan(session, sysid, loaded, name)
+    if action == "show":
+        try:
+            shown = load_plan(first)
+        except PlanError as exc:
+            return refused(name, "-", str(exc))
+        items = "; ".join(
+            f"{i} {it.label}" + (f" {it.z:g} m" if it.is_global else "") for i, it in enumerate(shown.mission)
+        )
+        return CommandResult(name, "-", True, mavlink.MAV_RESULT_ACCEPTED, f"{shown.summary()}: {items}")
     if action in ("download", "clear"):
         sysid = _target(session, name, first)
         if isinstance(sysid, CommandResult):
@@ -146,7 +155,7 @@ def plan(session: GcsSession, action: str, first: str, second: str) -> CommandRe
                 )
             reason += f"; written to {Path(second)}"
         return CommandResult(name, f"{sysid}/1", True, mavlink.MAV_RESULT_ACCEPTED, reason)
-    return refused(name, "-", f"'{action}' is none of upload, download, clear")
+    return refused(name, "-", f"'{action}' is none of upload, download, clear, show")
 
 
 @register(

@@ -266,7 +266,11 @@ def test_commands_and_their_local_refusals(gcs: tuple[GcsSession, MissionPeer], 
     assert not res.accepted
     assert "item 1: type must be SimpleItem or ComplexItem" in res.reason
     assert "no Cobot 7 heard" in session.command("plan", "download", "7").reason
-    assert "none of upload, download, clear" in session.command("plan", "fly").reason
+    assert "none of upload, download, clear, show" in session.command("plan", "fly").reason
+    shown = session.command("plan", "show", str(EXAMPLE))
+    assert shown.accepted
+    assert "7 mission items" in shown.reason
+    assert "0 NAV_TAKEOFF 3 m; 1 DO_CHANGE_SPEED; 2 NAV_WAYPOINT 3 m" in shown.reason
     assert "none of start, pause, current" in session.command("mission", "go").reason
     assert session.command("plan", "upload", str(EXAMPLE)).accepted
     res = session.command("mission", "current", "3")
