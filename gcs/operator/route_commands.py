@@ -31,6 +31,13 @@ if TYPE_CHECKING:
 _ROUTES: weakref.WeakKeyDictionary[GcsSession, tuple[RouteWatch, float]] = weakref.WeakKeyDictionary()
 
 
+def _draw(session: GcsSession, plan: Plan) -> None:
+    """The plan into the session's recording, if it records (``TelemetryRecorder.log_route``)."""
+    log_route = getattr(session.sink, "log_route", None)
+    if log_route is not None:
+        log_route([(s.start_ne, s.end_ne, s.mode, s.speed_m_s) for s in plan.segments])
+
+
 def _runs(plan: Plan) -> str:
     """Consecutive segments of one mode merged: "roll 0-120 m @0.26 m/s, fly ..."."""
     out: list[str] = []
@@ -114,12 +121,16 @@ def route(
             r = watch.on_estimate(p, session.fleet.ground.points)
         except (PlanError, RouteError, ValueError) as exc:
             return f"replanning failed: {exc}"
-        return None if r is None else r.line()
+        if r is None:
+            return None
+        _draw(session, r.plan)
+        return r.line()
 
     with session.locked():
         session.fleet.ground_watch = on_estimate
     _ROUTES[session] = (watch, cfg.pair.cylinder_radius_m)
     plan = watch.plan
+    _draw(session, plan)
     text = (
         f"{plan.total_energy_J / 1e3:.2f} kJ, {plan.total_time_s:.0f} s: {_runs(plan)}; "
         f"always roll {plan.always_roll_J / 1e3:.2f} kJ, always fly {plan.always_fly_J / 1e3:.2f} kJ"

@@ -74,6 +74,7 @@ PAIR_OMEGA_SETPOINT = "pair/omega_setpoint_P_rad_s"
 PAIR_ROLLED = "pair/rolled_distance_m"
 PAIR_CONFIG = "pair/configuration"
 GROUND_MAP = "world/ground/crr"  # the learnt C_rr along the track: points coloured by C_rr
+ROUTE = "world/route"  # the planned route on the terrain, coloured by mode
 GROUND_CRR = "ground/crr"  # the companion's estimates over time
 GROUND_CRR_SIGMA = "ground/crr_sigma"
 LINK_REJECTED = "link/gcs/rejected_frames"

@@ -193,6 +193,17 @@ class TelemetryRecorder:
         self._log_ground_map(self.fleet.t_vehicle_s, self._last_flush_wall, force=True)
         self.batcher.flush()
 
+    def log_route(
+        self, segments: Sequence[tuple[tuple[float, float], tuple[float, float], str, float]]
+    ) -> None:
+        """The planned route (the console's ``route``, each replan) at the fleet's vehicle time."""
+        scene.at(
+            self.rec,
+            self.fleet.t_vehicle_s,
+            self.fleet.t_wall_s if math.isfinite(self.fleet.t_wall_s) else 0.0,
+        )
+        scene.log_route(self.rec, segments, self._terrain)
+
     def _ground(self, wall: float) -> None:
         """A C_rr estimate (already in ``fleet.ground``): its series, and the map if it moved on."""
         p = self.fleet.ground.latest

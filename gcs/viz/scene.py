@@ -77,6 +77,33 @@ def log_ground_map(
     )
 
 
+ROUTE_COLOURS = {"roll": (255, 160, 40), "fly": (80, 160, 255)}
+RouteSegmentRow = tuple[tuple[float, float], tuple[float, float], str, float]  # start, end N/E, mode, m/s
+
+
+def log_route(
+    rec: rr.RecordingStream,
+    segments: Iterable[RouteSegmentRow],
+    terrain: geometry.HeightFn,
+    step_m: float = 5.0,
+    fly_height_m: float = 1.5,
+) -> None:
+    """The planned route: one strip per segment (start N/E, end N/E, mode, speed) on the terrain,
+    orange where the pair rolls, blue (1.5 m up) where the Cobots fly."""
+    strips, colours, labels = [], [], []
+    for (n0, e0), (n1, e1), mode, speed in segments:
+        k = max(1, math.ceil(math.hypot(n1 - n0, e1 - e0) / step_m))
+        up = fly_height_m if mode == "fly" else 0.1
+        pts = []
+        for i in range(k + 1):
+            n, e = n0 + (n1 - n0) * i / k, e0 + (e1 - e0) * i / k
+            pts.append([n, e, -terrain(n, e) - up])
+        strips.append(pts)
+        colours.append(ROUTE_COLOURS.get(mode, (200, 200, 200)))
+        labels.append(f"{mode} {speed:.2f} m/s")
+    rec.log(ent.ROUTE, rr.LineStrips3D(strips, colors=colours, radii=0.2, labels=labels))
+
+
 def log_pems(rec: rr.RecordingStream, cfg: Airframe, sysid: int, dock: DockTrack) -> None:
     """The two docking plates: green engaged, grey released; labels say whether they touch."""
     centres, half = geometry.pem_boxes_B(cfg)

@@ -125,3 +125,24 @@ def test_crr_colour_runs_green_to_red() -> None:
     assert crr_colour(0.0) == (0, 200, 60)
     assert crr_colour(0.1) == (255, 200, 60)
     assert crr_colour(0.3) == (255, 0, 60)
+
+
+def test_the_route_is_drawn_on_the_terrain_coloured_by_mode(tmp_path: Path) -> None:
+    from gcs.viz.scene import ROUTE_COLOURS
+
+    path = tmp_path / "route.rrd"
+    recorder = new_recorder(CFG, GcsOptions(save_rrd=path, terrain="slope", slope_deg=2.0))
+    recorder.log_route([((0.0, 0.0), (100.0, 0.0), "roll", 0.26), ((100.0, 0.0), (160.0, 0.0), "fly", 0.84)])
+    recorder.close()
+    rec = read_recording(path)
+    strips = rec.series("/" + ent.ROUTE, "LineStrips3D:strips").values[-1]
+    assert len(strips) == 2
+    roll, fly = (np.asarray(s) for s in strips)
+    assert len(roll) == 21  # every 5 m
+    assert roll[-1][0] == pytest.approx(100.0)
+    # on the 2 deg slope (uphill north): the roll 0.1 m above the ground, the flight 1.5 m
+    assert -roll[-1][2] == pytest.approx(100.0 * math.tan(math.radians(2.0)) + 0.1, abs=0.05)
+    assert -fly[0][2] == pytest.approx(100.0 * math.tan(math.radians(2.0)) + 1.5, abs=0.05)
+    colours = rec.series("/" + ent.ROUTE, "LineStrips3D:colors").values[-1]
+    packed = [((c >> 24) & 255, (c >> 16) & 255, (c >> 8) & 255) for c in colours]
+    assert packed == [ROUTE_COLOURS["roll"], ROUTE_COLOURS["fly"]]
