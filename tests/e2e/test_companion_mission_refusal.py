@@ -9,6 +9,9 @@ side of a mission upload (MISSION_REQUEST_INT per item, MISSION_ACK); the GCS is
 
 from __future__ import annotations
 
+import asyncio
+import contextlib
+import math
 import socket
 import subprocess
 import sys
@@ -46,6 +49,7 @@ class Cobot(threading.Thread):
         self.v: Any = new_codec(sysid, 1)
         self.dec: Any = new_codec()
         self.docked = True
+        self.config = -1  # the companion's configuration, as it tells the Cobots
         self.running = True
         self.got: list[str] = []
         self.items: dict[int, int] = {}  # mission type -> items held
@@ -83,6 +87,8 @@ class Cobot(threading.Thread):
 
     def _mission(self, m: Any) -> None:
         t = m.get_type()
+        if t == "SHAPESHIFTER_CONFIGURATION":  # the companion's, to both Cobots
+            self.config = m.configuration
         if t == "MISSION_COUNT" and m.target_system == self.sysid:
             self.items[m.mission_type] = m.count
             self.send(self.v.mission_request_int_encode(255, 190, 0, m.mission_type))
@@ -95,15 +101,31 @@ class Cobot(threading.Thread):
             self.send(self.v.mission_ack_encode(255, 190, d.MAV_MISSION_ACCEPTED, m.mission_type))
         elif t == "COMMAND_LONG" and m.target_system == self.sysid:
             self.send(self.v.command_ack_encode(m.command, d.MAV_RESULT_ACCEPTED, 0, 0, 255, 190))
+            wants = m.command == d.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES or (
+                m.command == d.MAV_CMD_REQUEST_MESSAGE and int(m.param1) == d.MAVLINK_MSG_ID_AUTOPILOT_VERSION
+            )
+            if wants:  # MAVSDK asks before it uses the mission protocol
+                caps = (
+                    d.MAV_PROTOCOL_CAPABILITY_MISSION_INT | d.MAV_PROTOCOL_CAPABILITY_MAVLINK2
+                    | d.MAV_PROTOCOL_CAPABILITY_MISSION_FENCE | d.MAV_PROTOCOL_CAPABILITY_MISSION_RALLY
+                    | d.MAV_PROTOCOL_CAPABILITY_COMMAND_INT
+                )  # fmt: skip
+                self.send(
+                    self.v.autopilot_version_encode(
+                        caps, 0, 0, 0, 0, [0] * 8, [0] * 8, [0] * 8, 0, 0, self.sysid
+                    )
+                )
 
 
 Rig = tuple[GcsSession, list[Cobot], subprocess.Popen[bytes]]
 
 
-@pytest.fixture
-def rig(tmp_path: Path, request: pytest.FixtureRequest) -> Iterator[Rig]:
-    gcs_port, p0, p1 = free_udp_port(), free_udp_port(), free_udp_port()
-    session = open_gcs(CFG, GcsOptions(connect=f"udpin:127.0.0.1:{gcs_port}"))
+@contextlib.contextmanager
+def _companion(
+    tmp_path: Path, gcs_port: int, docked: bool
+) -> Iterator[tuple[list[Cobot], subprocess.Popen[bytes]]]:
+    """The companion process sending to ``gcs_port``, with two scripted Cobots behind it."""
+    p0, p1 = free_udp_port(), free_udp_port()
     err = tmp_path / "companion.err"
     with open(err, "wb") as log:
         proc = subprocess.Popen(
@@ -121,22 +143,32 @@ def rig(tmp_path: Path, request: pytest.FixtureRequest) -> Iterator[Rig]:
             time.sleep(0.05)
         cobots = [Cobot(1, p0), Cobot(2, p1)]
         for c in cobots:
-            c.docked = bool(request.param)
+            c.docked = docked
             c.start()
-        assert session.wait_for_cobots((1, 2), timeout_s=20.0)
-        yield session, cobots, proc
+        yield cobots, proc
     finally:
         for c in cobots:
             c.running = False
             c.join(timeout=2.0)
             c.sock.close()
-        session.close()
         proc.terminate()
         try:
             proc.wait(10)
         except subprocess.TimeoutExpired:
             proc.kill()
             proc.wait(5)
+
+
+@pytest.fixture
+def rig(tmp_path: Path, request: pytest.FixtureRequest) -> Iterator[Rig]:
+    gcs_port = free_udp_port()
+    session = open_gcs(CFG, GcsOptions(connect=f"udpin:127.0.0.1:{gcs_port}"))
+    try:
+        with _companion(tmp_path, gcs_port, bool(request.param)) as (cobots, proc):
+            assert session.wait_for_cobots((1, 2), timeout_s=20.0)
+            yield session, cobots, proc
+    finally:
+        session.close()
 
 
 def _config(session: GcsSession) -> str:
@@ -174,3 +206,50 @@ def test_in_single_flight_the_plan_goes_to_its_cobot(rig: Rig) -> None:
     assert cobots[0].items == {0: 7, 1: 5, 2: 1}
     assert "MISSION_COUNT" not in cobots[1].got
     assert session.command("mission", "start", "1").accepted
+
+
+def test_mavsdk_gets_the_refusal_of_a_docked_cobot(tmp_path: Path) -> None:
+    """MAVSDK as the GCS: its mission_raw upload to a docked Cobot ends with the companion's
+    MISSION_ACK (DENIED), not with its own time-out, and the Cobot never sees it."""
+    mavsdk = pytest.importorskip("mavsdk.asyncio", reason="mavsdk >= 4 (native binding)")
+    from mavsdk.asyncio.plugins.mission_raw import MissionRawAsync, MissionRawError
+    from mavsdk.plugins.mission_raw import MissionItem as RawItem
+
+    port = free_udp_port()
+
+    async def upload() -> str:
+        mav = mavsdk.Mavsdk(
+            mavsdk.Configuration.create_with_component_type(mavsdk.ComponentType.GROUND_STATION)
+        )
+        await mav.add_any_connection(f"udpin://127.0.0.1:{port}")
+        try:
+            system = None
+            for _ in range(400):
+                for s in await mav.get_systems():
+                    if await s.has_autopilot() and await s.get_system_id() == 1:
+                        system = s
+                if system is not None:
+                    break
+                await asyncio.sleep(0.05)
+            assert system is not None, "MAVSDK never saw Cobot 1"
+            lat, lon = int(-14.5 * 1e7), int(-40.0 * 1e7)
+            frame, wp = d.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, d.MAV_CMD_NAV_WAYPOINT
+            item = RawItem(0, frame, wp, 1, 1, 0, 0.5, 0, math.nan, lat, lon, 3.0, d.MAV_MISSION_TYPE_MISSION)
+            try:
+                await MissionRawAsync(system).upload_mission([item])
+            except MissionRawError as exc:
+                return str(exc)
+            return "accepted"
+        finally:
+            mav.destroy()
+
+    with _companion(tmp_path, port, docked=True) as (cobots, _proc):
+        end = time.monotonic() + 20.0  # the companion adopts DOCKED from the Cobots' reports
+        while cobots[0].config != d.SHAPESHIFTER_CONFIG_DOCKED:
+            assert time.monotonic() < end, "the companion never said DOCKED"
+            time.sleep(0.02)
+        outcome = asyncio.run(upload())
+        assert outcome != "accepted"
+        assert "TIMEOUT" not in outcome.upper(), outcome  # the refusal, not MAVSDK's own time-out
+        assert "DENIED" in outcome.upper(), outcome
+        assert "MISSION_COUNT" not in cobots[0].got
