@@ -6,9 +6,10 @@ AUTO.MISSION would fly off its partner or fight the procedure that holds its rot
 MISSION_COUNT of a mission (MAV_MISSION_TYPE_MISSION; a fence or rally upload flies nothing and
 passes), MISSION_SET_CURRENT, and the commands that start one (COMMAND_LONG or COMMAND_INT
 MAV_CMD_DO_SET_MODE AUTO.MISSION, MAV_CMD_MISSION_START, MAV_CMD_DO_SET_MISSION_CURRENT; SET_MODE
-AUTO.MISSION). The answer comes in the Cobot's name as its onboard computer (sysid of the Cobot,
-compid MAV_COMP_ID_ONBOARD_COMPUTER: its own sequence, so no GCS counts it as a gap in the
-autopilot's), so a GCS waiting on that vehicle's transaction gets it: MISSION_ACK
+AUTO.MISSION), and MAV_CMD_DO_ORBIT, a flight task the vehicle runs on its own as it runs a
+mission. The answer comes in the Cobot's name as its onboard computer (sysid of the Cobot, compid
+MAV_COMP_ID_ONBOARD_COMPUTER: its own sequence, so no GCS counts it as a gap in the autopilot's),
+so a GCS waiting on that vehicle's transaction gets it: MISSION_ACK
 MAV_MISSION_DENIED (of the request's mission type), or COMMAND_ACK MAV_RESULT_DENIED, each after a
 STATUSTEXT with the reason. SET_MODE has no ack: the STATUSTEXT alone. A request to every system
 (target 0) is refused for each Cobot. ``refusal`` is pure; ``MissionGate`` packs the answers.
@@ -34,7 +35,10 @@ GATED_MSGIDS = frozenset(
         d.MAVLINK_MSG_ID_SET_MODE,
     }
 )
-_STARTING_COMMANDS = frozenset({d.MAV_CMD_MISSION_START, d.MAV_CMD_DO_SET_MISSION_CURRENT})
+# An orbit is a flight task the vehicle runs on its own as a mission is: refused alike.
+_STARTING_COMMANDS = frozenset(
+    {d.MAV_CMD_MISSION_START, d.MAV_CMD_DO_SET_MISSION_CURRENT, d.MAV_CMD_DO_ORBIT}
+)
 _AUTO_MISSION = px4_modes.custom_mode(px4_modes.MAIN_AUTO, px4_modes.SUB_AUTO_MISSION)
 
 

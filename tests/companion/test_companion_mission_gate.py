@@ -46,6 +46,7 @@ def _msg(name: str, *args: Any) -> Any:
         ("command_long", (1, 1, d.MAV_CMD_DO_SET_MODE, 0, 1, AUTO, LOITER, 0, 0, 0, 0), False),
         ("command_long", (1, 1, d.MAV_CMD_MISSION_START, 0, 0, 0, 0, 0, 0, 0, 0), True),
         ("command_long", (1, 1, d.MAV_CMD_NAV_LAND, 0, 0, 0, 0, 0, 0, 0, 0), False),
+        ("command_int", (1, 1, 0, d.MAV_CMD_DO_ORBIT, 0, 0, 3.0, 1.0, 0, 0, 10, 20, 5.0), True),
         ("set_mode", (1, 1, px4_modes.custom_mode(AUTO, MISSION)), True),
         ("set_mode", (1, 1, px4_modes.custom_mode(AUTO, LOITER)), False),
         ("mission_request_list", (1, 1, d.MAV_MISSION_TYPE_MISSION), False),
