@@ -67,6 +67,7 @@ def build_blueprint(sysids: Iterable[int], companions: Iterable[int] = (191,)) -
     )
     flight = rrb.Vertical(
         *_per_cobot(ids, "altitude [m] and speed [m/s]", ["altitude_m", "speed_m_s"]),
+        *_per_cobot(ids, "mission item flown (MISSION_CURRENT)", ["mission/current_seq"]),
         name="Flight",
     )
     status = rrb.Horizontal(
