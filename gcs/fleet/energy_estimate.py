@@ -5,10 +5,11 @@ For each Cobot, the steady-state electrical power of ``sitl_models.energy.model`
 "Framework for the energy efficiency analysis", docs/energy_model.md) for what it does now:
 
 * **rolling** -- the companion's configuration is ROLLING and the Cobot is the pair's base or top:
-  ``roll_power_W(v, F_s)`` of the pair, F_s = 2 m g (sin theta + C_rr cos theta) with
-  ``pair.rolling_resistance``, halved per Cobot (each drives two of the four active rotors and
-  feeds them from its own battery); v is the pair axis' horizontal speed, the mean of both
-  Cobots' velocities (their centres of mass circle the axis symmetrically);
+  ``roll_power_W(v, F_s)`` of the pair, F_s = 2 m g (sin theta + C_rr cos theta) with the C_rr
+  the companion learnt last (``fleet.ground``) while that estimate is within ``LEARNT_REACH_M``
+  of the pair, else ``pair.rolling_resistance``, halved per Cobot (each drives two of the four
+  active rotors and feeds them from its own battery); v is the pair axis' horizontal speed, the
+  mean of both Cobots' velocities (their centres of mass circle the axis symmetrically);
 * **flying** -- armed, in the air (landed state in air, taking off or landing) and not docked:
   ``fly_power_W(v, theta)`` at its own horizontal speed (the model has no climb: a vertical
   speed adds nothing);
@@ -45,6 +46,9 @@ NO_MEASUREMENT_S = 2.0
 # One evaluation of the flying model costs ~0.7 ms (its tilt solve): every 0.2 s of vehicle time is
 # 10 a second per Cobot at real time, 40 at the demo's 4x (docs/benchmarks.md).
 MIN_STEP_S = 0.2
+# A learnt C_rr stands for the ground this far from where it was learnt (its window is 4.4 m and a
+# new one comes every 0.63 m while the pair rolls steadily); farther, the configured C_rr.
+LEARNT_REACH_M = 10.0
 
 
 def slope_along_rad(terrain: HeightFn, north_m: float, east_m: float, vn_m_s: float, ve_m_s: float) -> float:
@@ -121,7 +125,7 @@ class EnergyEstimator:
         elif t - st.t_s < self.min_step_s:
             return None
         mode, speed, slope = self._motion(fleet, track, st)
-        power = self._power_W(mode, speed, slope)
+        power = self._power_W(mode, speed, slope, self.crr_at(fleet, track.p_world_ned_m))
         if not math.isfinite(power):
             self.infeasible += 1
         elif math.isfinite(st.power_W):
@@ -148,9 +152,16 @@ class EnergyEstimator:
         slope = st.slope_rad if speed < SLOW_M_S else slope_along_rad(self.terrain, p[0], p[1], v[0], v[1])
         return mode, speed, slope
 
-    def _power_W(self, mode: str, speed_m_s: float, slope_rad: float) -> float:
+    def crr_at(self, fleet: Fleet, p: tuple[float, float, float]) -> float:
+        """The C_rr learnt last if it was learnt within ``LEARNT_REACH_M``, else the configured one."""
+        g = fleet.ground.latest
+        if g is not None and math.hypot(g.north_m - p[0], g.east_m - p[1]) <= LEARNT_REACH_M:
+            return g.crr
+        return self.crr
+
+    def _power_W(self, mode: str, speed_m_s: float, slope_rad: float, crr: float) -> float:
         if mode == "roll":
-            f_static = static_resistance_N(self.model, slope_rad, self.crr)
+            f_static = static_resistance_N(self.model, slope_rad, crr)
             return 0.5 * float(roll_power_W(self.model, speed_m_s, f_static))
         if mode == "fly":
             return float(fly_power_W(self.model, speed_m_s, slope_rad))

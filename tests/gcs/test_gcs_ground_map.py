@@ -146,3 +146,20 @@ def test_the_route_is_drawn_on_the_terrain_coloured_by_mode(tmp_path: Path) -> N
     colours = rec.series("/" + ent.ROUTE, "LineStrips3D:colors").values[-1]
     packed = [((c >> 24) & 255, (c >> 16) & 255, (c >> 8) & 255) for c in colours]
     assert packed == [ROUTE_COLOURS["roll"], ROUTE_COLOURS["fly"]]
+
+
+def test_the_energy_estimate_rolls_on_the_learnt_crr_near_where_it_was_learnt() -> None:
+    from gcs.fleet.energy_estimate import LEARNT_REACH_M, EnergyEstimator
+    from gcs.viz.geometry import flat_terrain
+
+    est = EnergyEstimator(CFG, flat_terrain)
+    fleet, decoder = Fleet(), FrameDecoder()
+    assert est.crr_at(fleet, (0.0, 0.0, 0.0)) == CFG.pair.rolling_resistance
+    for f in estimate_frames(20, lambda n: 0.15):
+        for msg in decoder.decode(f):
+            fleet.apply(msg, 1.7e9)
+    last = fleet.ground.latest
+    assert last is not None
+    assert est.crr_at(fleet, (last.north_m + 3.0, 0.5, 0.0)) == pytest.approx(0.15)
+    far = (last.north_m + LEARNT_REACH_M + 1.0, 0.5, 0.0)
+    assert est.crr_at(fleet, far) == CFG.pair.rolling_resistance
