@@ -34,6 +34,7 @@ from sitl_models.vehicle.fc.rows import Column, flag, integer, new_rows, number,
 from sitl_models.vehicle.fc.takeoff import TakeoffPhase, TakeoffState, on_the_ground, takeoff_step
 
 from . import commander_row as cr
+from .mission import orbit as orb
 from .mission.navigator import Leg, Navigator, NavParams
 from .params import ParamStore
 from .px4_modes import FlightMode
@@ -113,6 +114,7 @@ class Commander:
         self.outbox: list[tuple[int, str]] = []
         self.navigator: Navigator | None = None  # AUTO.MISSION (the vehicle hands it its plans)
         self.leg: Leg | None = None  # the mission leg of the last tick
+        self.orbit: orb.Orbit | None = None  # MAV_CMD_DO_ORBIT's circle (mode ORBIT)
 
     # ---- helpers -------------------------------------------------------------------------
     @property
@@ -226,6 +228,29 @@ class Commander:
         self._say(SEV_EMERGENCY, "Flight termination active: motors off")
         return OK
 
+    def orbit_command(
+        self, s: Sensed, radius: float, speed: float, yaw_behaviour: float,
+        center_ne_m: tuple[float, float] | None, z_ned_m: float | None,
+    ) -> Outcome:  # fmt: skip
+        """MAV_CMD_DO_ORBIT (``mission/orbit.py``): the circle, then the ORBIT mode."""
+        if not self.armed or self.landed:
+            return Outcome(TEMP_REJECTED, "Orbit denied: not flying")
+        if s.docked or s.dock_pose:
+            return Outcome(TEMP_REJECTED, "Orbit denied: docked or in dock pose")
+        g = self.params.get
+        prev = self.orbit if self.mode is FlightMode.ORBIT else None
+        o = orb.command(
+            prev, radius, speed, yaw_behaviour, center_ne_m, z_ned_m, s.p_ned_m, yaw_of(s.q_ned_frd),
+            g("MPC_XY_VEL_MAX"), g("MPC_ACC_HOR"),
+        )  # fmt: skip
+        if isinstance(o, str):
+            return Outcome(DENIED, o)
+        self.failsafe = ""
+        if self.mode is not FlightMode.ORBIT:
+            self._enter(FlightMode.ORBIT, s)
+        self.orbit = o
+        return OK
+
     def geofence_breach(self, s: Sensed, action: int, why: str) -> None:
         """GF_ACTION on a breach (PX4: 1 warn, 2 Hold, 3 Return, 4 terminate, 5 Land)."""
         names = {2: "Hold", 3: "Return", 4: "terminate", 5: "Land"}
@@ -265,7 +290,7 @@ class Commander:
             self._auto = cr.Auto(
                 stopping_point(p, v, lim), Reference(p, (0.0, 0.0, 0.0) if self.landed else v)
             )
-        elif mode in (FlightMode.HOLD, FlightMode.LAND, FlightMode.MISSION):  # no navigator: hold
+        elif mode in (FlightMode.HOLD, FlightMode.LAND, FlightMode.MISSION, FlightMode.ORBIT):
             self._auto = cr.Auto(stopping_point(p, v, lim), Reference(p, v))
         elif mode is FlightMode.RTL:
             climb_z = min(p[2], self.home_ned_m[2] - self.params.get("RTL_RETURN_ALT"))
@@ -362,6 +387,8 @@ class Commander:
             assert a is not None
         if mode is FlightMode.MISSION and self.navigator is not None:
             return self._mission_setpoint(s, dt_s)
+        if mode is FlightMode.ORBIT and self.orbit is not None:
+            return self._orbit_setpoint(s, dt_s)
         if mode is FlightMode.LAND or a.rtl_phase == "land":
             a.ref = advance(a.ref, (a.target[0], a.target[1], s.p_ned_m[2]), self._limits(), dt_s)
             land_v = self.params.get("MPC_LAND_SPEED")
@@ -428,6 +455,30 @@ class Commander:
             v_ned_m_s=a.ref.v_ned_m_s,
             a_ned_m_s2=(NAN, NAN, a.ref.a_ned_m_s2[2]),
             yaw_rad=leg.yaw_rad,
+        )
+
+    def _orbit_setpoint(self, s: Sensed, dt_s: float) -> Setpoint:
+        """The orbit: the approach through the auto reference, then velocity control around."""
+        o, a = self.orbit, self._auto
+        assert o is not None, "ORBIT without its circle"
+        assert a is not None, "ORBIT without its reference"
+        done = o.approach and reached(a.ref, a.target, orb.APPROACH_TOL_M)
+        o, sp = orb.step(o, s.p_ned_m, done)
+        self.orbit = o
+        if sp.approach_target_ned_m is not None:
+            a.target = sp.approach_target_ned_m
+            a.ref = advance(a.ref, a.target, self._limits(cruise=True), dt_s)
+            return TrajectorySetpoint(
+                p_ned_m=a.ref.p_ned_m, v_ned_m_s=a.ref.v_ned_m_s,
+                a_ned_m_s2=(NAN, NAN, a.ref.a_ned_m_s2[2]), yaw_rad=sp.yaw_rad,
+            )  # fmt: skip
+        a.ref = Reference(s.p_ned_m, (sp.v_ne_m_s[0], sp.v_ne_m_s[1], 0.0))  # where a later mode starts
+        return TrajectorySetpoint(
+            p_ned_m=(NAN, NAN, sp.z_ned_m),
+            v_ned_m_s=(sp.v_ne_m_s[0], sp.v_ne_m_s[1], NAN),
+            a_ned_m_s2=(sp.a_ne_m_s2[0], sp.a_ne_m_s2[1], NAN),
+            yaw_rad=sp.yaw_rad,
+            yawspeed_rad_s=sp.yawspeed_rad_s,
         )
 
     def _offboard_lost(self, s: Sensed) -> None:

@@ -29,6 +29,8 @@ from mavlink_dialect.px4_modes import (
 )
 from mavlink_dialect.px4_modes import custom_mode as encode_custom_mode
 
+SUB_POSCTL_ORBIT = 1  # px4_custom_mode.h PX4_CUSTOM_SUB_MODE_POSCTL_ORBIT
+
 __all__ = [
     "MAIN_ACRO",
     "MAIN_ALTCTL",
@@ -62,6 +64,7 @@ class FlightMode(Enum):
     RTL = (MAIN_AUTO, SUB_AUTO_RTL)
     OFFBOARD = (MAIN_OFFBOARD, 0)
     MISSION = (MAIN_AUTO, SUB_AUTO_MISSION)
+    ORBIT = (MAIN_POSCTL, SUB_POSCTL_ORBIT)  # entered by MAV_CMD_DO_ORBIT only
 
     @property
     def custom_mode(self) -> int:
@@ -73,6 +76,7 @@ _NAMES = {
     (MAIN_MANUAL, 0): "MANUAL",
     (MAIN_ALTCTL, 0): "ALTCTL",
     (MAIN_POSCTL, 0): "POSCTL",
+    (MAIN_POSCTL, SUB_POSCTL_ORBIT): "POSCTL.ORBIT",
     (MAIN_ACRO, 0): "ACRO",
     (MAIN_STABILIZED, 0): "STABILIZED",
     (MAIN_AUTO, SUB_AUTO_READY): "AUTO.READY",

@@ -6,6 +6,7 @@ vehicle's GCS link). Waits are on conditions, bounded in wall time."""
 from __future__ import annotations
 
 import asyncio
+import itertools
 import math
 import socket
 import threading
@@ -20,7 +21,7 @@ from sitl_models.sitl_process import SitlProcess, free_udp_port
 
 mavsdk = pytest.importorskip("mavsdk.asyncio", reason="mavsdk >= 4 (native binding) is a dependency")
 from mavsdk.asyncio import ComponentType, Configuration, Mavsdk, System  # noqa: E402
-from mavsdk.asyncio.plugins.action import ActionAsync  # noqa: E402
+from mavsdk.asyncio.plugins.action import ActionAsync, OrbitYawBehavior  # noqa: E402
 from mavsdk.asyncio.plugins.geofence import GeofenceAsync  # noqa: E402
 from mavsdk.asyncio.plugins.mission import MissionAsync  # noqa: E402
 from mavsdk.asyncio.plugins.mission_raw import MissionRawAsync  # noqa: E402
@@ -164,6 +165,7 @@ class GcsListener:
         self.modes: list[int] = []
         self.t_s = 0.0
         self.pos: list[tuple[float, float, float, float]] = []  # (t, n, e, d)
+        self.yaw: list[tuple[float, float]] = []  # (t, yaw rad)
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, daemon=True)
         self._thread.start()
@@ -190,6 +192,8 @@ class GcsListener:
                 elif t == "LOCAL_POSITION_NED":
                     self.t_s = m.time_boot_ms / 1000.0
                     self.pos.append((self.t_s, m.x, m.y, m.z))
+                elif t == "ATTITUDE":
+                    self.yaw.append((m.time_boot_ms / 1000.0, m.yaw))
 
     def close(self) -> None:
         self._stop.set()
@@ -303,3 +307,69 @@ def test_geofence_breach_holds_the_mission() -> None:
     assert 8.0 < north_max < 9.5  # the stopping distance past the fence at 1 m/s
     assert any(c[2] == mavlink.MISSION_STATE_PAUSED for c in gcs.current)
     assert stopped["vehicles"][0]["vehicle"]["geofence_breaches"] == 1
+
+
+async def _orbit(port: int, gcs: GcsListener) -> dict[str, Any]:
+    mav, system = await connect(port)
+    try:
+        action, tel = ActionAsync(system), TelemetryAsync(system)
+        await first(tel.subscribe_health(), lambda h: h.is_armable and h.is_home_position_ok)
+        home = await first(tel.subscribe_home())
+        await action.set_takeoff_altitude(3.0)
+        await action.arm()
+        await action.takeoff()
+        await first(tel.subscribe_position(), lambda p: p.relative_altitude_m > 2.8)
+        await first(tel.subscribe_flight_mode(), lambda m: m == FlightMode.HOLD)
+        lat, lon = offset(5.0, 0.0)
+        await action.do_orbit(3.0, 1.0, OrbitYawBehavior.HOLD_FRONT_TO_CIRCLE_CENTER, lat, lon,
+                              home.absolute_altitude_m + 3.0)  # fmt: skip
+        t0 = gcs.t_s
+        while gcs.t_s < t0 + 35.0:  # the approach and more than one turn (2 pi 3 m / 1 m/s = 19 s)
+            await asyncio.sleep(0.1)
+        mode = gcs.modes[-1]
+        await action.land()
+        await first(tel.subscribe_armed(), lambda a: a is False, timeout_s=120.0)
+        return {"t0": t0, "mode": mode}
+    finally:
+        mav.destroy()
+
+
+def test_mavsdk_orbit() -> None:
+    """action.do_orbit: 3 m radius, 1 m/s, front to the centre, 5 m north of home, 3 m up; flown
+    as PX4's orbit (approach, then clockwise around), on vehicle time."""
+    port = free_udp_port()
+    gcs = GcsListener()
+    try:
+        with SitlProcess(cobots=1, speed=SPEED, api_remote_ports=[port], gcs_remote_port=gcs.port) as sitl:
+            r = asyncio.run(asyncio.wait_for(_orbit(port, gcs), 240.0))
+            stopped = sitl.stop()
+    finally:
+        gcs.close()
+    assert r["mode"] == (3 << 16) | (1 << 24)  # POSCTL.ORBIT, as PX4 reports it
+    window = [(t, n, e, d) for t, n, e, d in gcs.pos if r["t0"] <= t <= r["t0"] + 35.0]
+    on = [i for i, (_, n, e, _) in enumerate(window) if abs(math.hypot(n - 5.0, e) - 3.0) < 0.2]
+    assert on, "never reached the circle"
+    circling = window[on[0] :]
+    radius_err = max(abs(math.hypot(n - 5.0, e) - 3.0) for _, n, e, _ in circling[25:])
+    alt_err = max(abs(-d - 3.0) for *_, d in circling)
+    angles = [math.atan2(e, n - 5.0) for _, n, e, _ in circling]
+    swept = sum((b - a + math.pi) % (2 * math.pi) - math.pi for a, b in itertools.pairwise(angles))
+    speed = swept * 3.0 / (circling[-1][0] - circling[0][0])
+    yaw_at = dict(gcs.yaw)
+    yaw_errs = []
+    for t, n, e, _ in circling[100:]:
+        if t in yaw_at:
+            want = math.atan2(-e, 5.0 - n)
+            yaw_errs.append(abs((yaw_at[t] - want + math.pi) % (2 * math.pi) - math.pi))
+    yaw_errs.sort()
+    yaw_med = math.degrees(yaw_errs[len(yaw_errs) // 2])
+    print(
+        f"orbit: radius err {radius_err:.2f} m, alt err {alt_err:.2f} m, swept {math.degrees(swept):.0f} deg"
+    )
+    print(f"orbit: {speed:.2f} m/s, median yaw err {yaw_med:.1f} deg")
+    assert swept > 2 * math.pi  # clockwise (north -> east), more than a full turn
+    assert radius_err < 0.4
+    assert alt_err < 0.4
+    assert speed == pytest.approx(1.0, abs=0.15)
+    assert yaw_med < 10.0
+    assert stopped["vehicles"][0]["vehicle"].get("handler_error", 0) == 0

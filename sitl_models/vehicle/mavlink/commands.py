@@ -54,6 +54,7 @@ _MODE_COMMANDS = frozenset(
     (
         mavlink.MAV_CMD_DO_SET_MODE,
         mavlink.MAV_CMD_MISSION_START,
+        mavlink.MAV_CMD_DO_ORBIT,
         mavlink.MAV_CMD_NAV_TAKEOFF,
         mavlink.MAV_CMD_NAV_LAND,
         mavlink.MAV_CMD_NAV_RETURN_TO_LAUNCH,
@@ -101,6 +102,8 @@ def _execute(v: Vehicle, link: UdpMavLink, cmd: int, p: tuple[float, ...], frame
         return c.set_mode(px4_modes.FlightMode.LAND, s)
     if cmd == mavlink.MAV_CMD_NAV_RETURN_TO_LAUNCH:
         return c.set_mode(px4_modes.FlightMode.RTL, s)
+    if cmd == mavlink.MAV_CMD_DO_ORBIT:
+        return _orbit(v, p, frame)
     if cmd == mavlink.MAV_CMD_MISSION_START:
         return _mission_start(v, p)
     if cmd == mavlink.MAV_CMD_DO_SET_MISSION_CURRENT:
@@ -147,6 +150,8 @@ def _set_mode(v: Vehicle, base: int, main: int, sub: int) -> Outcome:
     if not base & mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED:
         return Outcome(DENIED, "Mode change: only custom (PX4) modes are supported")
     mode = px4_modes.lookup(main, sub)
+    if mode is px4_modes.FlightMode.ORBIT:
+        return Outcome(TEMP, "Mode POSCTL.ORBIT: start it with MAV_CMD_DO_ORBIT")
     if mode is None:
         name = px4_modes.mode_name(main, sub)
         if px4_modes.known(main, sub):
@@ -165,6 +170,25 @@ def set_mode_message(v: Vehicle, link: UdpMavLink, msg: Any) -> None:
     if out.result == A:
         v.reclaim_rotors("SET_MODE")
     v.ack(link, msg, mavlink.MAV_CMD_DO_SET_MODE, out.result, out.reason)
+
+
+def _orbit(v: Vehicle, p: tuple[float, ...], frame: int | None) -> Outcome:
+    """MAV_CMD_DO_ORBIT: radius, speed, yaw behaviour, centre lat/lon (x/y 1e7 in COMMAND_INT),
+    altitude (AMSL; above home in a GLOBAL_RELATIVE_ALT frame)."""
+    lat, lon, alt = p[4], p[5], p[6]
+    if frame is not None:
+        lat, lon = lat * 1e-7, lon * 1e-7
+    center = None
+    if math.isfinite(lat) and math.isfinite(lon) and not (frame is not None and p[4] == 0 and p[5] == 0):
+        if not (-90.0 <= lat <= 90.0 and -180.0 <= lon <= 180.0):
+            return Outcome(DENIED, "Orbit: latitude/longitude out of range")
+        n, e, _ = geo_to_ned(v.geo, lat, lon, 0.0)
+        center = (n, e)
+    z = None
+    if math.isfinite(alt):
+        rel = frame in (mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT, mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT)
+        z = (v.commander.home_ned_m[2] - alt) if rel else (v.geo.alt_m - alt)
+    return v.commander.orbit_command(v.sensed, p[0], p[1], p[2], center, z)
 
 
 def _mission_start(v: Vehicle, p: tuple[float, ...]) -> Outcome:
