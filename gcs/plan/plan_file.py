@@ -15,7 +15,9 @@ The format (QGC's ``PlanMasterController``, ``MissionController``, ``GeoFenceCon
                   "circles": [{"inclusion": false, "circle": {"center": [lat, lon], "radius": r}}]},
      "rallyPoints": {"version": 2, "points": [[lat, lon, alt], ...]}}
 
-``null`` in ``params`` is NaN (QGC writes NaN so: "unchanged", e.g. a waypoint's yaw). A
+``null`` in ``params`` is NaN (QGC writes NaN so: "unchanged", e.g. a waypoint's yaw). A DO_JUMP
+names its target by ``doJumpId`` in the file and by sequence number on the vehicle; it is
+rewritten both ways, as QGC does. A
 ComplexItem is flown as the SimpleItems QGC generated and saved with it
 (``TransectStyleComplexItem.Items``: survey and corridor scan); one without them (a structure scan,
 a landing pattern) is refused with its name, since generating its items is QGC's geometry. Every
@@ -29,7 +31,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -212,7 +214,14 @@ def _simple_item(raw: Any, where: str) -> MissionItem:
     return MissionItem(command, frame, p[0], p[1], p[2], p[3], x, y, z, auto)
 
 
-def _complex_item(raw: dict[str, Any], where: str) -> list[MissionItem]:
+Entry = tuple[MissionItem, Any, str]  # an item, its doJumpId in the file, where it is
+
+
+def _jump_id(raw: dict[str, Any]) -> Any:
+    return raw.get("doJumpId")
+
+
+def _complex_item(raw: dict[str, Any], where: str) -> list[Entry]:
     kind = raw.get("complexItemType", "?")
     where = f"{where} ({kind})"
     transect = raw.get("TransectStyleComplexItem")
@@ -223,13 +232,32 @@ def _complex_item(raw: dict[str, Any], where: str) -> list[MissionItem]:
             "generated for it (TransectStyleComplexItem.Items: survey, corridor scan); "
             "convert it to waypoints in QGroundControl"
         )
-    out: list[MissionItem] = []
+    out: list[Entry] = []
     for j, sub in enumerate(generated):
         sub_where = f"{where}, generated item {j + 1}"
         if not isinstance(sub, dict) or sub.get("type", "SimpleItem") != "SimpleItem":
             raise PlanError(f"{sub_where}: must be a SimpleItem")
-        out.append(_simple_item(sub, sub_where))
+        out.append((_simple_item(sub, sub_where), _jump_id(sub), sub_where))
     return out
+
+
+def _resolve_jumps(entries: list[Entry]) -> tuple[MissionItem, ...]:
+    """QGC's DO_JUMP names its target by doJumpId; the vehicle's by sequence number (0-based, as
+    QGC uploads to PX4): param1 rewritten, an unknown target refused."""
+    seq_of: dict[Any, int] = {}
+    for seq, (_, jump_id, _) in enumerate(entries):
+        if jump_id is not None and not isinstance(jump_id, bool):
+            seq_of.setdefault(jump_id, seq)
+    out = []
+    for item, _, where in entries:
+        if item.command != mavlink.MAV_CMD_DO_JUMP:
+            out.append(item)
+            continue
+        target = int(item.param1) if math.isfinite(item.param1) else None
+        if target not in seq_of:
+            raise PlanError(f"{where} (DO_JUMP): to doJumpId {item.param1:g}, which no item has")
+        out.append(replace(item, param1=float(seq_of[target])))
+    return tuple(out)
 
 
 def _mission(
@@ -237,15 +265,15 @@ def _mission(
 ) -> tuple[tuple[MissionItem, ...], tuple[float, float, float] | None, float, float]:
     part = _table(raw, where)
     _version(part, MISSION_VERSION, where)
-    items: list[MissionItem] = []
+    entries: list[Entry] = []
     for i, raw_item in enumerate(_array(part.get("items", []), f"{where}.items")):
         iw = f"item {i + 1}"
         it = _table(raw_item, iw)
         kind = it.get("type")
         if kind == "SimpleItem":
-            items.append(_simple_item(it, iw))
+            entries.append((_simple_item(it, iw), _jump_id(it), iw))
         elif kind == "ComplexItem":
-            items += _complex_item(it, iw)
+            entries += _complex_item(it, iw)
         else:
             raise PlanError(f"{iw}: type must be SimpleItem or ComplexItem, got {kind!r}")
     home = None
@@ -259,7 +287,7 @@ def _mission(
     for key in ("cruiseSpeed", "hoverSpeed"):
         v = part.get(key)
         speeds.append(math.nan if v is None else _finite(v, where, key))
-    return tuple(items), home, speeds[0], speeds[1]
+    return _resolve_jumps(entries), home, speeds[0], speeds[1]
 
 
 def _inclusion(raw: dict[str, Any], where: str) -> bool:
@@ -399,7 +427,8 @@ def plan_to_json(plan: Plan) -> dict[str, Any]:
     """The plan as QGroundControl writes it (SimpleItems; ``parse_plan`` reads it back equal)."""
     items = []
     for i, it in enumerate(plan.mission):
-        params = (it.param1, it.param2, it.param3, it.param4, it.x, it.y, it.z)
+        p1 = it.param1 + 1.0 if it.command == mavlink.MAV_CMD_DO_JUMP else it.param1  # seq -> doJumpId
+        params = (p1, it.param2, it.param3, it.param4, it.x, it.y, it.z)
         items.append(
             {
                 "type": "SimpleItem",

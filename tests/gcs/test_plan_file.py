@@ -227,3 +227,23 @@ def test_the_demo_mission_with_its_survey_as_plans_loads() -> None:
         assert s.plan is not None
         assert [it.command for it in s.plan.mission] == [22, 16, 16, 16, 16]
     assert not [s for s in flown.steps if s.command == "goto" and s.name.startswith("survey")]
+
+
+def test_a_do_jump_goes_to_the_sequence_number_of_its_target() -> None:
+    doc = _doc()
+    # DO_JUMP to the first waypoint (doJumpId 3, the third item: seq 2), twice
+    doc["mission"]["items"].insert(
+        6, {"type": "SimpleItem", "command": 177, "frame": 2, "doJumpId": 7, "params": [3, 2, 0, 0, 0, 0, 0]}
+    )
+    for i, it in enumerate(doc["mission"]["items"][7:], start=8):
+        it["doJumpId"] = i
+    plan = _parse(doc)
+    jump = plan.mission[6]
+    assert jump.command == mavlink.MAV_CMD_DO_JUMP
+    assert jump.param1 == 2.0
+    assert jump.param2 == 2.0
+    again = parse_plan(json.dumps(plan_to_json(plan)), "again.plan")
+    assert again.mission[6].param1 == 2.0
+    doc["mission"]["items"][6]["params"][0] = 42
+    with pytest.raises(PlanError, match=r"item 7 \(DO_JUMP\): to doJumpId 42, which no item has"):
+        _parse(doc)
