@@ -140,7 +140,8 @@ def _plan_step(raw: dict[str, Any], where: str, folder: Path) -> tuple[Plan, boo
     if raw.get("command") is not None or raw.get("kwargs"):
         raise MissionError(f"{where}: a plan step takes no command or kwargs (args = [sysid])")
     args = raw.get("args", [])
-    if not isinstance(args, list) or len(args) > 1:
+    sysid_ok = all(isinstance(a, int) and not isinstance(a, bool) and 0 < a < 256 for a in args or [])
+    if not isinstance(args, list) or len(args) > 1 or not sysid_ok:
         raise MissionError(f"{where}: args of a plan step must be [sysid] or [], got {args!r}")
     start = raw.get("start", True)
     if not isinstance(start, bool):

@@ -6,6 +6,7 @@ from __future__ import annotations
 import copy
 import json
 import math
+import re
 from pathlib import Path
 from typing import Any
 
@@ -247,3 +248,20 @@ def test_a_do_jump_goes_to_the_sequence_number_of_its_target() -> None:
     doc["mission"]["items"][6]["params"][0] = 42
     with pytest.raises(PlanError, match=r"item 7 \(DO_JUMP\): to doJumpId 42, which no item has"):
         _parse(doc)
+
+
+@pytest.mark.parametrize(
+    ("step", "message"),
+    [
+        ('plan = "nowhere.plan"', "missions/nowhere.plan: No such file"),
+        ('plan = "home_base_square.plan"\nargs = ["one"]', "args of a plan step must be [sysid]"),
+        ('plan = "home_base_square.plan"\nargs = [1, 2]', "args of a plan step must be [sysid]"),
+        ('plan = "home_base_square.plan"\ncommand = "arm"', "a plan step takes no command"),
+        ('plan = "home_base_square.plan"\nstart = "yes"', "start must be true or false"),
+    ],
+)
+def test_a_bad_plan_step_is_refused_when_the_mission_loads(step: str, message: str) -> None:
+    from gcs.operator.mission_file import MissionError, parse_mission
+
+    with pytest.raises(MissionError, match=re.escape(message)):
+        parse_mission(f"[[step]]\n{step}\n", str(EXAMPLE.parent / "m.toml"))
