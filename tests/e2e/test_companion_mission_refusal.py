@@ -34,6 +34,7 @@ from sitl_models.sitl_process import free_udp_port
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "gcs" / "missions" / "home_base_square.plan"
 CFG = load_airframe("titan")
+pytestmark = pytest.mark.slow  # a companion process / protocol time-outs: tens of seconds
 
 
 class Cobot(threading.Thread):

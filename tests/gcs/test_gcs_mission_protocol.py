@@ -37,6 +37,7 @@ from mavlink_dialect.generated import shapeshifter as mavlink
 from mavlink_dialect.loader import new_codec
 
 CFG = load_airframe("titan")
+pytestmark = pytest.mark.slow  # a companion process / protocol time-outs: tens of seconds
 EXAMPLE = Path(__file__).resolve().parents[2] / "gcs" / "missions" / "home_base_square.plan"
 FAST = {"timeout_s": 0.2, "retries": 3}
 
