@@ -36,6 +36,10 @@ class AlarmLimits:
     loss_raise_pct: float = 5.0
     loss_clear_pct: float = 2.0
     loss_min_packets: int = 20  # no loss alarm on fewer lost packets in the window
+    # A link's loss is judged once a router (the companion) reported what it withholds, or after
+    # this long without a report (a direct link): before its first report (2 Hz) the TIMESYNC it
+    # answers itself look like lost packets.
+    loss_settle_s: float = 2.0
 
 
 @dataclass(slots=True)
@@ -78,7 +82,7 @@ class AlarmMonitor:
             if not math.isnan(t.battery_remaining_pct):
                 self._battery(out, sysid, who, t.battery_remaining_pct)
             stats = fleet.links.get((sysid, AUTOPILOT_COMPID))
-            if stats is not None:
+            if stats is not None and (stats.reported or t_wall_s - stats.first_wall_s >= lim.loss_settle_s):
                 window = self._loss.setdefault(sysid, _LossWindow())
                 share, lost = window.share_pct(t_wall_s, stats.received, stats.lost, lim.loss_window_s)
                 standing = (sysid, "loss") in self.active and share >= lim.loss_clear_pct

@@ -65,13 +65,16 @@ class LinkStats:
     router (a direct link) every gap counts. Gaps before the first report are not counted lost.
     """
 
-    __slots__ = ("_base", "_lost_reported", "arrivals", "gaps", "last_seq", "last_wall_s", "received")
+    __slots__ = (
+        "_base", "_lost_reported", "arrivals", "first_wall_s", "gaps", "last_seq", "last_wall_s", "received"
+    )  # fmt: skip
 
     def __init__(self) -> None:
         self.received = 0
         self.gaps = 0  # every missing sequence number, withheld or lost
         self.last_seq = -1
         self.last_wall_s = math.nan
+        self.first_wall_s = math.nan
         self.arrivals: deque[float] = deque(maxlen=4096)
         self._base: tuple[int, int] | None = None  # (gaps, withheld) at the first report
         self._lost_reported = 0
@@ -79,6 +82,11 @@ class LinkStats:
     @property
     def lost(self) -> int:
         return self.gaps if self._base is None else self._lost_reported
+
+    @property
+    def reported(self) -> bool:
+        """A router has reported what it withheld of this source (``lost`` discounts it)."""
+        return self._base is not None
 
     def withheld_report(self, withheld: int) -> None:
         """A router says it withheld ``withheld`` frames of this source so far (cumulative)."""
@@ -93,6 +101,8 @@ class LinkStats:
             if gap < 128:  # larger gaps are duplicates or reordering, not loss
                 self.gaps += gap
         self.last_seq = seq
+        if self.received == 0:
+            self.first_wall_s = t_wall_s
         self.received += 1
         self.last_wall_s = t_wall_s
         self.arrivals.append(t_wall_s)

@@ -157,7 +157,7 @@ def test_battery_alarms_follow_px4s_low_and_critical_levels(
 def test_packet_loss_alarm_over_the_window() -> None:
     cobot = Cobot(1)
     fleet = Fleet(255, geo_origin(CFG))
-    mon = AlarmMonitor(AlarmLimits(loss_window_s=2.0))
+    mon = AlarmMonitor(AlarmLimits(loss_window_s=2.0, loss_settle_s=0.5))
     raised = []
     for k in range(200):  # 100 Hz; a sixth lost during the second second
         t = 0.01 * k
@@ -167,6 +167,36 @@ def test_packet_loss_alarm_over_the_window() -> None:
         raised += mon.evaluate(fleet, t)
     assert [e.level for e in raised] == [Level.WARN]
     assert "losing" in raised[0].text
+
+
+def test_no_loss_alarm_before_the_router_first_reports() -> None:
+    """Through the companion the Cobot's sequence has a gap for every TIMESYNC it answered (250 a
+    second in lockstep); until its first report (2 Hz) they cannot be told from losses, so the
+    link is not judged before a report, or before 2 s without one (a direct link)."""
+    cobot, comp = Cobot(1), Companion()
+    fleet = Fleet(255, geo_origin(CFG))
+    mon = AlarmMonitor()
+    raised = []
+    for k in range(50):  # 0.5 s at 100 Hz, a frame withheld after each one
+        fleet.apply(cobot.heartbeat(), 0.01 * k)
+        cobot.skip(1)
+        raised += mon.evaluate(fleet, 0.01 * k)
+    fleet.apply(comp.configuration((50, 0)), 0.5)
+    for k in range(50, 300):
+        fleet.apply(cobot.heartbeat(), 0.01 * k)
+        cobot.skip(1)
+        raised += mon.evaluate(fleet, 0.01 * k)
+        if k % 50 == 0:
+            fleet.apply(comp.configuration((k + 1, 0)), 0.01 * k)
+    assert [e.text for e in raised if "losing" in e.text] == []
+    direct, alone = Fleet(255, geo_origin(CFG)), Cobot(2)
+    mon = AlarmMonitor()
+    raised = []
+    for k in range(300):  # no router: after 2 s every gap is a loss
+        direct.apply(alone.heartbeat(), 0.01 * k)
+        alone.skip(1)
+        raised += mon.evaluate(direct, 0.01 * k)
+    assert [e.level for e in raised if "losing" in e.text] == [Level.WARN]
 
 
 def test_the_cobot_panel_says_what_qgc_shows() -> None:
