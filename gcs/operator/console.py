@@ -28,6 +28,7 @@ from shapeshifter.stop_signals import Stopped
 
 from .commands import COMMANDS, OperatorCommand
 from .conditions import FUNCTIONS, ConditionError, Context, parse_condition
+from .limits import change_limits
 from .mission_file import MissionError, StepResult, load_mission, run_mission
 
 
@@ -288,6 +289,19 @@ class Console(cmd.Cmd):
 
         result = run_mission(self.session, mission, on_step=show)
         self.stdout.write(f"mission {mission.name}: {'completed' if result.ok else 'FAILED'}\n")
+        return False
+
+    def do_limits(self, line: str) -> bool:
+        """limits [goto_max_m=M] [max_alt_m=M] [fence=off]: show or change the local limits
+        (commands beyond them are refused before sending unless 'force' is among their words)."""
+        try:
+            args, kwargs = split_args(line)
+            self.session.limits = change_limits(self.session.limits, args, kwargs)
+        except ValueError as exc:
+            self.stdout.write(f"limits: {exc}\n")
+            return False
+        with self.session.locked():
+            self.stdout.write(self.session.limits.describe(self.session.fleet) + "\n")
         return False
 
     def do_events(self, line: str) -> bool:

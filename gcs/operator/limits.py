@@ -22,8 +22,9 @@ and the limits (``check``), called by ``table.execute``.
 
 from __future__ import annotations
 
+import dataclasses
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -103,6 +104,29 @@ class OperatorLimits:
             f"limits: goto <= {self.goto_max_m:g} m away, altitude <= {self.max_alt_m:g} m, "
             f"roll rate <= {roll}; {fence} ('force' overrides)"
         )
+
+
+def change_limits(limits: OperatorLimits, args: Sequence[str], kwargs: Mapping[str, str]) -> OperatorLimits:
+    """The console's ``limits goto_max_m=200 max_alt_m=30 fence=off``; ValueError says what is wrong."""
+    if args:
+        raise ValueError(f"name=value only, got {' '.join(args)!r} (goto_max_m, max_alt_m, fence=off)")
+    out = limits
+    for key, value in kwargs.items():
+        if key == "fence":
+            if value.lower() != "off":
+                raise ValueError("fence=off clears the geofence; a mission file's [geofence] sets one")
+            out = dataclasses.replace(out, geofence=None)
+        elif key in ("goto_max_m", "max_alt_m"):
+            number = float(value)
+            if not number > 0:  # also NaN
+                raise ValueError(f"{key} must be > 0 m, got {value!r}")
+            if key == "goto_max_m":
+                out = dataclasses.replace(out, goto_max_m=number)
+            else:
+                out = dataclasses.replace(out, max_alt_m=number)
+        else:
+            raise ValueError(f"unknown limit {key!r} (goto_max_m, max_alt_m, fence=off)")
+    return out
 
 
 def check(

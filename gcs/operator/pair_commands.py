@@ -12,7 +12,7 @@ from mavlink_dialect import loader
 from mavlink_dialect.generated import shapeshifter as mavlink
 
 from .cobot_commands import hold
-from .table import NO_COMPANION, Param, companion_of, register
+from .table import NO_COMPANION, Param, companion_of, register, unheard
 
 ROLL_RATE_HZ = 10.0
 # How the companion's refusals of a ROLL_SETPOINT begin (companion/control/roll_supervisor.py,
@@ -46,6 +46,13 @@ def _set_configuration(
     Param("imu", int, 0, "IMU sysid (0: keep)"),
 )
 def dock(session: GcsSession, base: int, top: int, imu: int) -> CommandResult:
+    with session.locked():  # the Cobots on the companion's links, as it reports them
+        c = session.fleet.companion
+        linked = sorted(s for s in (c.cobot_sysid if c is not None else ()) if s)
+    for s in (base, top, imu):
+        if s and linked and s not in linked:
+            known = ", ".join(str(k) for k in linked)
+            return refused("dock", "companion", f"no Cobot {s} on the companion's links ({known})")
     return _set_configuration(session, "dock", "DOCKED", base, top, imu)
 
 
@@ -123,7 +130,8 @@ def _roll_stream(
 @register("stop", "stop rolling (no sysid), or hold Cobot N ('stop N')", False, Param("sysid", int, 0))
 def stop(session: GcsSession, sysid: int) -> CommandResult:
     if sysid:
-        return hold(session, sysid)
+        why = unheard(session, sysid)
+        return refused("stop", f"{sysid}/1", why) if why is not None else hold(session, sysid)
     comp = companion_of(session)
     if comp is None:
         return refused("stop", "companion", NO_COMPANION)

@@ -164,12 +164,21 @@ def execute(
             parts=parts,
         )
     assert targets is not None
+    why = unheard(session, targets[0])
+    if why is not None:  # nothing would answer: refuse now instead of 4 sends and NO_ACK
+        return refused(name, f"{targets[0]}/1", why)
+    return _run_within_limits(session, cmd, targets[0], values, force)
+
+
+def unheard(session: GcsSession, *sysids: int) -> str | None:
+    """Why a command naming these Cobots cannot be answered (one was never heard), or None."""
     with session.locked():
         known = sorted(session.fleet.cobots)
-    if targets[0] not in known:  # nothing would answer: refuse now instead of 4 sends and NO_ACK
-        heard = ", ".join(str(k) for k in known) or "none yet"
-        return refused(name, f"{targets[0]}/1", f"no Cobot {targets[0]} heard (heard: {heard})")
-    return _run_within_limits(session, cmd, targets[0], values, force)
+    for s in sysids:
+        if s not in known:
+            heard = ", ".join(str(k) for k in known) or "none yet"
+            return f"no Cobot {s} heard (heard: {heard})"
+    return None
 
 
 def _run_within_limits(

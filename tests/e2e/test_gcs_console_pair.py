@@ -4,7 +4,7 @@ pseudo-terminal (its controlling terminal, readline on). Typed as an operator ty
 
 * a command to a sysid nothing was heard from is refused at once with the sysids heard;
 * ``roll rate 100``, ``goto 1 10000 0 -3`` and ``takeoff 1 alt_m=5000`` are refused locally, the
-  roll against the limit the companion itself reports;
+  roll against the limit the companion itself reports; ``limits`` changes them;
 * take-off is followed by its progress until "reached";
 * Ctrl-C during a ``wait`` cancels it and the console stays; ``quit`` while armed asks first;
 * docked (a mission file, as an operator would run it), ``roll rate 100 force`` goes out, the
@@ -166,6 +166,14 @@ def test_refused_locally_before_anything_is_sent(console: Terminal) -> None:
     console.read_until(r"REFUSED_LOCALLY \(take-off altitude 5000 m is above the 20 m limit", at)
     at = console.type("status")
     console.read_until(r"limits: goto <= 100 m away, altitude <= 20 m, roll rate <= 4\.00 rad/s", at)
+    at = console.type("limits max_alt_m=30")
+    console.read_until(r"limits: goto <= 100 m away, altitude <= 30 m", at)
+    at = console.type("takeoff 1 alt_m=25")  # within the new limit: sent, PX4 refuses it (disarmed)
+    console.read_until(r"takeoff -> 1/1: (DENIED|TEMPORARILY_REJECTED|FAILED)", at)
+    at = console.type("limits max_alt_m=20")
+    console.read_until(r"altitude <= 20 m", at)
+    at = console.type("stop 7")
+    console.read_until(r"stop -> 7/1: REFUSED_LOCALLY \(no Cobot 7 heard \(heard: 1, 2\)\)", at)
 
 
 def test_take_off_progress_ctrl_c_and_quit_while_armed(console: Terminal) -> None:

@@ -12,7 +12,7 @@ from typing import Any
 import pytest
 
 from gcs.link.udp import open_link
-from gcs.operator.limits import Geofence, GeofenceError, OperatorLimits, parse_geofence
+from gcs.operator.limits import Geofence, GeofenceError, OperatorLimits, change_limits, parse_geofence
 from gcs.operator.mission_file import MissionError, parse_mission, run_mission
 from gcs.session.session import LOCAL, GcsSession
 from gcs.synthetic import TITAN_ORIGIN
@@ -117,3 +117,18 @@ def test_limits_without_a_companion_report_do_not_block(session: GcsSession) -> 
     session.fleet.companion = None
     assert "no companion" in session.command("roll", "rate", 100).reason
     assert SENT in session.command("goto", 1, 10000, 0, -3).reason
+
+
+def test_commands_naming_an_unheard_cobot_are_refused_at_once(session: GcsSession) -> None:
+    assert session.command("dock", base=9, top=1).reason == "no Cobot 9 on the companion's links (1, 2)"
+    assert session.command("stop", 7).reason == "no Cobot 7 heard (heard: 1)"
+
+
+def test_the_console_changes_the_limits() -> None:
+    limits = OperatorLimits(geofence=Geofence(max_alt_m=5.0))
+    changed = change_limits(limits, [], {"goto_max_m": "250", "max_alt_m": "30", "fence": "off"})
+    assert changed == OperatorLimits(goto_max_m=250.0, max_alt_m=30.0, geofence=None)
+    for args, kwargs in (([], {"goto_max_m": "-1"}), ([], {"max_alt_m": "nan"}), ([], {"fence": "on"}),
+                         ([], {"speed": "3"}), (["200"], {})):  # fmt: skip
+        with pytest.raises(ValueError, match=r"must be|fence=off|unknown limit|name=value"):
+            change_limits(limits, args, kwargs)
