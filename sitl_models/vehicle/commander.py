@@ -156,6 +156,12 @@ class Commander:
             return int(mavlink.MAV_LANDED_STATE_TAKEOFF)
         if self.mode is FlightMode.LAND or (self._auto is not None and self._auto.rtl_phase == "land"):
             return int(mavlink.MAV_LANDED_STATE_LANDING)
+        if self.mode is FlightMode.MISSION and self.leg is not None and self.leg.kind in ("land", "climb"):
+            return int(
+                mavlink.MAV_LANDED_STATE_LANDING
+                if self.leg.kind == "land"
+                else mavlink.MAV_LANDED_STATE_TAKEOFF
+            )
         return int(mavlink.MAV_LANDED_STATE_IN_AIR)
 
     # ---- requests ------------------------------------------------------------------------
