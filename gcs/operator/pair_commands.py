@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any
 
@@ -92,6 +93,9 @@ def roll(session: GcsSession, how: str, value: float, rate_rad_s: float) -> Comm
     res = _set_configuration(session, f"roll rate {value:g} rad/s", "ROLLING")
     if res.accepted:
         res = _stream_verdict(session, res)
+        if not res.accepted:  # ROLLING was entered for a stream it refuses: back to DOCKED
+            back = _set_configuration(session, "stop", "DOCKED")
+            res = dataclasses.replace(res, reason=f"{res.reason}; asked DOCKED again: {back.result_name}")
     if not res.accepted:
         session.stop_stream("roll")
     return res

@@ -9,7 +9,9 @@ pseudo-terminal (its controlling terminal, readline on). Typed as an operator ty
 * Ctrl-C during a ``wait`` cancels it and the console stays; ``quit`` while armed asks first;
 * docked (a mission file, as an operator would run it), ``roll rate 100 force`` goes out, the
   companion acks ROLLING and refuses every setpoint: the console says DENIED with the
-  companion's reason and the stream stops.
+  companion's reason and the stream stops;
+* undocked, the companion hands the top Cobot back in AUTO.LOITER: a mode change "by the
+  companion", no failsafe.
 
 Every wait is on a condition the console prints (vehicle time inside the console's own ``wait``
 and mission steps); the wall-clock limits only bound a hang.
@@ -51,6 +53,26 @@ kwargs = { base = 2, top = 1, imu = 1 }
 until = "config() == 'DOCKED' and docked(1) and docked(2)"
 timeout_s = 120
 retry_s = 1.0
+"""
+
+
+UNDOCK = """
+[mission]
+name = "undock"
+timeout_s = 60
+
+[[step]]
+until = "config() == 'DOCKED'"
+
+[[step]]
+command = "undock"
+until = "config() == 'SINGLE_FLIGHT' and not docked(1) and not docked(2)"
+timeout_s = 90
+retry_s = 1.0
+
+[[step]]
+until = "mode(1) == 'AUTO.LOITER'"
+timeout_s = 10
 """
 
 
@@ -110,6 +132,7 @@ class Terminal:
 def console(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Terminal]:
     d = tmp_path_factory.mktemp("console_pair")
     (d / "dock.toml").write_text(DOCK)
+    (d / "undock.toml").write_text(UNDOCK)
     gcs_port, c0, c1, b0, b1 = _ports(5)
     py = sys.executable
     sitl = subprocess.Popen(
@@ -206,6 +229,15 @@ def test_a_refused_setpoint_stream_is_denied_and_stopped(console: Terminal) -> N
     m = console.read_until(r"roll rate 100 rad/s -> 191/191: (\S+) \((.*)\)", at)
     assert m.group(1) == "DENIED", m.group(0)
     assert "roll setpoint refused: 100.00 rad/s above the 4.00 limit" in m.group(2)
-    assert "setpoint stream stopped" in m.group(2)
+    assert "setpoint stream stopped; asked DOCKED again: ACCEPTED" in m.group(2)
+
+
+def test_the_companions_hand_back_after_undocking_is_no_failsafe(console: Terminal) -> None:
+    at = console.type(f"mission {console.dock_file.with_name('undock.toml')}")  # type: ignore[attr-defined]
+    console.read_until(r"mission undock: (completed|FAILED)", at)
+    out = console.out[at:]
+    assert "mission undock: completed" in out, out[-3000:]
+    assert re.search(r"sys1 mode\s+mode \S+ -> AUTO\.LOITER \(by the companion\)", out), out[-3000:]
+    assert not re.search(r"sys\d+ failsafe", out), out[-3000:]
     at = console.type("quit force")
     assert console.exit_code() == 0, console.out[at:][-2000:]

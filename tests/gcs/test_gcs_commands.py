@@ -439,7 +439,8 @@ def test_a_setpoint_stream_the_companion_refuses_is_denied_and_stopped(gcs: tupl
     res = session.command("roll", "rate", 100, "force")  # beyond the local limit on purpose
     assert res.result == mavlink.MAV_RESULT_DENIED, res
     assert "roll setpoint refused: 100.00 rad/s above the 4.00" in res.reason  # 50 characters
-    assert "setpoint stream stopped" in res.reason
+    assert "setpoint stream stopped; asked DOCKED again: ACCEPTED" in res.reason
+    assert peer.config == mavlink.SHAPESHIFTER_CONFIG_DOCKED  # what it was before the command
     assert "roll" not in session.streams()
     assert session.command("roll", "rate", 1.0).accepted
     assert "roll" in session.streams()
