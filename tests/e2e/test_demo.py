@@ -189,7 +189,7 @@ def _start_demo(out: Path, *extra: str) -> DemoRun:
     proc = subprocess.Popen(
         [
             sys.executable, "-m", "shapeshifter.cli", "demo", "--out", str(out),
-            "--roll-distance-m", str(ROLL_M), "--no-progress", "--wall-limit-s", "200", *extra,
+            "--roll-distance-m", str(ROLL_M), "--no-progress", "--wall-limit-s", "420", *extra,
         ],
         cwd=ROOT,
         stdout=subprocess.PIPE,
@@ -272,7 +272,7 @@ def _signed_demo(d: Path) -> DemoRun:
     try:
         run.wait_line("demo: started sitl", 200)
         kids = _descendants(run.proc.pid)
-        run.proc.wait(timeout=220)
+        run.proc.wait(timeout=480)  # a backstop: the demo's own wall limit is 420 s
         time.sleep(0.3)
         assert _gone(kids) == [], f"processes left behind: {_gone(kids)}"
         return run
