@@ -214,6 +214,7 @@ class MissionTracks:
         p = self.progress(sysid)
         p.plans[mission_type] = tuple(t.items[i] for i in range(t.count))
         p.plan_version += 1
-        if mission_type == MISSION:
+        if mission_type == MISSION:  # a new mission: nothing of it reached or completed yet
             p.reached.clear()
+            p.state = 0
         return f"{MISSION_TYPE_NAMES.get(mission_type, mission_type)} {how}: {t.count} items"

@@ -312,6 +312,13 @@ until = "mission_done(1)"
             session.fleet.cobots[1], session.fleet.alarms, None, 0.0, session.fleet.missions.get(1).line()
         )
     assert "mission: 7 items, complete; fence: 5 items" in panel
+    with session.locked():
+        session.fleet.missions.progress(1).state = mavlink.MISSION_STATE_COMPLETE
+    assert session.command("plan", "upload", str(EXAMPLE), "1").accepted
+    with session.locked():  # a new plan: nothing of it reached or completed yet
+        again = session.fleet.missions.get(1)
+        assert again.reached == []
+        assert again.state != mavlink.MISSION_STATE_COMPLETE
     session.close()
     rec = read_recording(tmp_path / "m.rrd")
     strips = rec.series("/world/plan/1", "LineStrips3D:strips")

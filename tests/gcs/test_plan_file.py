@@ -265,3 +265,34 @@ def test_a_bad_plan_step_is_refused_when_the_mission_loads(step: str, message: s
 
     with pytest.raises(MissionError, match=re.escape(message)):
         parse_mission(f"[[step]]\n{step}\n", str(EXAMPLE.parent / "m.toml"))
+
+
+def test_the_fleet_takes_a_plan_once_the_vehicle_acks_it() -> None:
+    """``MissionTracks`` from the traffic alone: our COUNT and items, then the vehicle's ACK; a
+    new mission clears what was reached and completed of the last one."""
+    from gcs.fleet.mission_track import MissionTracks
+    from mavlink_dialect.loader import new_codec
+
+    gcs, v, dec = new_codec(255, 190), new_codec(1, 1), new_codec()
+
+    def msg(codec: Any, name: str, *args: Any) -> Any:
+        return dec.decode(bytearray(getattr(codec, f"{name}_encode")(*args).pack(codec)))
+
+    tracks = MissionTracks(255)
+    old = tracks.progress(1)
+    old.state, old.reached = mavlink.MISSION_STATE_COMPLETE, [0, 1]
+    tracks.outgoing(msg(gcs, "mission_count", 1, 1, 1, 0), mavlink.MAVLINK_MSG_ID_MISSION_COUNT)
+    lat, lon = -145_000_000, -400_000_000
+    item = msg(gcs, "mission_item_int", 1, 1, 0, 6, 16, 0, 1, 0, 0.5, 0, 0, lat, lon, 3.0, 0)
+    tracks.outgoing(item, mavlink.MAVLINK_MSG_ID_MISSION_ITEM_INT)
+    assert tracks.get(1).plans == {}  # not before the vehicle says so
+    ack = msg(v, "mission_ack", 255, 190, mavlink.MAV_MISSION_ACCEPTED, 0)
+    notes = tracks.incoming(ack, mavlink.MAVLINK_MSG_ID_MISSION_ACK, 1, 1, 0.0)
+    assert [n[3] for n in notes] == ["mission uploaded: 1 items"]
+    got = tracks.get(1)
+    assert got.plans[0][0].frame == mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT  # the plain synonym
+    assert got.plans[0][0].x == -14.5
+    assert got.reached == []
+    assert got.state == 0
+    assert got.line() == "mission: 1 items, not started"
+    assert tracks.since(0)[0].msg.get_type() == "MISSION_ACK"  # the client's inbox
