@@ -12,8 +12,9 @@ number that was exceeded:
   limit, as it reports it (SHAPESHIFTER_CONFIGURATION ``max_roll_rate``: the same number its
   rolling supervisor refuses above, so the two can never disagree);
 * a geofence (``[geofence]`` of a mission file: ``north_m``/``east_m`` ranges and ``max_alt_m``,
-  world NED about the Home-base) on ``goto`` targets and take-off altitudes, once a mission file
-  that has one was run.
+  world NED about the Home-base, once a mission file that has one was run; and the polygons and
+  circles of a QGroundControl plan's fence once the plan was uploaded) on ``goto`` targets and
+  take-off altitudes.
 
 ``force`` (a bare word among the arguments: ``goto 1 300 0 -3 force``) sends the command anyway;
 the vehicle and the companion still judge it. The checks are pure functions of the fleet's picture
@@ -26,9 +27,12 @@ import dataclasses
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from gcs.fleet.fleet import Fleet
+from gcs.fleet.tracks import GeoOrigin
+from gcs.plan.plan_file import Plan
 
 FORCE = "force"
 
@@ -38,13 +42,39 @@ class GeofenceError(ValueError):
 
 
 @dataclass(frozen=True, slots=True)
+class Zone:
+    """A polygon (world north/east vertices, m) or a circle (centre, radius) of a plan's fence:
+    an inclusion zone to stay in, or an exclusion zone to stay out of."""
+
+    inclusion: bool
+    vertices_ne_m: tuple[tuple[float, float], ...] = ()
+    center_ne_m: tuple[float, float] = (math.nan, math.nan)
+    radius_m: float = 0.0
+
+    def contains(self, north_m: float, east_m: float) -> bool:
+        if not self.vertices_ne_m:
+            return math.hypot(north_m - self.center_ne_m[0], east_m - self.center_ne_m[1]) <= self.radius_m
+        inside = False  # ray casting along +east
+        v = self.vertices_ne_m
+        for (n1, e1), (n2, e2) in zip(v, v[1:] + v[:1], strict=True):
+            if (n1 > north_m) != (n2 > north_m):
+                e_cross = e1 + (north_m - n1) * (e2 - e1) / (n2 - n1)
+                if east_m < e_cross:
+                    inside = not inside
+        return inside
+
+
+@dataclass(frozen=True, slots=True)
 class Geofence:
-    """A box in world NED about the Home-base (m) and a ceiling above the datum (m)."""
+    """A box in world NED about the Home-base (m), a ceiling above the datum (m), and the zones of
+    an uploaded plan's fence (as PX4 judges them: inside at least one inclusion zone, if there is
+    one, and inside no exclusion zone)."""
 
     north_m: tuple[float, float] = (-math.inf, math.inf)
     east_m: tuple[float, float] = (-math.inf, math.inf)
     max_alt_m: float = math.inf
     source: str = ""
+    zones: tuple[Zone, ...] = ()
 
     def outside(self, north_m: float, east_m: float, alt_m: float) -> str | None:
         """Why the point is outside the fence (NaN coordinates are not checked), or None."""
@@ -53,16 +83,44 @@ class Geofence:
                 return f"{axis} {value:g} m is outside the geofence's {lo:g} .. {hi:g} m{self._of()}"
         if not math.isnan(alt_m) and alt_m > self.max_alt_m:
             return f"altitude {alt_m:g} m is above the geofence's {self.max_alt_m:g} m{self._of()}"
+        if self.zones and not (math.isnan(north_m) or math.isnan(east_m)):
+            where = f"N {north_m:g} E {east_m:g} m"
+            inclusions = [z for z in self.zones if z.inclusion]
+            if inclusions and not any(z.contains(north_m, east_m) for z in inclusions):
+                return f"{where} is outside the plan's inclusion fence{self._of()}"
+            if any(z.contains(north_m, east_m) for z in self.zones if not z.inclusion):
+                return f"{where} is inside the plan's exclusion fence{self._of()}"
         return None
 
     def _of(self) -> str:
         return f" ({self.source})" if self.source else ""
 
     def describe(self) -> str:
+        zones = f", {len(self.zones)} plan fence zones" if self.zones else ""
         return (
             f"geofence north {self.north_m[0]:g} .. {self.north_m[1]:g} m, east {self.east_m[0]:g} .. "
-            f"{self.east_m[1]:g} m, altitude <= {self.max_alt_m:g} m{self._of()}"
+            f"{self.east_m[1]:g} m, altitude <= {self.max_alt_m:g} m{zones}{self._of()}"
         )
+
+
+def with_plan_fence(limits: OperatorLimits, plan: Plan, origin: GeoOrigin | None) -> OperatorLimits:
+    """The limits once ``plan`` was uploaded: its fence (polygons, circles) replaces the zones of
+    the geofence (a plan without one clears them, as the upload clears the vehicle's)."""
+    if origin is None:
+        return limits
+
+    def ne(lat_lon: tuple[float, float]) -> tuple[float, float]:
+        n, e, _ = origin.to_ned(lat_lon[0], lat_lon[1], origin.alt_m)
+        return (n, e)
+
+    zones = tuple(Zone(p.inclusion, tuple(ne(v) for v in p.vertices_deg)) for p in plan.polygons) + tuple(
+        Zone(c.inclusion, center_ne_m=ne(c.center_deg), radius_m=c.radius_m) for c in plan.circles
+    )
+    fence = limits.geofence or Geofence()
+    if not zones and not fence.zones:
+        return limits
+    source = f"plan {Path(plan.source).name}" if zones else fence.source
+    return dataclasses.replace(limits, geofence=dataclasses.replace(fence, zones=zones, source=source))
 
 
 def parse_geofence(raw: Any, source: str) -> Geofence:

@@ -22,6 +22,7 @@ from mavlink_dialect import px4_modes
 from mavlink_dialect.generated import shapeshifter as mavlink
 
 from .cobot_commands import set_mode
+from .limits import with_plan_fence
 from .table import Param, register
 
 PARTS = (MISSION, FENCE, RALLY)
@@ -70,6 +71,7 @@ def upload_plan(session: GcsSession, sysid: int, plan: Plan, name: str = "plan u
         except MissionTransferError as exc:
             return _failed(name, sysid, exc, ", ".join(done))
         done.append(_count(len(items), part))
+    session.limits = with_plan_fence(session.limits, plan, session.fleet.origin)  # goto checks it too
     return CommandResult(name, f"{sysid}/1", True, mavlink.MAV_RESULT_ACCEPTED, ", ".join(done))
 
 

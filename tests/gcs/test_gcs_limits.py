@@ -12,7 +12,14 @@ from typing import Any
 import pytest
 
 from gcs.link.udp import open_link
-from gcs.operator.limits import Geofence, GeofenceError, OperatorLimits, change_limits, parse_geofence
+from gcs.operator.limits import (
+    Geofence,
+    GeofenceError,
+    OperatorLimits,
+    change_limits,
+    parse_geofence,
+    with_plan_fence,
+)
 from gcs.operator.mission_file import MissionError, parse_mission, run_mission
 from gcs.session.session import LOCAL, GcsSession
 from gcs.synthetic import TITAN_ORIGIN
@@ -132,3 +139,29 @@ def test_the_console_changes_the_limits() -> None:
                          ([], {"speed": "3"}), (["200"], {})):  # fmt: skip
         with pytest.raises(ValueError, match=r"must be|fence=off|unknown limit|name=value"):
             change_limits(limits, args, kwargs)
+
+
+def test_an_uploaded_plans_fence_limits_goto(session: GcsSession) -> None:
+    """A QGroundControl plan's inclusion polygon and exclusion circle (lat/lon through the world
+    origin), as PX4 judges them: inside an inclusion zone, outside every exclusion zone."""
+    from gcs.plan.plan_file import FenceCircle, FencePolygon, Plan
+
+    def geo(n: float, e: float) -> tuple[float, float]:
+        lat, lon, _ = TITAN_ORIGIN.to_geo(n, e, 0.0)
+        return (lat, lon)
+
+    square = FencePolygon(tuple(geo(n, e) for n, e in ((-20, -20), (-20, 40), (40, 40), (40, -20))), True)
+    hole = FenceCircle(geo(20.0, 0.0), 5.0, False)
+    plan = Plan(polygons=(square,), circles=(hole,), source="/x/fenced.plan")
+    session.limits = with_plan_fence(session.limits, plan, TITAN_ORIGIN)
+    assert SENT in session.command("goto", 1, 30, 30, -3).reason
+    assert "N 50 E 0 m is outside the plan's inclusion fence (plan fenced.plan)" in session.command(
+        "goto", 1, 50, 0, -3
+    ).reason
+    assert "N 21 E 1 m is inside the plan's exclusion fence" in session.command("goto", 1, 21, 1, -3).reason
+    assert SENT in session.command("goto", 1, 21, 1, -3, "force").reason
+    with session.locked():
+        assert "2 plan fence zones" in session.limits.describe(session.fleet)
+    cleared = with_plan_fence(session.limits, Plan(source="/x/open.plan"), TITAN_ORIGIN)
+    assert cleared.geofence is not None
+    assert cleared.geofence.zones == ()
