@@ -8,7 +8,8 @@ reason and every signal received, and no process left: every process that carrie
 its environment (the demo passes its environment to its children) is gone, found through /proc, not
 through the process tree, so an orphan reparented to init counts too. SIGKILL of the demo: the
 children are gone on their own (death signal, parent pipe), polled with a wall cap; the time it took
-is printed (``-s``), never asserted.
+is printed (``-s``), never asserted. The demos of all cases run three at a time from one module
+fixture (each its own tagged process tree on free ports); each test asserts on its own case.
 """
 
 from __future__ import annotations
@@ -148,6 +149,7 @@ class Outcome:
     rc: int | None = None
     took_s: float = 0.0
     left: list[int] = field(default_factory=list)
+    children: int = 0  # the SIGKILL case: how many it had
     error: BaseException | None = None
 
 
@@ -176,15 +178,16 @@ def run_case(out: Path, when: str, after_s: float, signals: list[tuple[int, floa
 CONCURRENT = 3  # demos at a time: each mostly waits (start-up chain, signals, clean-up)
 
 
+SIGKILL = "sigkill"  # the outcome of test_sigkill_of_the_demo_ends_its_children
+
+
 @pytest.fixture(scope="module")
 def outcomes(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory) -> dict[str, Outcome]:
     """The selected cases' demos, run ``CONCURRENT`` at a time (each is one process tree of its
-    own on free ports, tagged apart), so their waits overlap; each case's test reads its outcome."""
-    selected = {
-        item.callspec.id
-        for item in request.session.items
-        if item.module is request.module and hasattr(item, "callspec")
-    }
+    own on free ports, tagged apart), so their waits overlap; each case's test reads its outcome
+    (the SIGKILL test's under ``SIGKILL``)."""
+    items = [item for item in request.session.items if item.module is request.module]
+    selected = {item.callspec.id for item in items if hasattr(item, "callspec")}
     root = tmp_path_factory.mktemp("signals")
     longest_first = sorted(CASES, key=lambda c: not c[0].startswith("boundary"))  # it flies phase 1
     with ThreadPoolExecutor(CONCURRENT) as pool:
@@ -193,6 +196,8 @@ def outcomes(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFa
             for cid, when, after_s, signals in longest_first
             if cid in selected
         }
+        if any(item.originalname == "test_sigkill_of_the_demo_ends_its_children" for item in items):
+            futures[SIGKILL] = pool.submit(sigkill_case, root / SIGKILL / "mission_out")
     return {cid: f.result() for cid, f in futures.items()}
 
 
@@ -239,20 +244,34 @@ def test_stop_signals_end_every_child_and_write_the_report(
             os.killpg(pid, 0)  # nothing left in its process group
 
 
-def test_sigkill_of_the_demo_ends_its_children(tmp_path: Path) -> None:
-    demo = start_demo(tmp_path / "mission_out")
+def sigkill_case(out: Path) -> Outcome:
+    """The demo SIGKILLed inside phase 1; ``left``: its children still running 20 s later."""
+    outcome = Outcome()
     try:
-        demo.wait_line(CLOCK)
-        time.sleep(1.0)  # inside phase 1
-        kids = set(tagged(demo.tag)) - {demo.proc.pid}
-        assert set(demo.children.values()) <= kids, (demo.children, kids)
-        t0 = time.monotonic()
-        demo.proc.send_signal(signal.SIGKILL)
-        demo.proc.wait(10)
-        left, _ = wait_gone(demo.tag, cap_s=20.0)
-        took_s = time.monotonic() - t0
-        print(f"\nSIGKILL of the demo: its {len(kids)} children gone {took_s:.2f} s after the kill")
-        assert left == [], f"children still running 20 s after the demo was SIGKILLed: {left}"
-    finally:
-        if tagged(demo.tag):
-            demo.kill_all()
+        demo = outcome.demo = start_demo(out)
+        try:
+            demo.wait_line(CLOCK)
+            time.sleep(1.0)  # inside phase 1
+            kids = set(tagged(demo.tag)) - {demo.proc.pid}
+            assert set(demo.children.values()) <= kids, (demo.children, kids)
+            t0 = time.monotonic()
+            demo.proc.send_signal(signal.SIGKILL)
+            demo.proc.wait(10)
+            outcome.left, _ = wait_gone(demo.tag, cap_s=20.0)
+            outcome.took_s = time.monotonic() - t0
+            outcome.children = len(kids)
+        finally:
+            if tagged(demo.tag):
+                demo.kill_all()
+    except BaseException as exc:
+        outcome.error = exc
+    return outcome
+
+
+def test_sigkill_of_the_demo_ends_its_children(outcomes: dict[str, Outcome]) -> None:
+    outcome = outcomes[SIGKILL]
+    if outcome.error is not None:
+        raise outcome.error
+    took_s = outcome.took_s
+    print(f"\nSIGKILL of the demo: its {outcome.children} children gone {took_s:.2f} s after the kill")
+    assert outcome.left == [], f"children still running 20 s after the demo was SIGKILLed: {outcome.left}"
