@@ -1,6 +1,7 @@
 """The mission manager's MAVLink face: MISSION_* messages in, the protocol's answers out, and the
 progress PX4 streams (MISSION_CURRENT on every change and at 10 Hz, MISSION_ITEM_REACHED on every
-new item reached and again up to 10 times at that rate, as ``MavlinkMissionManager::send``).
+new item reached and again up to 10 times at that rate, as ``MavlinkMissionManager::send``; the
+periodic ones go out with the vehicle's other cold streams, ``due_at``).
 
 Mission messages count only when addressed to this system exactly and to component 1, 190
 (MISSION_PLANNER) or 0 (PX4's CHECK_SYSID_COMPID_MISSION); others are counted and dropped.
@@ -102,11 +103,12 @@ class MissionLink:
         self._poked = True
 
     def due_at(self) -> float:
-        """The vehicle time of the next ``tick`` with work: now while a transfer runs or after a
-        ``poke``, else the next periodic MISSION_CURRENT."""
+        """The vehicle time of the next ``tick`` that must run: now while a transfer runs or after a
+        ``poke``; else none (the periodic MISSION_CURRENT rides on the ticks that send the other
+        cold streams, at least 10 Hz by default, so it adds no datagram of its own)."""
         if self._poked or self.protocol.state is not State.IDLE:
             return -math.inf
-        return self._next_current_t
+        return math.inf
 
     def handle(self, v: Vehicle, t_type: str, msg: Any, link: UdpMavLink) -> None:
         if msg.target_system != v.sysid or msg.target_component not in (v.compid, 190, 0):
