@@ -115,6 +115,7 @@ class Commander:
         self.navigator: Navigator | None = None  # AUTO.MISSION (the vehicle hands it its plans)
         self.leg: Leg | None = None  # the mission leg of the last tick
         self.orbit: orb.Orbit | None = None  # MAV_CMD_DO_ORBIT's circle (mode ORBIT)
+        self.rtl_to = "home"  # where Return lands (home or a rally point)
 
     # ---- helpers -------------------------------------------------------------------------
     @property
@@ -417,10 +418,11 @@ class Commander:
         elif mode is FlightMode.RTL and reached(a.ref, a.target, 0.05):
             if a.rtl_phase == "climb":
                 a.rtl_phase = "return"
-                a.target = (self.home_ned_m[0], self.home_ned_m[1], a.target[2])
+                n, e, self.rtl_to = self._rtl_destination(s.p_ned_m)
+                a.target = (n, e, a.target[2])
             elif a.rtl_phase == "return":
                 a.rtl_phase = "land"
-                self._say(SEV_INFO, "Return: landing at home")
+                self._say(SEV_INFO, f"Return: landing at {self.rtl_to}")
         return TrajectorySetpoint(
             p_ned_m=a.ref.p_ned_m, v_ned_m_s=a.ref.v_ned_m_s, a_ned_m_s2=(NAN, NAN, a.ref.a_ned_m_s2[2])
         )
@@ -486,6 +488,16 @@ class Commander:
             yaw_rad=sp.yaw_rad,
             yawspeed_rad_s=sp.yawspeed_rad_s,
         )
+
+    def _rtl_destination(self, p: Vec3) -> tuple[float, float, str]:
+        """PX4's RTL_TYPE 0: the closest safe landing point, home or an uploaded rally point."""
+        best = (self.home_ned_m[0], self.home_ned_m[1], "home")
+        d_best = math.hypot(best[0] - p[0], best[1] - p[1])
+        for i, (n, e) in enumerate(self.navigator.rally_ne() if self.navigator is not None else ()):
+            d = math.hypot(n - p[0], e - p[1])
+            if d < d_best:
+                best, d_best = (n, e, f"rally point {i}"), d
+        return best
 
     def _offboard_lost(self, s: Sensed) -> None:
         act = self.params.get_int("COM_OBL_RC_ACT")

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import math
 
+import pytest
+
 from companion.airframe import load_airframe
 from mavlink_dialect.generated import shapeshifter as mavlink
 from sitl_models.vehicle.commander import ACCEPTED, DENIED, TEMP_REJECTED, Commander, Sensed
@@ -93,3 +95,29 @@ def test_orbit_refusals_and_limits() -> None:
     assert c.orbit.radius_m == 3.0
     assert c.orbit.speed_m_s == -0.5
     assert c.orbit.center_ne_m == (5.0, 0.0)
+
+
+def test_return_lands_at_the_closest_rally_point() -> None:
+    """PX4's RTL_TYPE 0: home or the closest uploaded rally point."""
+    c, store = flying()
+    far = ned_to_geo(GEO, -40.0, 0.0, 0.0)
+    near = ned_to_geo(GEO, 12.0, 3.0, 0.0)
+    rally = mavlink.MAV_CMD_NAV_RALLY_POINT
+    frame = mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT
+    store.commit(
+        2,
+        [
+            MissionItem(rally, frame, x=far[0], y=far[1], z=2.0),
+            MissionItem(rally, frame, x=near[0], y=near[1]),
+        ],
+    )
+    s = Sensed(0.0, (10.0, 0.0, -3.0), (0.0, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0), False, False, False, 1.0)
+    assert c.set_mode(FlightMode.RTL, s).result == ACCEPTED
+    t = 0.0
+    while c._auto is not None and c._auto.rtl_phase == "climb" and t < 30.0:
+        t += 0.004
+        c.update(Sensed(t, s.p_ned_m, s.v_ned_m_s, s.q_ned_frd, False, False, False, 1.0), 0.004)
+    assert c._auto is not None
+    assert c._auto.rtl_phase == "return"
+    assert c.rtl_to == "rally point 1"
+    assert c._auto.target[:2] == pytest.approx((12.0, 3.0), abs=1e-6)

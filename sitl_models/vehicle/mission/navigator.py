@@ -31,7 +31,7 @@ from mavlink_dialect.generated import shapeshifter as mavlink
 from sitl_models.vehicle.fc.quat import Vec3
 from sitl_models.vehicle.geodesy import GeoOrigin, geo_to_ned
 
-from .store import MISSION, MissionItem, PlanStore
+from .store import MISSION, RALLY, MissionItem, PlanStore
 
 HEADING_MIN_M = 1.0
 WP = int(mavlink.MAV_CMD_NAV_WAYPOINT)
@@ -82,6 +82,8 @@ class Navigator:
         self._takeoff_first = False
         self._hold_ned_m: Vec3 | None = None
         self._climb_from: tuple[float, float] | None = None
+        self._rally_version = -1
+        self._rally: list[tuple[float, float]] = []
         self.changed = False  # progress to report (the vehicle pokes its mission link)
 
     # ---- state -----------------------------------------------------------------------------
@@ -217,6 +219,16 @@ class Navigator:
         if self._climb_from is None:
             self._climb_from = (p[0], p[1])
         return self._climb_from[0], self._climb_from[1], z
+
+    def rally_ne(self) -> list[tuple[float, float]]:
+        """The uploaded rally points, north/east in the local frame (Return's landing choices)."""
+        v = self.store.version[RALLY]
+        if v != self._rally_version:
+            self._rally_version = v
+            self._rally = [
+                geo_to_ned(self.geo, it.x, it.y, 0.0)[:2] for it in self.store.items[RALLY] if it.is_global
+            ]
+        return self._rally
 
     def wants_lift(self) -> bool:
         """Landed in AUTO.MISSION: is there an item to take off for (not finished, not a LAND)?"""
