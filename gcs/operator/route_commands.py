@@ -5,9 +5,11 @@ The leg from the leading Cobot's position (world NED) to the point is planned by
 the companion has learnt so far (``fleet.ground``), and printed as runs of one mode. The plan
 stays in force: each new C_rr estimate is checked against the ground it assumed, and where they
 differ (``gcs/planner/replan.py``) the rest of the leg is planned again, which the console shows
-as a MISSION event. ``route`` with no point (N = nan) forgets it. ``go`` carries out a route
-that only rolls: one ROLL_DISTANCE of its length at its mean speed, along the pair's axis
-(``replan.roll_command``; a flown segment or a leg the axis does not point along is refused).
+as a MISSION event. ``route`` with no point (N = nan) forgets it. ``go`` carries the route out
+run by run (``replan.mode_runs``): a roll run is one ROLL_DISTANCE of its length at its mean
+planned speed along the pair's axis (``replan.roll_command``: a run the axis does not point along
+is refused), waited for until the pair is DOCKED again; a fly run is the demo's steps (undock,
+both Cobots fly to its end at the vehicles' cruise speed, the base lands, the top docks onto it).
 """
 
 from __future__ import annotations
@@ -24,7 +26,8 @@ from mavlink_dialect.generated import shapeshifter as mavlink
 from .table import Param, register
 
 if TYPE_CHECKING:
-    from gcs.planner.plan import Plan
+    from gcs.fleet.fleet import Fleet
+    from gcs.planner.plan import Plan, PlannedSegment
     from gcs.planner.replan import RouteWatch
 
 # The route in force per session (the console's): ``go`` carries it out, estimates replan it.
@@ -71,6 +74,7 @@ def _runs(plan: Plan) -> str:
     Param("slope_deg", float, 5.0, "of the slope terrain"),
     Param("max_time_s", float, 0.0, "0: range-optimal, else a time budget"),
     Param("world", str, "titan", "the airframe's world (as --world)"),
+    Param("crr_map", str, "", "a ground map file (shapeshifter plan --crr-map) instead of crr"),
 )
 def route(
     session: GcsSession,
@@ -81,12 +85,20 @@ def route(
     slope_deg: float,
     max_time_s: float,
     world: str,
+    crr_map: str,
 ) -> CommandResult:
     from companion.airframe.loader import ConfigError
     from gcs.planner.plan import PlanError
     from gcs.planner.replan import RouteGoal, RouteWatch, make_plan, overlay
     from gcs.planner.route import RouteError
-    from sitl_models.api import TERRAIN_NAMES, GroundError, ModelError, build_model, uniform_field
+    from sitl_models.api import (
+        TERRAIN_NAMES,
+        GroundError,
+        ModelError,
+        build_model,
+        load_crr_field,
+        uniform_field,
+    )
 
     if math.isnan(north_m):
         with session.locked():
@@ -104,7 +116,7 @@ def route(
     if not (math.isfinite(here[0]) and math.isfinite(here[1])):
         return refused("route", "planner", "no position of the pair's leading Cobot yet")
     try:
-        assumed = uniform_field(crr)
+        assumed = load_crr_field(crr_map) if crr_map else uniform_field(crr)
         budget = max_time_s if max_time_s > 0 else None
         goal = RouteGoal(terrain, (north_m, east_m), assumed, slope_deg, budget)
         cfg = load_airframe(world)
@@ -138,16 +150,121 @@ def route(
     return CommandResult("route", "planner", True, mavlink.MAV_RESULT_ACCEPTED, text)
 
 
-@register("go", "carry out the route in force: one roll along the pair's axis (rolling routes only)", False)
-def go(session: GcsSession) -> CommandResult:
+FLY_ALT_M = 3.0  # flown runs: this high above the terrain, as the demo flies
+
+_FLY_RUN = """
+[mission]
+name = "go: fly run"
+timeout_s = 60
+
+[[step]]
+name = "undock: release the PEMs and lift Cobot {top} off"
+command = "undock"
+until = "config() == 'SINGLE_FLIGHT' and not docked({top}) and not docked({base})"
+timeout_s = 90
+retry_s = 1.0
+
+[[step]]
+name = "Cobot {top} heads for the run's end"
+command = "goto"
+args = [{top}, {n}, {e1}, {d}]
+until = "elapsed() > 2"
+timeout_s = 10
+retry_s = 0.5
+
+[[step]]
+name = "arm Cobot {base}"
+command = "arm"
+args = [{base}]
+until = "armed({base})"
+timeout_s = 5
+retry_s = 0.5
+
+[[step]]
+name = "Cobot {base} takes off"
+command = "takeoff"
+args = [{base}]
+kwargs = {{ alt_m = {alt} }}
+until = "alt({base}) > {alt_ok}"
+timeout_s = 30
+
+[[step]]
+name = "Cobot {base} heads for the run's end"
+command = "goto"
+args = [{base}, {n}, {e}, {d}]
+until = "{arrived}"
+timeout_s = {fly_s}
+retry_s = 0.5
+
+[[step]]
+name = "Cobot {top} holds"
+command = "hold"
+args = [{top}]
+until = "mode({top}) == 'AUTO.LOITER'"
+timeout_s = 5
+
+[[step]]
+name = "the base lands at the run's end"
+command = "land"
+args = [{base}]
+until = "landed({base}) and disarmed({base})"
+timeout_s = 40
+
+[[step]]
+name = "Cobot {top} docks onto Cobot {base}"
+command = "dock"
+kwargs = {{ base = {base}, top = {top}, imu = {imu} }}
+until = "config() == 'DOCKED' and docked({top}) and docked({base})"
+timeout_s = 120
+retry_s = 1.0
+
+[[step]]
+name = "the pair rests 2 s (the gyro bias at rest)"
+until = "elapsed() > 2 and config() == 'DOCKED'"
+timeout_s = 5
+"""
+
+
+def _fly_run(session: GcsSession, run: list[PlannedSegment], terrain: str, slope_deg: float) -> CommandResult:
+    """Undock, both Cobots fly to the run's end (the top 1 m east of the base), the base lands
+    on it and the top docks onto the base: the demo's steps (gcs/missions/titan_demo.toml)."""
+    from sitl_models.api import terrain_by_name
+
+    from .mission_file import parse_mission, run_mission
+
+    with session.locked():
+        comp = session.fleet.companion
+        ids = (comp.top_sysid, comp.base_sysid, comp.imu_sysid) if comp is not None else (0, 0, 0)
+    top, base, imu = ids
+    if not (top and base):
+        return refused("go", "planner", "the companion has not said which Cobot is the top and the base")
+    n, e = run[-1].end_ne
+    ground = terrain_by_name(terrain, slope_deg)
+    d = -(ground.height_m(n, e) + FLY_ALT_M)
+    distance = sum(s.distance_m for s in run)
+    arrived = (
+        f"dist({top}, {n}, {e + 1.0}) < 0.5 and dist({base}, {n}, {e}) < 0.5"
+        f" and speed({top}) < 0.3 and speed({base}) < 0.3"
+    )
+    text = _FLY_RUN.format(
+        arrived=arrived,
+        top=top, base=base, imu=imu, n=n, e=e, e1=e + 1.0, d=d, alt=FLY_ALT_M, alt_ok=FLY_ALT_M - 0.5,
+        fly_s=60.0 + 3.0 * distance,
+    )  # fmt: skip
+    result = run_mission(session, parse_mission(text, "go"))
+    failed = [r for r in result.steps if not r.ok]
+    if failed or not result.ok:
+        why = failed[0].line() if failed else "stopped before its end"
+        return CommandResult("go", "planner", False, mavlink.MAV_RESULT_FAILED, f"fly run: {why}")
+    return CommandResult("go", "planner", True, mavlink.MAV_RESULT_ACCEPTED, f"flew {distance:.0f} m")
+
+
+def _roll_run(session: GcsSession, run: list[PlannedSegment], radius_m: float) -> CommandResult:
+    """One ROLL_DISTANCE along the pair's axis, then wait (vehicle time) until it is DOCKED again."""
     from gcs.planner.replan import roll_command, rolling_direction_ne
 
     from .pair_commands import roll
 
-    held = _ROUTES.get(session)
-    if held is None:
-        return refused("go", "planner", "no route: plan one with 'route N E' first")
-    watch, radius_m = held
     with session.locked():
         fleet = session.fleet
         comp = fleet.companion
@@ -159,7 +276,46 @@ def go(session: GcsSession) -> CommandResult:
     try:
         # Capped at the companion's reported limit; unreported, the companion judges the rate.
         cap = limit if math.isfinite(limit) else math.inf
-        distance_m, rate = roll_command(watch.plan, rolling_direction_ne(q), radius_m, cap)
+        distance_m, rate = roll_command(run, rolling_direction_ne(q), radius_m, cap)
     except ValueError as exc:
         return refused("go", "planner", str(exc))
-    return roll(session, "distance", distance_m, rate)
+    res = roll(session, "distance", distance_m, rate)
+    if not res.accepted:
+        return res
+    docked = mavlink.SHAPESHIFTER_CONFIG_DOCKED
+
+    def rolled(f: Fleet) -> bool:
+        c = f.companion
+        return c is not None and c.configuration == docked
+
+    session.wait_until(lambda f: not rolled(f), 5.0)  # ROLLING: the command was taken
+    budget_s = 30.0 + 2.0 * abs(distance_m) / max(rate * radius_m, 1e-3)
+    if not session.wait_until(rolled, budget_s):
+        return CommandResult(
+            "go", "planner", False, mavlink.MAV_RESULT_FAILED, f"{res.name}: not done in {budget_s:.0f} s"
+        )
+    return res
+
+
+@register("go", "carry out the route in force: roll runs along the pair's axis, fly runs by undocking", False)
+def go(session: GcsSession) -> CommandResult:
+    from gcs.planner.replan import mode_runs
+
+    held = _ROUTES.get(session)
+    if held is None:
+        return refused("go", "planner", "no route: plan one with 'route N E' first")
+    watch, radius_m = held
+    runs = mode_runs(watch.plan)  # the plan as it is now: a replan while this runs is for the next go
+    done: list[str] = []
+    for run in runs:
+        if run[0].mode == "roll":
+            res = _roll_run(session, run, radius_m)
+        else:
+            res = _fly_run(session, run, watch.goal.terrain, watch.goal.slope_deg)
+        if not res.accepted:
+            so_far = f" (done: {', '.join(done)})" if done else ""
+            return CommandResult(
+                "go", res.target, False, res.result, f"{res.reason or res.result_name}{so_far}"
+            )
+        done.append(res.name if run[0].mode == "roll" else res.reason)
+    return CommandResult("go", "planner", True, mavlink.MAV_RESULT_ACCEPTED, "; ".join(done))

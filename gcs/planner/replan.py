@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING
 
 from sitl_models.api import CrrField, CrrPatch, EnergyModel, terrain_by_name
 
-from .plan import Plan, plan_route
+from .plan import Plan, PlannedSegment, plan_route
 from .route import split_route
 
 if TYPE_CHECKING:
@@ -98,33 +98,45 @@ def rolling_direction_ne(q_base_ned_frd: tuple[float, float, float, float]) -> t
 
 
 def roll_command(
-    plan: Plan,
+    segments: Sequence[PlannedSegment],
     e_ne: tuple[float, float],
     radius_m: float,
     max_rate_rad_s: float,
     max_misalignment_deg: float = 10.0,
 ) -> tuple[float, float]:
-    """(distance along +x_P, rate) of the one ROLL_DISTANCE that carries out an all-roll plan:
-    its whole length at the distance-weighted mean of its speeds (capped at ``max_rate_rad_s``).
-    ``ValueError`` says why it cannot: a flown segment, or a leg the pair's axis does not point
-    along (the cylinder cannot turn on the spot)."""
-    if any(s.mode != "roll" for s in plan.segments):
-        flown = sum(s.distance_m for s in plan.segments if s.mode == "fly")
-        raise ValueError(f"the route flies {flown:.0f} m: undocking, flying and docking are not automated")
-    (n0, e0), (n1, e1) = plan.segments[0].start_ne, plan.segments[-1].end_ne
+    """(distance along +x_P, rate) of the one ROLL_DISTANCE that rolls a run of segments: its
+    whole length at the distance-weighted mean of their speeds (capped at ``max_rate_rad_s``).
+    ``ValueError`` says why it cannot: a flown segment among them, or a run the pair's axis does
+    not point along (the cylinder cannot turn on the spot)."""
+    if not segments:
+        raise ValueError("nothing to roll")
+    if any(s.mode != "roll" for s in segments):
+        raise ValueError("a flown segment cannot be rolled")
+    (n0, e0), (n1, e1) = segments[0].start_ne, segments[-1].end_ne
     leg = math.hypot(n1 - n0, e1 - e0)
     if leg <= 0.0:
-        raise ValueError("the route has no length")
+        raise ValueError("the run has no length")
     cos = ((n1 - n0) * e_ne[0] + (e1 - e0) * e_ne[1]) / leg
     if abs(cos) < math.cos(math.radians(max_misalignment_deg)):
         heading = math.degrees(math.atan2(e_ne[1], e_ne[0])) % 180.0
         bearing = math.degrees(math.atan2(e1 - e0, n1 - n0)) % 360.0
         axis = f"{heading:.0f} / {heading + 180.0:.0f} deg"
         raise ValueError(f"the pair rolls along {axis} and the route heads {bearing:.0f} deg: it cannot turn")
-    distance = sum(s.distance_m for s in plan.segments)
-    speed = sum(s.speed_m_s * s.distance_m for s in plan.segments) / distance
+    distance = sum(s.distance_m for s in segments)
+    speed = sum(s.speed_m_s * s.distance_m for s in segments) / distance
     rate = min(speed / radius_m, max_rate_rad_s)
     return (math.copysign(distance, cos), rate)
+
+
+def mode_runs(plan: Plan) -> list[list[PlannedSegment]]:
+    """The plan's segments in runs of one mode (each run: one roll, or one undock-fly-dock)."""
+    runs: list[list[PlannedSegment]] = []
+    for s in plan.segments:
+        if runs and runs[-1][0].mode == s.mode:
+            runs[-1].append(s)
+        else:
+            runs.append([s])
+    return runs
 
 
 class RouteWatch:

@@ -65,10 +65,9 @@ def test_route_and_go_roll_the_leg_and_replan_on_the_learnt_ground(
         planned = execute(session, "route", [goal[0], goal[1]], {"crr": 0.05, "terrain": TERRAIN})
         assert planned.accepted, planned
         assert "roll 0-12 m" in planned.reason, planned.reason
-        rolled = execute(session, "go")
+        rolled = execute(session, "go")  # returns once the pair is DOCKED again
         assert rolled.accepted, rolled
-        assert session.wait_until(lambda f: config() == "ROLLING", 5.0)
-        assert session.wait_until(lambda f: config() == "DOCKED", 120.0), config()
+        assert config() == "DOCKED"
         with session.locked():
             end = session.fleet.cobot(1).p_world_ned_m
             points = list(session.fleet.ground.points)
@@ -94,3 +93,50 @@ def test_route_and_go_roll_the_leg_and_replan_on_the_learnt_ground(
     assert main(["plan", "--terrain", TERRAIN, *leg, "--crr-map", learnt_map, "--json"]) == 0
     plan = json.loads(capsys.readouterr().out)
     assert plan["segments"][-1]["crr"] == pytest.approx(cfg.pair.rolling_resistance, abs=0.005)
+
+
+def test_go_flies_a_leg_planned_over_soft_ground_and_docks_at_its_end(tmp_path: Path) -> None:
+    """Assumed C_rr 0.3 for 20 m: the plan flies it (rolling would cost ~8 J/m more than the 54 J
+    of undocking); ``go`` undocks, flies both Cobots there, lands the base on the goal and docks."""
+    cfg = load_airframe("titan")
+    session = open_gcs(cfg, GcsOptions(connect="udpin:127.0.0.1:0", terrain=TERRAIN, cobots=SYSIDS))
+    children = ChildProcesses(log_dir=tmp_path / "logs", cwd=ROOT)
+
+    def config() -> str:
+        with session.locked():
+            comp = session.fleet.companion
+            return config_name(comp.configuration) if comp is not None else "?"
+
+    try:
+        args = argparse.Namespace(world="titan", overrides=[], seed=3, wall_limit_s=900.0)
+        start_children(children, args, session.link.local_address[1], tmp_path, 1200.0)
+        assert session.wait_until(lambda f: f.t_vehicle_s > 0.5, math.inf, wall_timeout_s=240.0)
+        assert session.wait_until(lambda f: config() == "SINGLE_FLIGHT", 30.0)
+        assert session.command("arm", 1).accepted
+        assert session.command("takeoff", 1, alt_m=3.0).accepted
+        assert session.wait_until(lambda f: f.cobot(1).altitude_m > 2.7, 30.0)
+        assert session.command("dock", base=2, top=1, imu=1).accepted
+        assert session.wait_until(lambda f: config() == "DOCKED", 90.0), config()
+        with session.locked():
+            here = session.fleet.cobot(2).p_world_ned_m
+        goal = (here[0] + 20.0, here[1])
+        planned = execute(session, "route", [goal[0], goal[1]], {"crr": 0.3, "terrain": TERRAIN})
+        assert planned.accepted, planned
+        assert planned.reason.split(": ", 1)[1].startswith("fly 0-20 m"), planned.reason
+        t0 = session.fleet.t_vehicle_s
+        went = execute(session, "go")
+        with session.locked():
+            t_go = session.fleet.t_vehicle_s - t0
+            end = session.fleet.cobot(2).p_world_ned_m
+            docked = session.fleet.cobot(1).dock.docked and session.fleet.cobot(2).dock.docked
+        final = config()
+    finally:
+        children.stop_all()
+        session.close()
+    print(f"\nroute: {planned.reason}\ngo: {went} in {t_go:.0f} s of vehicle time, "
+          f"the pair {math.dist((end[0], end[1]), goal):.2f} m from the goal")  # fmt: skip
+    assert went.accepted, went
+    assert went.reason == "flew 20 m"
+    assert final == "DOCKED"
+    assert docked
+    assert math.dist((end[0], end[1]), goal) < 1.0, (end, goal)

@@ -8,9 +8,11 @@ Cobot's position, then raises a MISSION event when the learnt ground contradicts
 
 from __future__ import annotations
 
+import json
 import math
 import time
 from collections.abc import Iterator
+from pathlib import Path
 from typing import Any
 
 import pytest
@@ -25,6 +27,7 @@ from gcs.planner.replan import (
     RouteGoal,
     RouteWatch,
     disagreement,
+    mode_runs,
     overlay,
     roll_command,
     rolling_direction_ne,
@@ -150,15 +153,16 @@ def test_the_rolling_direction_is_the_base_axis_cross_up() -> None:
 def test_roll_command_carries_out_an_all_roll_plan_along_the_axis() -> None:
     plan = RouteWatch(MODEL, RouteGoal("flat", (0.0, 30.0), FIRM), (0.0, 0.0)).plan
     l = CFG.pair.cylinder_radius_m
-    d, rate = roll_command(plan, (0.0, -1.0), l, 4.0)  # the axis rolls west for omega_y > 0
+    d, rate = roll_command(plan.segments, (0.0, -1.0), l, 4.0)  # the axis rolls west for omega_y > 0
     assert d == pytest.approx(-30.0, rel=1e-6)
     assert rate == pytest.approx(plan.segments[0].speed_m_s / l)
-    assert roll_command(plan, (0.0, 1.0), l, 0.5)[1] == 0.5  # capped at the companion's limit
+    assert roll_command(plan.segments, (0.0, 1.0), l, 0.5)[1] == 0.5  # capped at the companion's limit
     with pytest.raises(ValueError, match="cannot turn"):
-        roll_command(plan, (1.0, 0.0), l, 4.0)
+        roll_command(plan.segments, (1.0, 0.0), l, 4.0)
     sandy = RouteWatch(MODEL, RouteGoal("flat", (300.0, 0.0), uniform_field(0.3)), (0.0, 0.0)).plan
-    with pytest.raises(ValueError, match="not automated"):
-        roll_command(sandy, (1.0, 0.0), l, 4.0)
+    with pytest.raises(ValueError, match="cannot be rolled"):
+        roll_command(sandy.segments, (1.0, 0.0), l, 4.0)
+    assert [r[0].mode for r in mode_runs(sandy)] == ["fly"]
 
 
 def test_go_refuses_without_a_route_and_rolls_one(session: GcsSession) -> None:
@@ -184,5 +188,29 @@ def test_go_refuses_without_a_route_and_rolls_one(session: GcsSession) -> None:
     assert "cannot turn" in across.reason
     assert execute(session, "route", [20.0, 0.0], {"crr": 0.02}).accepted  # north: along it
     sent = execute(session, "go")  # the ROLL_DISTANCE, to a link that heard no one (nothing to send to)
-    assert sent.name == "roll distance 20 m"  # north: +x_P, the whole leg
+    assert not sent.accepted
     assert sent.result in (NO_ACK, LOCAL)
+    assert sent.result == NO_ACK or "nothing to send to" in sent.reason, sent
+
+
+def test_route_takes_a_ground_map(session: GcsSession, tmp_path: Path) -> None:
+    comp: Any = new_codec(191, 191)
+    top: Any = new_codec(1, 1)
+    rolling = mavlink.SHAPESHIFTER_CONFIG_ROLLING
+    _feed(
+        session,
+        [
+            comp.shapeshifter_configuration_encode(0, rolling, 1, 2, 1, 3, 0, 0.0).pack(comp),
+            top.local_position_ned_encode(1000, 0.0, 0.0, -0.2, 0.0, 0.0, 0.0).pack(top),
+        ],
+    )
+    ground = tmp_path / "ground.json"
+    patch = {"north_m": 200, "east_m": 0, "radius_m": 60, "crr": 0.3}
+    ground.write_text(json.dumps({"background_crr": 0.01, "patches": [patch]}))
+    res = execute(session, "route", [400.0, 0.0], {"crr_map": str(ground)})
+    assert res.accepted, res
+    assert "fly 1" in res.reason  # over the patch
+    assert "roll 2" in res.reason  # and rolling again after it
+    bad = execute(session, "route", [400.0, 0.0], {"crr_map": str(tmp_path / "none.json")})
+    assert not bad.accepted
+    assert "cannot read" in bad.reason
