@@ -311,15 +311,11 @@ class Vehicle:
         armed and in the air; GF_ACTION once per breach, again only after being back inside."""
         c = self.commander
         self._fence_next_t = float(self.row[L.S_T]) + GEOFENCE_PERIOD_S
-        if self.plans.version[FENCE] != self._fence_version:
-            self._fence_version = self.plans.version[FENCE]
-            self.geofence = Geofence.of(self.plans.items[FENCE], self.geo)
-        hor, ver = self.params.get("GF_MAX_HOR_DIST"), self.params.get("GF_MAX_VER_DIST")
-        if (self.geofence.empty and hor <= 0.0 and ver <= 0.0) or not c.armed or c.landed:
+        if not c.armed or c.landed:
             self.fence_breach = None
             return
         s = self.sensed
-        why = self.geofence.check(s.p_ned_m, c.home_ned_m, hor, ver)
+        why = self.fence_violation(s.p_ned_m)
         if why is None or self.fence_breach is not None:
             self.fence_breach = why
             return
@@ -333,6 +329,16 @@ class Vehicle:
         if c.mode is not mode_before or not c.armed:
             self.reclaim_rotors("geofence")
         self._flush_commander()
+
+    def fence_violation(self, p_ned_m: tuple[float, float, float]) -> str | None:
+        """Why ``p_ned_m`` is outside the geofence (the uploaded fence, GF_MAX_*), or None."""
+        if self.plans.version[FENCE] != self._fence_version:
+            self._fence_version = self.plans.version[FENCE]
+            self.geofence = Geofence.of(self.plans.items[FENCE], self.geo)
+        hor, ver = self.params.get("GF_MAX_HOR_DIST"), self.params.get("GF_MAX_VER_DIST")
+        if self.geofence.empty and hor <= 0.0 and ver <= 0.0:
+            return None
+        return self.geofence.check(p_ned_m, self.commander.home_ned_m, hor, ver)
 
     def python_tick(self, dt_s: float) -> int:
         """The tick with ``Commander.update`` in Python (its events), then the compiled rest."""

@@ -14,8 +14,10 @@ from typing import Any
 
 import pytest
 
+from companion.airframe import load_airframe
 from mavlink_dialect.generated import shapeshifter as mavlink
 from sitl_models.sitl_process import SitlProcess, free_udp_port
+from sitl_models.vehicle.geodesy import GeoOrigin, ned_to_geo
 
 pytestmark = pytest.mark.sitl
 SPEED = 4.0
@@ -208,3 +210,29 @@ def test_second_client_during_an_upload_is_refused(sitl: SitlProcess, gcs: Clien
     gcs.wait(lambda m: m.get_type() == "MISSION_REQUEST_INT" and m.seq == 1)
     gcs.item(1)
     assert gcs.ack() == mavlink.MAV_MISSION_ACCEPTED
+
+
+def test_arming_outside_the_geofence_is_refused(gcs: Client) -> None:
+    """PX4's pre-arm geofence check: an inclusion square 50 m away, home outside it."""
+    geo = GeoOrigin.of(load_airframe("titan").world)
+    poly = mavlink.MAV_CMD_NAV_FENCE_POLYGON_VERTEX_INCLUSION
+    gcs.mav.mission_count_send(1, 1, 4, mavlink.MAV_MISSION_TYPE_FENCE)
+    for n, e in ((45, 45), (45, 55), (55, 55), (55, 45)):
+        req = gcs.wait(lambda m: m.get_type() == "MISSION_REQUEST_INT")
+        lat, lon, _ = ned_to_geo(geo, n, e, 0.0)
+        gcs.mav.mission_item_int_send(
+            1, 1, req.seq, REL, poly, 0, 1, 4.0, 0, 0, 0, int(lat * 1e7), int(lon * 1e7), 0.0, 1
+        )
+    assert gcs.ack() == mavlink.MAV_MISSION_ACCEPTED
+    arm = mavlink.MAV_CMD_COMPONENT_ARM_DISARM
+    gcs.mav.command_long_send(1, 1, arm, 0, 1, 0, 0, 0, 0, 0, 0)
+    ack = gcs.wait(lambda m: m.get_type() == "COMMAND_ACK" and m.command == arm)
+    assert ack.result == mavlink.MAV_RESULT_TEMPORARILY_REJECTED
+    assert any(t.startswith("Arming denied: vehicle outside") for t in gcs.texts)  # sent before the ack
+    gcs.mav.mission_clear_all_send(1, 1, mavlink.MAV_MISSION_TYPE_FENCE)
+    assert gcs.ack() == mavlink.MAV_MISSION_ACCEPTED
+    gcs.mav.command_long_send(1, 1, arm, 0, 1, 0, 0, 0, 0, 0, 0)
+    ack = gcs.wait(lambda m: m.get_type() == "COMMAND_ACK" and m.command == arm)
+    assert ack.result == mavlink.MAV_RESULT_ACCEPTED
+    gcs.mav.command_long_send(1, 1, arm, 0, 0, 0, 0, 0, 0, 0, 0)
+    gcs.wait(lambda m: m.get_type() == "COMMAND_ACK" and m.command == arm)

@@ -90,6 +90,10 @@ def _execute(v: Vehicle, link: UdpMavLink, cmd: int, p: tuple[float, ...], frame
         if p[0] not in (0.0, 1.0):
             return Outcome(DENIED, f"Arm/disarm: param1 must be 0 or 1, got {p[0]:g}")
         force = p[1] == FORCE_DISARM_MAGIC
+        if p[0] == 1.0 and not c.armed and v.params.get_int("GF_ACTION") != 0:
+            why = v.fence_violation(s.p_ned_m)
+            if why is not None:  # PX4's pre-arm geofence check
+                return Outcome(TEMP, f"Arming denied: vehicle outside geofence ({why})")
         return c.arm(s) if p[0] == 1.0 else c.disarm(s, force=force)
     if cmd == mavlink.MAV_CMD_DO_SET_MODE:
         return _set_mode(v, int(p[0]), int(p[1]), int(p[2]) if math.isfinite(p[2]) else 0)
