@@ -262,19 +262,36 @@ class PairRig:
                 said = "\n".join(f"{s} @{t:.2f}: {x}" for s, x, t in self.texts[-25:])
                 raise AssertionError(f"timed out waiting for {what}; last STATUSTEXTs:\n{said}")
 
-    def command(self, sysid: int, compid: int, cmd: int, *params: float) -> None:
+    def command(self, sysid: int, compid: int, cmd: int, *params: float, confirmation: int = 0) -> None:
         p = [*params, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0][:7]
-        self.gcs.mav.command_long_send(sysid, compid, cmd, 0, *p)
+        self.gcs.mav.command_long_send(sysid, compid, cmd, confirmation, *p)
 
     def ack(self, sysid: int, cmd: int) -> int | None:
         m = self.last.get((sysid, "COMMAND_ACK"))
         return int(m.result) if m is not None and m.command == cmd else None
 
-    def command_acked(self, sysid: int, cmd: int, *params: float, sim_s: float = 5.0) -> int:
-        """Send a command and wait (vehicle time) for its ack; the result."""
+    def command_acked(
+        self, sysid: int, cmd: int, *params: float, sim_s: float = 5.0, resend_s: float = 1.0
+    ) -> int:
+        """Send a command and wait (vehicle time) for its ack, sent again with the confirmation
+        counted up every ``resend_s`` without one (MAVLink's command protocol, as a GCS does: a
+        dropped datagram costs a resend); the result."""
         self.last.pop((sysid, "COMMAND_ACK"), None)
-        self.command(sysid, sysid if sysid == COMPANION else 1, cmd, *params)
-        self.wait(lambda: self.ack(sysid, cmd) is not None, sim_s, f"the ack of command {cmd}")
+        compid = sysid if sysid == COMPANION else 1
+        sent_at, confirmation = self.t_vehicle_s, 0
+        self.command(sysid, compid, cmd, *params)
+
+        def acked_or_resent() -> bool:
+            nonlocal sent_at, confirmation
+            if self.ack(sysid, cmd) is not None:
+                return True
+            if self.t_vehicle_s - sent_at >= resend_s and confirmation < 255:
+                confirmation += 1
+                sent_at = self.t_vehicle_s
+                self.command(sysid, compid, cmd, *params, confirmation=confirmation)
+            return False
+
+        self.wait(acked_or_resent, sim_s, f"the ack of command {cmd}")
         result = self.ack(sysid, cmd)
         assert result is not None
         return result
