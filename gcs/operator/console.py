@@ -74,6 +74,15 @@ def cobot_lines(session: GcsSession, sysid: int) -> list[str]:
         stats = f.links.get((sysid, 1))
         lost = f"{stats.lost} lost of {stats.received + stats.lost}" if stats is not None else "n/a"
         alarms = f.alarms.standing(sysid)
+        extra = []
+        goal = f.goals.active.get(sysid)
+        if goal is not None:
+            g = goal.target_ned_m
+            to = f" to N {g[0]:.1f} E {g[1]:.1f} D {g[2]:.1f} m" if goal.what == "goto" else ""
+            extra.append(f"  flying: {goal.what}{to}, since {t.t_vehicle_s - goal.t_start_s:.1f} s")
+        if comp is not None and sysid in (comp.base_sysid, comp.top_sysid):
+            said = next((text for (_w, s, _sev, text) in reversed(f.texts) if s == comp.sysid), "")
+            extra += [f"  companion (docking phase): {said}"] if said else []
         return [
             f"Cobot {sysid}: {t.mode}, {'ARMED' if t.armed else 'disarmed'}, "
             f"{landed_name(t.landed_state).lower().replace('_', ' ')}, alt {t.altitude_m:.2f} m, "
@@ -81,6 +90,7 @@ def cobot_lines(session: GcsSession, sysid: int) -> list[str]:
             f"  battery {t.battery_remaining_pct:.0f} % {t.battery_voltage_V:.2f} V, power {t.power_W:.1f} W",
             f"  heartbeat {age:.1f} s ago, packets {lost}",
             f"  dock: {dock}; pair: {phase}",
+            *extra,
             *([f"  {mission}"] if (mission := f.missions.get(sysid).line()) else []),
             *(f"  ALARM {a}" for a in alarms),
         ]

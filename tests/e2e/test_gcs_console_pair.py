@@ -204,6 +204,8 @@ def test_take_off_progress_ctrl_c_and_quit_while_armed(console: Terminal) -> Non
     console.read_until(r"arm -> 1/1: ACCEPTED", at)
     at = console.type("takeoff 1 alt_m=3")
     console.read_until(r"takeoff -> 1/1: ACCEPTED", at)
+    at = console.type("status 1")
+    console.read_until(r"flying: takeoff, since", at)
     console.read_until(r"progress\s+takeoff: reached [23]\.\d m after", at)
 
     at = console.type('wait "alt(1) > 1000" 600')
@@ -225,6 +227,8 @@ def test_a_refused_setpoint_stream_is_denied_and_stopped(console: Terminal) -> N
     at = console.type(f"mission {console.dock_file}")  # type: ignore[attr-defined]
     console.read_until(r"mission dock: (completed|FAILED)", at)
     assert "mission dock: completed" in console.out[at:], console.out[at:][-3000:]
+    at = console.type("status 1")
+    console.read_until(r"pair: DOCKED[\s\S]*?companion \(docking phase\): [^\n]*docking done", at)
     at = console.type("roll rate 100 force")
     m = console.read_until(r"roll rate 100 rad/s -> 191/191: (\S+) \((.*)\)", at)
     assert m.group(1) == "DENIED", m.group(0)
