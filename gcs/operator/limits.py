@@ -149,7 +149,9 @@ def parse_geofence(raw: Any, source: str) -> Geofence:
 
 @dataclass(frozen=True, slots=True)
 class OperatorLimits:
-    goto_max_m: float = 100.0  # horizontal, from where the Cobot is now
+    # Horizontal, from where the Cobot is now: beyond the demo's return from a 100 m roll (and
+    # the campaigns' legs), short of a typo's extra zero.
+    goto_max_m: float = 1000.0
     max_alt_m: float = 20.0  # above the Home-base datum: take-off and goto targets
     geofence: Geofence | None = None
 

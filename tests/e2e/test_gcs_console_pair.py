@@ -183,14 +183,14 @@ def test_refused_locally_before_anything_is_sent(console: Terminal) -> None:
         at,
     )
     at = console.type("goto 1 10000 0 -3")
-    far = r"goto -> 1/1: REFUSED_LOCALLY \(the target is \d+ m from Cobot 1, beyond the 100 m goto limit"
+    far = r"goto -> 1/1: REFUSED_LOCALLY \(the target is \d+ m from Cobot 1, beyond the 1000 m goto limit"
     console.read_until(far, at)
     at = console.type("takeoff 1 alt_m=5000")
     console.read_until(r"REFUSED_LOCALLY \(take-off altitude 5000 m is above the 20 m limit", at)
     at = console.type("status")
-    console.read_until(r"limits: goto <= 100 m away, altitude <= 20 m, roll rate <= 4\.00 rad/s", at)
+    console.read_until(r"limits: goto <= 1000 m away, altitude <= 20 m, roll rate <= 4\.00 rad/s", at)
     at = console.type("limits max_alt_m=30")
-    console.read_until(r"limits: goto <= 100 m away, altitude <= 30 m", at)
+    console.read_until(r"limits: goto <= 1000 m away, altitude <= 30 m", at)
     at = console.type("takeoff 1 alt_m=25")  # within the new limit: sent, PX4 refuses it (disarmed)
     console.read_until(r"takeoff -> 1/1: (DENIED|TEMPORARILY_REJECTED|FAILED)", at)
     at = console.type("limits max_alt_m=20")

@@ -73,11 +73,11 @@ def test_a_roll_rate_above_the_companions_limit_is_refused_unless_forced(session
 def test_goto_far_or_high_and_takeoff_high_are_refused(session: GcsSession) -> None:
     far = session.command("goto", 1, 10000, 0, -3)
     assert far.result == LOCAL
-    assert "9990 m from Cobot 1, beyond the 100 m goto limit" in far.reason
+    assert "9990 m from Cobot 1, beyond the 1000 m goto limit" in far.reason
     high = session.command("takeoff", 1, alt_m=5000)
     assert "take-off altitude 5000 m is above the 20 m limit" in high.reason
     assert "target altitude 50 m" in session.command("goto", 1, 12, 0, -50).reason
-    assert SENT in session.command("goto", 1, 60, 0, -3).reason  # 50 m from where Cobot 1 is
+    assert SENT in session.command("goto", 1, 510, 0, -3).reason  # 500 m from where Cobot 1 is
     assert SENT in session.command("goto", 1, 10000, 0, -3, "FORCE").reason
     assert "add 'force'" in session.command("goto", "all", 10000, 0, -3).reason  # per target
 
