@@ -1,6 +1,6 @@
 """One Cobot's part of the recording: its column buffers (pose, thrust arrows, every time series)
 and the static entities logged once when it first appears (shell mesh, thrust arrow origins,
-axes, series names)."""
+axes, series names, colours and units)."""
 
 from __future__ import annotations
 
@@ -12,17 +12,10 @@ import rerun as rr
 from companion.airframe import Airframe
 
 from . import entities as ent
-from . import geometry
+from . import geometry, series_style
 from .columns import ColumnBatcher
 
 COBOT_COLOURS = ((70, 160, 255), (255, 120, 60), (120, 220, 90), (220, 90, 220))
-SERIES_NAMES = {
-    "rates": ["p", "q", "r"],
-    "rates_setpoint": ["p setpoint", "q setpoint", "r setpoint"],
-    "gyro": ["gyro x", "gyro y", "gyro z"],
-    "motors/measured": [f"rotor {i} measured" for i in range(1, 5)],
-    "motors/commanded": [f"rotor {i} commanded" for i in range(1, 5)],
-}
 
 
 class CobotViz:
@@ -83,7 +76,8 @@ def log_cobot_static(
     colour: tuple[int, int, int],
     thrust_origins_B: geometry.F64,
 ) -> None:
-    """The Cobot's shell, the origins of its thrust arrows, its axes and its series' names."""
+    """The Cobot's shell, the origins of its thrust arrows, its axes and its series' styles
+    (``series_style``: names with units, colours, widths), its link series' too."""
     verts, tris = geometry.shell_mesh_B(cfg)
     rec.log(
         ent.shell(sysid),
@@ -96,5 +90,12 @@ def log_cobot_static(
         static=True,
     )
     rec.log(ent.cobot_frame(sysid), rr.TransformAxes3D(axis_length=0.25), static=True)
-    for name, labels in SERIES_NAMES.items():
-        rec.log(ent.series(sysid, name), rr.SeriesLines(names=labels), static=True)
+    styles = {ent.series(sysid, name): style for name, style in series_style.COBOT.items()}
+    styles.update(series_style.link_styles(sysid, colour, f"Cobot {sysid}"))
+    for path, (names, colours, width) in styles.items():
+        interpolation = "StepAfter" if path.endswith("current_seq") else None
+        rec.log(
+            path,
+            rr.SeriesLines(names=names, colors=colours, widths=width, interpolation_mode=interpolation),
+            static=True,
+        )

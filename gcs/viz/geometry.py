@@ -118,10 +118,31 @@ def terrain_mesh_ned(
     c = idx[:-1, 1:].ravel()
     d = idx[1:, 1:].ravel()
     tris = np.concatenate([np.stack([a, b, c], 1), np.stack([b, d, c], 1)]).astype(np.uint32)
-    span = float(up.max() - up.min())
-    shade = (up.ravel() - up.min()) / span if span > 1e-9 else np.full(n * n, 0.5)
-    # Titan's tholin-orange ground, lighter with height; a checker so that motion is visible.
-    checker = ((np.arange(n)[:, None] + np.arange(n)[None, :]) % 2).ravel() * 0.06
-    base = np.array([150.0, 100.0, 55.0])
-    colours = np.clip(base[None, :] * (0.8 + 0.4 * shade[:, None] + checker[:, None]), 0, 255)
-    return vertices, tris, colours.astype(np.uint8)
+    return (
+        vertices,
+        tris,
+        terrain_colours(up, float(north[1] - north[0]), float(east[1] - east[0])).reshape(-1, 3),
+    )
+
+
+def terrain_colours(
+    up_m: F64, d_north_m: float, d_east_m: float, z_factor: float = 5.0
+) -> NDArray[np.uint8]:
+    """Relief colours of a height grid (north, east; at least 2 x 2) -> (north, east, 3) RGB: a
+    hypsometric tint (Titan's tholin orange, dark in the lows, sand in the highs) times a
+    hillshade (Lambert, sun from the north-west 45 deg up, as on a topographic map; heights
+    exaggerated ``z_factor`` times, so the demo's gentle flank shows), so slopes and ridges show
+    from above."""
+    span = float(up_m.max() - up_m.min())
+    height = (up_m - up_m.min()) / span if span > 1e-9 else np.full(up_m.shape, 0.5)
+    low, high = np.array([120.0, 78.0, 40.0]), np.array([200.0, 150.0, 90.0])
+    tint = low + (high - low) * height[..., None]
+    d_up_dn, d_up_de = np.gradient(up_m * z_factor, d_north_m, d_east_m)
+    # Surface normal in (north, east, up) and the sun's direction (from the north-west, 45 deg up).
+    normal = np.stack([-d_up_dn, -d_up_de, np.ones_like(up_m)], axis=-1)
+    normal /= np.linalg.norm(normal, axis=-1, keepdims=True)
+    sun = np.array([math.sqrt(0.25), -math.sqrt(0.25), math.sqrt(0.5)])
+    lit = np.clip(normal @ sun, 0.0, 1.0) / sun[2]  # 1 on flat ground, > 1 facing the sun
+    shade = np.clip(0.55 + 0.45 * lit, 0.6, 1.25)
+    out: NDArray[np.uint8] = np.clip(tint * shade[..., None], 0, 255).astype(np.uint8)
+    return out

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 import sys
+from collections import deque
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -34,14 +35,15 @@ from mavlink_dialect.loader import CMD_ROLL_DISTANCE
 from mavlink_dialect.pair_frames import base_to_pair_rate, top_to_pair_rate
 
 from . import entities as ent
-from . import geometry, plan_view, scene
+from . import geometry, plan_view, scene, series_style
 from .batching import LIVE, Batching, CompactError, compact_rrd
 from .cobot_views import COBOT_COLOURS, CobotViz, log_cobot_static
 from .columns import ColumnBatcher
 from .event_log import log_events, log_health
-from .status_views import StatusViews
+from .status_views import StatusViews, lane_colour
 from .viewer import ViewerError, rerun_executable
 
+_PHASE_COLOUR = 0x6A1B9AFF
 _DOCKED = (mavlink.SHAPESHIFTER_CONFIG_DOCKED, mavlink.SHAPESHIFTER_CONFIG_ROLLING)  # a pair exists
 
 
@@ -92,6 +94,17 @@ class TelemetryRecorder:
         self._imu_seen: set[int] = set()
         self._plans_drawn: dict[int, tuple[int, int]] = {}  # sysid -> (plan_version, current_seq)
         self._cylinder_on: int = 0  # sysid the cylinder is drawn on, 0 when none
+        # The cameras' target (``world/focus``): the pair's axis while docked, else the active
+        # Cobot (the last one armed; the first heard before any arms), a row every 0.1 s.
+        self._focus = self.batcher.pose(ent.FOCUS)
+        self._focus_next_s = -math.inf
+        self._focus_p: tuple[float, float, float] = (math.nan, math.nan, math.nan)
+        self._active_sysid = 0
+        self._armed: set[int] = set()
+        # Mode, configuration and phase changes drawn where they happened (the last 400).
+        self.marks: deque[scene.Mark] = deque(maxlen=400)
+        self._styled_links: set[int] = set()
+        self._pending_marks: dict[int, tuple[str, int]] = {}  # sysid -> a mode change to draw
         self.on_new_cobot: list[Callable[[int], None]] = []
         self.events_logged = 0
         self._thrust_origins = geometry.rotor_origins_B(cfg)
@@ -250,7 +263,52 @@ class TelemetryRecorder:
 
     def log_phase(self, name: str, lane: str, t_wall_s: float) -> None:
         """The mission's phase (or step) on the timeline, live only; "" ends it."""
-        self.status.phase(name, lane, self.fleet.t_vehicle_s, t_wall_s)
+        if self.status.phase(name, lane, self.fleet.t_vehicle_s, t_wall_s) and name:
+            self._mark(self._focus_p, name, _PHASE_COLOUR, t_wall_s)
+
+    def _mark(self, p: tuple[float, float, float], label: str, colour: int, wall: float) -> None:
+        """A change drawn at ``p`` (skipped while no position is known)."""
+        if math.isnan(p[0]):
+            return
+        self.marks.append(((p[0], p[1], p[2] - 0.3), label, colour))
+        scene.at(self.rec, self.fleet.t_vehicle_s, wall if math.isfinite(wall) else 0.0)
+        scene.log_marks(self.rec, self.marks)
+
+    def _cobot_mark(self, t: CobotTrack, wall: float) -> None:
+        """A Cobot's pending mode change drawn where it is (at its first position if none yet)."""
+        if t.sysid in self._pending_marks and not math.isnan(t.p_world_ned_m[0]):
+            label, colour = self._pending_marks.pop(t.sysid)
+            self._mark(t.p_world_ned_m, label, colour, wall)
+
+    def _update_focus(self, t: CobotTrack, vt: float, wall: float) -> None:
+        """The cameras' target after a position of ``t``: the mid-point of the docked pair (on
+        the base Cobot's positions), else ``t`` if it is the active Cobot."""
+        if self._pending_marks:
+            self._cobot_mark(t, wall)
+        cobots = self.fleet.cobots
+        if t.armed and t.sysid not in self._armed:  # it just armed: follow it
+            self._armed.add(t.sysid)
+            self._active_sysid = t.sysid
+        elif not t.armed:
+            self._armed.discard(t.sysid)
+        self._active_sysid = self._active_sysid or t.sysid
+        comp = self.fleet.companion
+        p = t.p_world_ned_m
+        if comp is not None and comp.configuration in _DOCKED and comp.base_sysid in cobots:
+            if t.sysid != comp.base_sysid:
+                return
+            top = cobots.get(comp.top_sysid)
+            q = top.p_world_ned_m if top is not None else p
+            if not math.isnan(q[0]):
+                p = ((p[0] + q[0]) / 2, (p[1] + q[1]) / 2, (p[2] + q[2]) / 2)
+        elif t.sysid != self._active_sysid:
+            return
+        if math.isnan(p[0]):
+            return
+        self._focus_p = p
+        if vt >= self._focus_next_s:
+            self._focus_next_s = vt + 0.1
+            self._focus.add(vt, wall, (p[0], p[1], p[2], 0.0, 0.0, 0.0, 1.0))
 
     # -- per message -------------------------------------------------------------------------
 
@@ -312,7 +370,10 @@ class TelemetryRecorder:
 
     def _heartbeat(self, msg: Any, t: CobotTrack, wall: float) -> None:
         self._viz.get(t.sysid) or self._cobot_viz(t.sysid)
-        self.status.cobot_states(t, wall)
+        mode = self.status.cobot_states(t, wall)
+        if mode:
+            self._pending_marks[t.sysid] = (f"{t.sysid}: {mode}", lane_colour("mode", mode))
+            self._cobot_mark(t, wall)
 
     def _extended_sys_state(self, msg: Any, t: CobotTrack, wall: float) -> None:
         self.status.landed_state(t, wall)
@@ -324,6 +385,7 @@ class TelemetryRecorder:
         viz.pose.add(vt, wall, (p[0], p[1], p[2], q[1], q[2], q[3], q[0]))
         viz.altitude.add(vt, wall, -p[2])
         viz.speed.add(vt, wall, t.speed_m_s)
+        self._update_focus(t, vt, wall)
         est = self.energy_estimate.sample(self.fleet, t)
         if est is not None:
             viz.model_power.add(vt, wall, est.power_W)
@@ -339,6 +401,7 @@ class TelemetryRecorder:
             viz = self._viz.get(t.sysid) or self._cobot_viz(t.sysid)
             p, q = t.p_world_ned_m, t.q_ned_frd
             viz.pose.add(t.t_vehicle_s, wall, (p[0], p[1], p[2], q[1], q[2], q[3], q[0]))
+            self._update_focus(t, t.t_vehicle_s, wall)
 
     def _motors_measured(self, msg: Any, t: CobotTrack, wall: float) -> None:
         viz = self._viz.get(t.sysid) or self._cobot_viz(t.sysid)
@@ -378,7 +441,9 @@ class TelemetryRecorder:
         if comp is None:
             return
         vt = comp.t_vehicle_s or self.fleet.t_vehicle_s
-        self.status.pair_states(comp, vt, wall)
+        config = self.status.pair_states(comp, vt, wall)
+        if config:
+            self._mark(self._focus_p, f"pair: {config}", lane_colour("configuration", config), wall)
         self._pair_rolled.add(vt, wall, comp.rolled_distance_m)
         self._pair_config.add(vt, wall, float(comp.configuration))
         base = comp.base_sysid if comp.configuration in _DOCKED else 0
@@ -398,4 +463,10 @@ class TelemetryRecorder:
     # -- events and link health --------------------------------------------------------------
 
     def _log_health(self, wall: float) -> None:
+        comp = self.fleet.companion
+        if comp is not None and comp.sysid not in self._styled_links:
+            self._styled_links.add(comp.sysid)
+            path = ent.link(comp.sysid, "heartbeat_age_s")
+            names, colours, width = series_style.link_styles(comp.sysid, (90, 90, 90), "companion")[path]
+            self.rec.log(path, rr.SeriesLines(names=names, colors=colours, widths=width), static=True)
         log_health(self.rec, self.fleet, self.counters, wall)

@@ -7,13 +7,14 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 
+import numpy as np
 import rerun as rr
 
 from companion.airframe import Airframe
 from gcs.fleet.tracks import DockTrack
 
 from . import entities as ent
-from . import geometry
+from . import geometry, series_style
 from .columns import VEHICLE_TIME, WALL_TIME
 
 _Q_Z_TO_Y = (-math.sqrt(0.5), 0.0, 0.0, math.sqrt(0.5))  # xyzw: rotates the cylinder's z axis onto y
@@ -37,11 +38,50 @@ def log_world(rec: rr.RecordingStream, terrain: geometry.HeightFn, half_extent_m
         ),
         static=True,
     )
-    for name, labels in (
-        (ent.PAIR_OMEGA, ["x_P", "y_P (roll)", "z_P"]),
-        (ent.PAIR_OMEGA_SETPOINT, ["x_P setpoint", "y_P setpoint", "z_P setpoint"]),
-    ):
-        rec.log(name, rr.SeriesLines(names=labels), static=True)
+    log_scale(rec, terrain)
+    rec.log(ent.FOCUS, rr.Points3D([[0.0, 0.0, 0.0]], radii=0.04, colors=[(255, 255, 255)]), static=True)
+    for name, (labels, colours, width) in {**series_style.PAIR, **series_style.GCS_LINK}.items():
+        rec.log(name, rr.SeriesLines(names=labels, colors=colours, widths=width), static=True)
+
+
+SCALE_BARS_M = (10.0, 50.0)
+
+
+def log_scale(rec: rr.RecordingStream, terrain: geometry.HeightFn, north_m: float = -4.0) -> None:
+    """Scale bars along east from the Home-base (10 m and 50 m, ticked every 10 m), labelled,
+    each a little above the ground at ``north_m``; the views' grid has 10 m spacing too."""
+    strips, labels = [], []
+    for i, length in enumerate(SCALE_BARS_M):
+        n = north_m - 2.0 * i
+        pts = [[n, e, -terrain(n, e) - 0.15] for e in np.linspace(0.0, length, int(length // 2) + 1)]
+        strips.append(pts)
+        labels.append(f"{length:.0f} m")
+        for e in np.arange(0.0, length + 1e-9, 10.0):  # ticks
+            z = -terrain(n, float(e)) - 0.15
+            strips.append([[n - 0.6, float(e), z], [n + 0.6, float(e), z]])
+            labels.append("")
+    rec.log(
+        ent.SCALE,
+        rr.LineStrips3D(strips, colors=[(250, 250, 250)], radii=0.04, labels=labels),
+        static=True,
+    )
+
+
+Mark = tuple[tuple[float, float, float], str, int]  # position NED, label, colour 0xRRGGBBAA
+
+
+def log_marks(rec: rr.RecordingStream, marks: Iterable[Mark]) -> None:
+    """Mode, configuration and phase changes along the track, labelled, at the current times."""
+    ms = list(marks)
+    rec.log(
+        ent.MARKS,
+        rr.Points3D(
+            [list(p) for p, _, _ in ms],
+            radii=0.25,
+            colors=np.array([c for _, _, c in ms], dtype=np.uint32),
+            labels=[label for _, label, _ in ms],
+        ),
+    )
 
 
 def log_trail(

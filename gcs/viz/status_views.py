@@ -56,6 +56,11 @@ _LANES: dict[str, dict[str, int]] = {
 _WARNING_LEVELS = (Level.WARN, Level.ERROR, Level.CRITICAL)
 
 
+def lane_colour(lane: str, value: str, default: int = 0x616161FF) -> int:
+    """The colour (0xRRGGBBAA) a lane draws ``value`` in; ``default`` for values it has none for."""
+    return _LANES.get(lane, {}).get(value, default)
+
+
 class StatusViews:
     """The panels and lanes of one recording."""
 
@@ -83,34 +88,40 @@ class StatusViews:
 
     # -- state lanes (on messages) ---------------------------------------------------------
 
-    def cobot_states(self, t: CobotTrack, t_wall_s: float) -> None:
+    def cobot_states(self, t: CobotTrack, t_wall_s: float) -> str:
+        """Log the Cobot's mode and arming lanes; returns its new mode if it changed, else ""."""
         owner = f"cobot/{t.sysid}"
-        self._lane(ent.state(owner, "mode"), t.mode, t.t_vehicle_s, t_wall_s)
+        changed = self._lane(ent.state(owner, "mode"), t.mode, t.t_vehicle_s, t_wall_s)
         self._lane(ent.state(owner, "armed"), "ARMED" if t.armed else "disarmed", t.t_vehicle_s, t_wall_s)
+        return t.mode if changed else ""
 
     def landed_state(self, t: CobotTrack, t_wall_s: float) -> None:
         self._lane(
             ent.state(f"cobot/{t.sysid}", "landed"), landed_name(t.landed_state), t.t_vehicle_s, t_wall_s
         )
 
-    def pair_states(self, comp: CompanionTrack, t_vehicle_s: float, t_wall_s: float) -> None:
-        self._lane(ent.state("pair", "configuration"), config_name(comp.configuration), t_vehicle_s, t_wall_s)
+    def pair_states(self, comp: CompanionTrack, t_vehicle_s: float, t_wall_s: float) -> str:
+        """Log the pair's lanes; returns its new configuration's name if it changed, else ""."""
+        name = config_name(comp.configuration)
+        changed = self._lane(ent.state("pair", "configuration"), name, t_vehicle_s, t_wall_s)
         self._lane(
             ent.state("pair", "safety_stop"), "SAFETY STOP" if comp.safety_stop else "", t_vehicle_s, t_wall_s
         )
+        return name if changed else ""
 
-    def phase(self, name: str, lane: str, t_vehicle_s: float, t_wall_s: float) -> None:
+    def phase(self, name: str, lane: str, t_vehicle_s: float, t_wall_s: float) -> bool:
         """The mission's phase or step (``lane``; live only: the demo's phases and a mission file's
-        steps are not in the tlog); "" ends it."""
-        self._lane(ent.state("mission", lane), name, t_vehicle_s, t_wall_s)
+        steps are not in the tlog); "" ends it. True if it changed."""
+        return self._lane(ent.state("mission", lane), name, t_vehicle_s, t_wall_s)
 
-    def _lane(self, path: str, value: str, t_vehicle_s: float, t_wall_s: float) -> None:
+    def _lane(self, path: str, value: str, t_vehicle_s: float, t_wall_s: float) -> bool:
         prev = self._state.get(path)
         self._state[path] = value
         if prev == value or (prev is None and not value):  # unchanged, or nothing to end yet
-            return
+            return False
         at(self.rec, t_vehicle_s, t_wall_s)
         self.rec.log(path, rr.StateChange(state=value))  # "" resets: a gap in the lane
+        return True
 
     # -- panels (on health ticks) ----------------------------------------------------------
 
