@@ -60,7 +60,7 @@ async def first(
 async def connect(port: int) -> tuple[Mavsdk, System]:
     mav = Mavsdk(Configuration.create_with_component_type(ComponentType.GROUND_STATION))
     await mav.add_any_connection(f"udpin://127.0.0.1:{port}")
-    for _ in range(400):
+    for _ in range(3600):  # up to 180 s: a fresh checkout's SITL compiles its numba cache first
         for s in await mav.get_systems():
             if await s.has_autopilot():
                 return mav, s

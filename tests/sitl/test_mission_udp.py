@@ -129,7 +129,7 @@ def sitl() -> Iterator[SitlProcess]:
 @pytest.fixture
 def gcs(sitl: SitlProcess) -> Iterator[Client]:
     c = Client(sitl.test_port)  # type: ignore[attr-defined]
-    c.wait(c.of("HEARTBEAT"))
+    c.wait(c.of("HEARTBEAT"), timeout_s=180.0)  # a fresh checkout's SITL compiles its numba cache first
     yield c
     c.close()
 
