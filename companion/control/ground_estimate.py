@@ -227,12 +227,18 @@ class CrrEstimator:
         s = pts[:, 0]
         phi = s / m.radius_m
         x = np.column_stack((np.ones_like(s), s - s.mean(), np.cos(phi), np.sin(phi)))
-        coef, _res, rank, _sv = np.linalg.lstsq(x, pts[:, 3], rcond=None)
-        if rank < 4:
+        try:
+            coef, _res, rank, _sv = np.linalg.lstsq(x, pts[:, 3], rcond=None)
+            if rank < 4:
+                return None
+            resid = pts[:, 3] - x @ coef
+            dof = max(1, pts.shape[0] - 4)
+            cov = np.linalg.inv(x.T @ x) * float(resid @ resid) / dof
+        except np.linalg.LinAlgError:  # a degenerate track (all at one place): no estimate, never a crash
+            self.state.rejected += 1
             return None
-        resid = pts[:, 3] - x @ coef
-        dof = max(1, pts.shape[0] - 4)
-        cov = np.linalg.inv(x.T @ x) * float(resid @ resid) / dof
+        if not (np.all(np.isfinite(coef)) and math.isfinite(float(cov[1, 1]))):
+            return None
         sin_x = float(np.clip(-coef[1], -0.99, 0.99))  # rise per metre along +x_P
         sigma_b = math.sqrt(max(0.0, float(cov[1, 1])))
         cos_t = math.sqrt(1.0 - sin_x * sin_x)

@@ -123,7 +123,7 @@ def route(
         model = build_model(cfg)
         watch = RouteWatch(model, goal, (here[0], here[1]))
         if learnt:  # plan on what is known already
-            watch.ground = overlay(assumed, learnt)
+            watch.ground = overlay(assumed, learnt, leg=((here[0], here[1]), goal.to_ne))
             watch.plan = make_plan(model, goal, watch.ground, (here[0], here[1]))
     except (ConfigError, GroundError, ModelError, PlanError, RouteError, ValueError) as exc:
         return refused("route", "planner", str(exc))

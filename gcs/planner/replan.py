@@ -56,13 +56,32 @@ class Replanned:
         )
 
 
+def _near_leg(p: GroundPoint, leg: tuple[tuple[float, float], tuple[float, float]], margin_m: float) -> bool:
+    """Within ``margin_m`` of the segment from leg[0] to leg[1] (what is behind the start is not)."""
+    (n0, e0), (n1, e1) = leg
+    dn, de = n1 - n0, e1 - e0
+    length2 = dn * dn + de * de
+    t = 0.0 if length2 <= 0.0 else ((p.north_m - n0) * dn + (p.east_m - e0) * de) / length2
+    t = min(max(t, 0.0), 1.0)
+    return math.hypot(p.north_m - (n0 + t * dn), p.east_m - (e0 + t * de)) <= margin_m
+
+
 def overlay(
-    assumed: CrrField, learnt: Sequence[GroundPoint], persist_m: float = 25.0, min_radius_m: float = 1.0
+    assumed: CrrField,
+    learnt: Sequence[GroundPoint],
+    persist_m: float = 25.0,
+    min_radius_m: float = 1.0,
+    leg: tuple[tuple[float, float], tuple[float, float]] | None = None,
 ) -> CrrField:
-    """The assumed ground with the learnt estimates laid on it (module doc); newest wins."""
+    """The assumed ground with the learnt estimates laid on it (module doc); newest wins. With
+    ``leg``, only the estimates whose disc can touch it (the track behind the pair mostly cannot),
+    so that a replan on a long roll stays cheap."""
     patches = list(assumed.patches)
+    last = len(learnt) - 1
     for k, p in enumerate(learnt):
-        r = persist_m if k == len(learnt) - 1 else max(0.5 * p.distance_m, min_radius_m)
+        r = persist_m if k == last else max(0.5 * p.distance_m, min_radius_m)
+        if leg is not None and k != last and not _near_leg(p, leg, r):
+            continue
         patches.append(CrrPatch(p.north_m, p.east_m, r, min(max(p.crr, 0.0), 1.0)))
     return CrrField(assumed.background_crr, tuple(patches))
 
@@ -168,7 +187,7 @@ class RouteWatch:
             return None
         if math.dist(here, self.goal.to_ne) < self.goal.sample_m:
             return None  # there: nothing left to plan
-        ground = overlay(self.goal.assumed, learnt, self.persist_m)
+        ground = overlay(self.goal.assumed, learnt, self.persist_m, leg=(here, self.goal.to_ne))
         old = self.plan.total_energy_J
         plan = make_plan(self.model, self.goal, ground, here)
         self.plan, self.ground, self.planned_from = plan, ground, here

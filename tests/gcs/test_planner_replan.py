@@ -214,3 +214,13 @@ def test_route_takes_a_ground_map(session: GcsSession, tmp_path: Path) -> None:
     bad = execute(session, "route", [400.0, 0.0], {"crr_map": str(tmp_path / "none.json")})
     assert not bad.accepted
     assert "cannot read" in bad.reason
+
+
+def test_a_replan_lays_only_the_estimates_that_touch_the_rest_of_the_leg() -> None:
+    behind = [point(-0.63 * k, 0.02) for k in range(5000, 0, -1)]  # 3 km rolled to get here
+    ahead = [point(40.0, 0.3), point(0.0, 0.3)]  # revisited ground ahead, and the newest, here
+    ground = overlay(FIRM, [*behind, *ahead], leg=((0.0, 0.0), (100.0, 0.0)))
+    assert len(ground.patches) == 5  # the two ahead and the 3 behind whose discs reach the start
+    assert ground.crr_at(40.0, 0.0) == pytest.approx(0.3)
+    assert len(overlay(FIRM, [*behind, *ahead]).patches) == 5002
+
