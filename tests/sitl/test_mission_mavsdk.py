@@ -373,3 +373,38 @@ def test_mavsdk_orbit() -> None:
     assert speed == pytest.approx(1.0, abs=0.15)
     assert yaw_med < 10.0
     assert stopped["vehicles"][0]["vehicle"].get("handler_error", 0) == 0
+
+
+async def _mission_plugin(port: int) -> dict[str, Any]:
+    mav, system = await connect(port)
+    try:
+        mission, action, tel = MissionAsync(system), ActionAsync(system), TelemetryAsync(system)
+        await mission.upload_mission(plan([(4.0, 0.0, 3.0), (4.0, 4.0, 3.0), (0.0, 4.0, 3.0)]))
+        await first(tel.subscribe_health(), lambda h: h.is_armable and h.is_home_position_ok)
+        await action.arm()
+        await mission.start_mission()
+        mid = await first(mission.subscribe_mission_progress(), lambda p: p.current == 1, timeout_s=120.0)
+        await mission.pause_mission()
+        await first(tel.subscribe_flight_mode(), lambda m: m == FlightMode.HOLD)
+        paused_finished = await mission.is_mission_finished()
+        await mission.start_mission()
+        done = await first(
+            mission.subscribe_mission_progress(), lambda p: p.current == p.total, timeout_s=120.0
+        )
+        finished = await mission.is_mission_finished()
+        await action.land()
+        await first(tel.subscribe_armed(), lambda a: a is False, timeout_s=120.0)
+        return {"mid": mid, "paused_finished": paused_finished, "done": done, "finished": finished}
+    finally:
+        mav.destroy()
+
+
+def test_mavsdk_mission_plugin_progress_pause_and_finish() -> None:
+    """The mission plugin as a MAVSDK user drives it: progress, pause (Hold), resume, finished."""
+    port = free_udp_port()
+    with SitlProcess(cobots=1, speed=SPEED, api_remote_ports=[port], gcs_link=False):
+        r = asyncio.run(asyncio.wait_for(_mission_plugin(port), 240.0))
+    assert r["mid"].total == 3
+    assert r["paused_finished"] is False
+    assert (r["done"].current, r["done"].total) == (3, 3)
+    assert r["finished"] is True
