@@ -1,5 +1,6 @@
 """The interactive prompt (``cmd`` with readline completion): every operator command, plus
-``status [N]``, ``wait CONDITION [timeout_s]``, ``mission FILE``, ``events on|off`` and ``quit``.
+``status [N]``, ``wait CONDITION [timeout_s]``, ``mission FILE``, ``limits``, ``events on|off`` and
+``quit``.
 
 Arguments are positional or ``name=value`` (``takeoff 1 alt_m=5``); each command prints its ack or
 its refusal with the reason. Events (mode changes, acks, failsafes, texts, alarms) print as they
