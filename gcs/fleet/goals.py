@@ -11,6 +11,9 @@ with one event when it is reached:
 * takeoff: within ``ALT_TOLERANCE_M`` of the altitude asked, or (no altitude: PX4's
   MIS_TAKEOFF_ALT) in the air and out of AUTO.TAKEOFF;
 * land: on the ground (EXTENDED_SYS_STATE).
+
+Once the vehicle showed a mode that flies the goal (``OWN_MODES``), a switch to another one ends it
+early, with an event that says so (the companion took the Cobot for docking, a failsafe).
 """
 
 from __future__ import annotations
@@ -25,6 +28,13 @@ from .events import Kind, Level
 from .tracks import CobotTrack, GeoOrigin
 
 PROGRESS_S = 5.0
+# The modes in which PX4 flies each goal; once one was seen, a mode outside them ends the goal
+# (the companion took the Cobot over for docking, a failsafe, a mode the operator set elsewhere).
+OWN_MODES = {
+    "goto": ("AUTO.LOITER",),
+    "takeoff": ("AUTO.TAKEOFF", "AUTO.LOITER"),
+    "land": ("AUTO.LAND",),
+}
 ARRIVED_M = 0.5
 SETTLED_M_S = 0.3
 ALT_TOLERANCE_M = 0.3
@@ -43,6 +53,7 @@ class Goal:
     t_start_s: float = math.nan  # vehicle time when it was accepted
     next_report_s: float = math.nan
     saw_takeoff_mode: bool = False
+    saw_own_mode: bool = False  # the vehicle showed a mode that flies this goal
 
 
 class GoalWatch:
@@ -91,6 +102,13 @@ class GoalWatch:
         now = t.t_vehicle_s
         took = now - goal.t_start_s
         done, left = _state(goal, t)
+        own = t.mode in OWN_MODES[goal.what]
+        if own:
+            goal.saw_own_mode = True
+        elif goal.saw_own_mode and not done:
+            del self.active[t.sysid]
+            text = f"{goal.what}: ended in {t.mode} before it got there ({left})"
+            return [(t.sysid, Kind.PROGRESS, Level.INFO, text)]
         if done:
             del self.active[t.sysid]
             text = f"{goal.what}: {_done_text(goal, t)} after {took:.1f} s"

@@ -98,3 +98,6 @@ def test_goto_survives_gcs_stalls_at_4x_with_the_default_offboard_timeout(
     failsafes = [e.text for e in events[n_events:] if e.kind is Kind.FAILSAFE]
     assert failsafes == []
     assert session.streams() == []  # nothing streamed from the GCS
+    assert session.wait_until(lambda f: 1 not in f.goals.active, 5.0)  # within 0.5 m, < 0.3 m/s
+    progress = [e.text for e in events[n_events:] if e.kind is Kind.PROGRESS]
+    assert progress[-1].startswith(f"goto: arrived at N {TARGET[0]:.1f} E {TARGET[1]:.1f}"), progress

@@ -101,6 +101,19 @@ def test_takeoff_to_an_altitude_and_to_mis_takeoff_alt() -> None:
     assert again.progress()[-1].startswith("takeoff: reached 2.0 m")
 
 
+def test_a_goto_taken_over_by_another_mode_ends_early() -> None:
+    feed = Feed()
+    feed.position(0.0, 0.0, -3.0)
+    _goto(feed, 6.0, 0.0, -3.0)
+    feed.ack(mavlink.MAV_CMD_DO_REPOSITION)
+    feed.heartbeat(LOITER)
+    feed.t_s = 1.0
+    feed.position(2.0, 0.0, -3.0, 0.5)
+    feed.heartbeat(OFFBOARD)  # the companion takes the top over for docking
+    assert feed.progress() == ["goto: ended in OFFBOARD before it got there (4.0 m to go, |v| 0.5 m/s)"]
+    assert not feed.fleet.goals.active
+
+
 def test_land_ends_on_the_ground_and_a_refused_goto_has_no_goal() -> None:
     feed = Feed()
     feed.landed(mavlink.MAV_LANDED_STATE_IN_AIR)
