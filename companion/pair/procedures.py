@@ -10,7 +10,8 @@ Docking (the paper's manoeuvre): the base Cobot is landed and disarmed; it turns
 control (setpoints streamed first), flies over the base at ``approach_height_m`` with the base's
 heading, the PEMs of both are engaged (unpowered: holding), and it descends at
 ``descent_rate_m_s`` (waiting while it is more than ``centre_tolerance_m`` off the base's axis)
-until both Cobots report docked in SHAPESHIFTER_DOCK_STATUS; then the
+until both Cobots report docked in SHAPESHIFTER_DOCK_STATUS (touching without a latch, it climbs
+``clear_height_m`` off the base's face and the docking fails); then the
 companion holds both Cobots' motors (zero speeds) -- it owns them while docked.
 
 Undocking: the pair is rolled back upright (the top Cobot above; roll angle = rolled distance / l
@@ -109,6 +110,11 @@ class DockingParams:
     # estimates low-passed over centre_tau_s): the funnels take it within 3 cm only.
     centre_tolerance_m: float = 0.015
     centre_tau_s: float = 0.3
+    # Touching the base's face this long without a latch, the top climbs clear_height_m off it
+    # before the docking ends: the autopilot's land detector would disarm it there (PX4: landed,
+    # then COM_DISARM_LAND 2 s), and the base cannot turn back onto its feet under it.
+    unlatched_contact_s: float = 0.5
+    clear_height_m: float = 0.5
     lift_height_m: float = 1.5
     upright_tolerance_rad: float = 0.06
     upright_rate_rad_s: float = 0.8
@@ -223,6 +229,7 @@ class Docking(Sequencer):
         self.descent_z_m = 0.0
         self.off_axis_ne_m: tuple[float, float] | None = None  # low-passed, in the descent
         self.centre_waits = 0  # descent steps held while the top was off the base's axis
+        self.touch_z_m = 0.0  # the top's height (local NED z) where it touched without a latch
         self.prepare_rejections = 0  # DOCK_PREPARE 1 answers TEMPORARILY_REJECTED, sent again
         self._prepare_again = False
         self._prepare_due_s: float | None = None
@@ -313,7 +320,18 @@ class Docking(Sequencer):
             elif self._timed_out(now_s, 5.0):
                 return self._finish(False, "docking failed: PEM engage not acknowledged")
             return []
+        if self.phase == "clear":
+            up = self.touch_z_m - top.local_ned_m[2]
+            if (up >= p.clear_height_m and not any(top.contact)) or self._timed_out(now_s, 10.0):
+                return self._finish(False, "docking failed: no latch (PEMs did not hold); abort and retry")
+            approach = (target[0], target[1], self.touch_z_m - p.clear_height_m - 0.1)
+            return [Offboard(self.top, OffboardSetpoint(approach, base.yaw_rad))]
         if self.phase == "descend":
+            touching = any(top.contact) and not top.docked
+            if self._held_for(touching, now_s, p.unlatched_contact_s):
+                self._enter("clear", now_s)
+                self.touch_z_m = top.local_ned_m[2]
+                return [Report(f"docking: Cobot {top.sysid} touched the base without a latch; lifting off")]
             if top.docked and base.docked:
                 self._enter("latched", now_s)
                 return [

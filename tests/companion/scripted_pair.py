@@ -112,6 +112,7 @@ class ScriptedCobot:
     no_lift: bool = False
     no_climb: bool = False
     bias_ne_m: tuple[float, float] = (0.0, 0.0)  # where it settles off its target (a steady wind)
+    on_face: bool = False  # the top rests on the base's face (contact), latched or not
     mute: set[str] = field(default_factory=set)
     in_progress: dict[int, Any] = field(default_factory=dict)  # commands answered IN_PROGRESS
     received: list[Any] = field(default_factory=list)
@@ -168,7 +169,8 @@ class ScriptedCobot:
         if "ATTITUDE" not in mute:
             send("attitude", ms, 0.0, 0.0, self.yaw_rad, 0.0, 0.0, 0.0)
         pem = d.SHAPESHIFTER_PEM_ENGAGED if self.pems else d.SHAPESHIFTER_PEM_RELEASED
-        send("shapeshifter_dock_status", t_us, [pem, pem], [int(self.docked)] * 2, [90.0, 90.0],
+        touch = int(self.docked or self.on_face)
+        send("shapeshifter_dock_status", t_us, [pem, pem], [touch] * 2, [90.0, 90.0],
              partner if self.docked else 0, int(self.docked), int(self.dock_pose))  # fmt: skip
 
 
@@ -263,6 +265,8 @@ class ScriptedPair:
         base = self.base
         over = math.hypot(c.pos_ned_m[0] - base.pos_ned_m[0], c.pos_ned_m[1] - base.pos_ned_m[1]) < 0.03
         on_face = c.pos_ned_m[2] >= face - 1e-6
+        if c is self.top:
+            c.on_face = over and on_face
         if c is self.top and over and on_face and base.dock_pose and c.pems and base.pems and not c.no_latch:
             c.docked = base.docked = True
 

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import pytest
-from scripted_pair import MODE_LOITER, MODE_OFFBOARD, ScriptedPair
+from scripted_pair import FACE_M, MODE_LOITER, MODE_OFFBOARD, ScriptedPair
 
 from companion.pair.state import PairConfig
 from mavlink_dialect import loader, px4_modes
@@ -196,6 +196,24 @@ def test_the_descent_waits_while_the_top_is_off_the_base_s_axis(pair: ScriptedPa
     pair.top.bias_ne_m = (0.0, 0.01)  # within 1.5 cm: on down
     pair.run_until(lambda: pair.configuration() == C.DOCKED, 20.0, "DOCKED")
     assert pair.said("docking done: both Cobots report docked")
+
+
+def test_a_top_on_the_face_without_a_latch_lifts_off_before_the_abort(pair: ScriptedPair) -> None:
+    """Touching the base's face without a latch for 0.5 s, the top climbs 0.5 m off it, then the
+    docking ends (the autopilot's land detector would disarm it on the face, and the base could
+    not turn back onto its feet under it): the top in AUTO.LOITER up there, the base on its feet."""
+    pair.start()
+    pair.top.no_latch = True
+    assert pair.request(C.DOCKED) == d.MAV_RESULT_ACCEPTED
+    pair.run_until(lambda: pair.top.on_face, 60.0, "the top on the base's face")
+    t_touch = pair.t_us
+    pair.run_until(lambda: pair.configuration() == C.SINGLE_FLIGHT, 15.0, "the docking's end")
+    assert (pair.t_us - t_touch) * 1e-6 < 10.0  # not the descent's 18 s timeout
+    assert pair.said("touched the base without a latch; lifting off")
+    assert pair.said("docking failed: no latch (PEMs did not hold); abort and retry")
+    assert not pair.top.on_face
+    assert pair.base.pos_ned_m[2] - FACE_M - pair.top.pos_ned_m[2] >= 0.5
+    pair.run_until(lambda: pair.top.mode == MODE_LOITER and not pair.base.dock_pose, 5.0, "loiter, feet")
 
 
 def test_docking_aborted_by_the_operator(pair: ScriptedPair) -> None:

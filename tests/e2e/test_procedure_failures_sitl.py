@@ -162,8 +162,15 @@ def test_pems_that_do_not_latch(make: Callable[..., Pair]) -> None:
     assert pair.dock() == d.MAV_RESULT_ACCEPTED
     pair.failed("docking failed: no latch (PEMs did not hold); abort and retry", 90.0)
     assert pair.wait(lambda f: self_mode(pair, 1) == "AUTO.LOITER", 5.0), pair.mode(1)
+    # It lifted off the face before the end (touched without a latch: it says so), so it is still
+    # armed in the air, and the base turns back onto its feet.
+    assert any("touched the base without a latch; lifting off" in t for _s, t in pair.said())
+    assert pair.wait(lambda f: not f.cobot(2).dock.dock_pose, 10.0), pair.said()[-4:]
     with pair.session.locked():
-        assert not pair.session.fleet.cobot(1).dock.docked
+        top = pair.session.fleet.cobot(1)
+        assert not top.dock.docked
+        assert not top.dock.contact[0]
+        assert top.armed
 
 
 def test_base_link_cut_while_docking(make: Callable[..., Pair]) -> None:
