@@ -107,12 +107,28 @@ def test_docking_steps_and_a_refused_dock_prepare_ends_it_with_the_reason() -> N
     first = dock.step(0.0, views, sense)
     cmds = [a for a in first if isinstance(a, Command)]
     assert [(c.index, c.command, c.params) for c in cmds] == [(1, loader.CMD_DOCK_PREPARE, (1.0,))]
+    # TEMPORARILY_REJECTED (retry may succeed): sent again 0.5 s after the next step, 10 times.
+    t = 0.0
+    for _ in range(DockingParams().prepare_retries):
+        dock.on_result("dock_prepare", d.MAV_RESULT_TEMPORARILY_REJECTED)
+        assert not [a for a in dock.step(t + 0.1, views, sense) if isinstance(a, Command | Finished)]
+        assert not [a for a in dock.step(t + 0.5, views, sense) if isinstance(a, Command | Finished)]
+        t += 0.7
+        again = [a for a in dock.step(t, views, sense) if isinstance(a, Command)]
+        assert [(c.index, c.command, c.params) for c in again] == [(1, loader.CMD_DOCK_PREPARE, (1.0,))]
     dock.on_result("dock_prepare", d.MAV_RESULT_TEMPORARILY_REJECTED)
-    out = dock.step(0.1, views, sense)
+    out = dock.step(t + 0.1, views, sense)
     fin = [a for a in out if isinstance(a, Finished)]
     assert fin
     assert not fin[0].ok
     assert "dock_prepare refused (MAV_RESULT 1)" in fin[0].reason
+    # DENIED: at once.
+    dock = Docking(1, 0, DockingParams(), 2574730.0)
+    dock.step(0.0, views, sense)
+    dock.on_result("dock_prepare", d.MAV_RESULT_DENIED)
+    fin = [a for a in dock.step(0.1, views, sense) if isinstance(a, Finished)]
+    assert fin
+    assert "dock_prepare refused (MAV_RESULT 2)" in fin[0].reason
 
 
 def test_docking_flies_the_top_over_the_base_from_global_positions() -> None:
