@@ -88,7 +88,7 @@ def test_route_and_go_roll_the_leg_and_replan_on_the_learnt_ground(
         print(f"end {math.dist((end[0], end[1]), goal):.3f} m from the goal, {len(points)} estimates")
     # the learnt map plans (the planner's own CLI)
     capsys.readouterr()
-    leg = ["--from", f"{here[0]},{here[1]}", "--to", f"{goal[0]},{goal[1]}"]
+    leg = [f"--from={here[0]},{here[1]}", f"--to={goal[0]},{goal[1]}"]  # "=": a point may start with "-"
     learnt_map = str(tmp_path / "learnt.json")
     assert main(["plan", "--terrain", TERRAIN, *leg, "--crr-map", learnt_map, "--json"]) == 0
     plan = json.loads(capsys.readouterr().out)
