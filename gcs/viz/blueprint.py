@@ -149,7 +149,8 @@ def build_blueprint(
     )
     if active_tab is not None and active_tab not in TABS:
         raise ValueError(f"no tab {active_tab!r}: the tabs are {', '.join(TABS)}")
-    right = rrb.Tabs(states, rates, motors, power, energy, flight, link, active_tab=active_tab)
+    index = None if active_tab is None else TABS.index(active_tab)  # rerun 0.41 finds views by name only
+    right = rrb.Tabs(states, rates, motors, power, energy, flight, link, active_tab=index)
     return rrb.Blueprint(
         rrb.Horizontal(left, right, column_shares=[3, 2]),
         rrb.TimePanel(timeline=VEHICLE_TIME, state="collapsed", play_state="following"),

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import rerun as rr
 from mission_view import ARM_2_S, CONFIGS, EVENTS, MissionRecording, record_mission
 from numpy.typing import NDArray
 
@@ -147,8 +148,10 @@ def test_chunks_are_few(mission: tuple[MissionRecording, Recording]) -> None:
 
 def test_blueprint_tabs() -> None:
     """Each tab can be the one shown (the web test screenshots them so); a typo is refused."""
+    rec = rr.RecordingStream("shapeshifter_gcs_test", make_default=False, make_thread_default=False)
+    rec.memory_recording()
     for tab in TABS:
-        build_blueprint([1, 2], active_tab=tab)
+        rec.send_blueprint(build_blueprint([1, 2], active_tab=tab))  # serialised: tab found
     with pytest.raises(ValueError, match="the tabs are States, Rates"):
         build_blueprint([1, 2], active_tab="Nope")
 
