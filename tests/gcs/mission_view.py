@@ -22,6 +22,7 @@ CFG = load_airframe("titan")
 LOITER = px4_modes.custom_mode(px4_modes.MAIN_AUTO, px4_modes.SUB_AUTO_LOITER)
 TAKEOFF = px4_modes.custom_mode(px4_modes.MAIN_AUTO, px4_modes.SUB_AUTO_TAKEOFF)
 OFFBOARD = px4_modes.custom_mode(px4_modes.MAIN_OFFBOARD)
+RECORDING_ID = "shapeshifter-mission-view"  # a viewer sent a blueprint for it shows this recording
 T0_S, T_END_S, RATE_HZ = 10.0, 34.0, 25.0
 # vehicle time -> what happens (Cobot modes, the pair's configuration, phases, events)
 MODES = {10.0: TAKEOFF, 13.0: LOITER, 15.0: OFFBOARD}
@@ -50,7 +51,7 @@ class MissionRecording:
 
 def record_mission(path: Path, terrain: str = "sotra-flank") -> MissionRecording:
     """Write the scripted mission to ``path`` (FILE batching, compacted on close)."""
-    opts = GcsOptions(save_rrd=path, cobots=(1, 2), terrain=terrain, tlog=None)
+    opts = GcsOptions(save_rrd=path, cobots=(1, 2), terrain=terrain, tlog=None, recording_id=RECORDING_ID)
     recorder = new_recorder(CFG, opts)
     recorder.log_static()
     parser: Any = new_codec(255, 190)

@@ -1,0 +1,235 @@
+"""The operator's view of a recording in rerun's web viewer, in headless Chromium: the scripted
+mission's ``.rrd`` (``mission_view.py``) served by ``rerun --serve-web FILE.rrd`` (as
+``rerun mission.rrd`` opens it natively), the page driven through the DevTools protocol
+(``websocket-client``), and every tab of the right-hand side shown in turn (the blueprint re-sent
+with that tab active) and screenshotted. Pixel checks: the status panels hold text, the map shows
+the terrain's relief and its grid, the warnings are drawn in their levels' colours, and each tab
+draws its series in their colours. Waits are on those conditions, with wall backstops.
+
+``SHAPESHIFTER_DOCS_SHOTS=docs/images`` also writes the screenshots, downscaled, for
+docs/operator_guide.md. Skips where Chromium is missing."""
+
+from __future__ import annotations
+
+import io
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pytest
+from chromium import CHROMIUM, Chromium, DevTools, Image
+from mission_view import RECORDING_ID, record_mission
+
+from gcs.app import APPLICATION_ID
+from gcs.fleet.events import Level
+from gcs.viz import series_style
+from gcs.viz.blueprint import TABS, build_blueprint
+from gcs.viz.event_log import LEVEL_COLOURS
+
+RERUN = Path(sys.executable).parent / "rerun"
+pytestmark = [
+    pytest.mark.slow,
+    pytest.mark.skipif(
+        CHROMIUM is None, reason="Chromium not installed (Debian: apt-get install -y chromium)"
+    ),
+]
+LOAD_BACKSTOP_S = 300.0  # the first load (wasm viewer and the recording) on a loaded 2-core machine
+TAB_BACKSTOP_S = 120.0
+
+
+def _near(img: Image, rgb: tuple[int, int, int], tol: int = 30) -> int:
+    """How many pixels are within ``tol`` of ``rgb`` on every channel."""
+    return int((np.abs(img - np.asarray(rgb)).max(axis=-1) <= tol).sum())
+
+
+def _region(img: Image, x0: float, x1: float, y0: float, y1: float) -> Image:
+    h, w, _ = img.shape
+    return img[int(y0 * h) : int(y1 * h), int(x0 * w) : int(x1 * w)]
+
+
+# Where the blueprint puts things (fractions of the page; build_blueprint: left 3/5, right 2/5).
+STATUS = (0.0, 0.6, 0.07, 0.25)
+MAP = (0.01, 0.29, 0.33, 0.7)
+EVENTS = (0.0, 0.6, 0.78, 0.95)
+RIGHT = (0.61, 1.0, 0.1, 0.95)
+
+
+def overview_checks(img: Image) -> dict[str, float]:
+    """The status panels (three with dark text), the map (terrain with relief, a grid) and the
+    warnings in their levels' colours."""
+    out: dict[str, float] = {}
+    status = _region(img, *STATUS)
+    w = status.shape[1]
+    for i, name in enumerate(("cobot1", "cobot2", "pair")):
+        panel = status[:, i * w // 3 : (i + 1) * w // 3]
+        out[f"status_{name}_text_px"] = float((panel.max(axis=-1) < 80).sum())
+    m = _region(img, *MAP)
+    r, g, b = m[..., 0], m[..., 1], m[..., 2]
+    ground = (r > g + 25) & (g > b + 15) & (r > 90)
+    out["map_ground"] = float(ground.mean())
+    out["map_relief_std"] = float(r[ground].std()) if ground.any() else 0.0
+    out["map_grid_px"] = float(((r > 200) & (g > 170) & (b > 140)).sum())
+    ev = _region(img, *EVENTS)
+    for level in (Level.WARN, Level.ERROR, Level.CRITICAL):
+        colour = LEVEL_COLOURS[level]
+        assert colour is not None
+        out[f"event_{level.value}_px"] = float(_near(ev, colour, 45))
+    return out
+
+
+def overview_ok(c: dict[str, float]) -> bool:
+    return (
+        all(c[f"status_{n}_text_px"] > 150 for n in ("cobot1", "cobot2", "pair"))
+        and c["map_ground"] > 0.4
+        and c["map_relief_std"] > 1.5
+        and c["map_grid_px"] > 50
+        and all(c[f"event_{lv}_px"] > 15 for lv in ("WARN", "ERROR", "CRITICAL"))
+    )
+
+
+COBOT = series_style.COBOT
+
+
+def _on_white(rgb: int, alpha: float = 0.8) -> tuple[int, int, int]:
+    """A state lane's colour as drawn: rerun 0.41 blends it at ~80 % over the background."""
+    c = (rgb >> 16 & 255, rgb >> 8 & 255, rgb & 255)
+    return (
+        round(alpha * c[0] + (1 - alpha) * 255),
+        round(alpha * c[1] + (1 - alpha) * 255),
+        round(alpha * c[2] + (1 - alpha) * 255),
+    )
+
+# Per tab: series colours its plots must show (at least 25 pixels each).
+TAB_COLOURS: dict[str, list[tuple[int, int, int]]] = {
+    "States": [_on_white(0xC62828), _on_white(0x1565C0)],  # ARMED, IN_AIR lanes (status_views)
+    "Rates": [*COBOT["rates"][1], *COBOT["rates_setpoint"][1]],
+    "Motors": COBOT["motors/measured"][1][:2],
+    "Power & battery": [
+        COBOT["power_W"][1][0],
+        COBOT["battery/remaining_pct"][1][0],
+        COBOT["battery/voltage_V"][1][0],
+    ],
+    "Energy": [COBOT["energy/measured_J"][1][0]],
+    "Flight": [COBOT["altitude_m"][1][0], COBOT["speed_m_s"][1][0]],
+    "Link": [(70, 160, 255), (255, 120, 60)],  # the Cobots' colours
+}
+
+
+def tab_checks(img: Image, tab: str) -> dict[str, float]:
+    right = _region(img, *RIGHT)
+    return {str(c): float(_near(right, c, 40)) for c in TAB_COLOURS[tab]}
+
+
+def _wait(cdp: DevTools, ok: Callable[[Image], bool], backstop_s: float) -> tuple[bytes, Image]:
+    """Screenshots until ``ok`` holds (each one is the poll; no sleeps) or the backstop."""
+    until = time.monotonic() + backstop_s
+    png, img = cdp.screenshot()
+    while not ok(img) and time.monotonic() < until:
+        png, img = cdp.screenshot()
+    return png, img
+
+
+def _docs_copy(png: bytes, path: Path, width: int = 960) -> None:
+    """A downscaled 256-colour PNG for the docs (~40 kB)."""
+    from PIL import Image as PILImage
+
+    im = PILImage.open(io.BytesIO(png)).convert("RGB")
+    im = im.resize((width, round(im.height * width / im.width)), PILImage.Resampling.LANCZOS)
+    im.quantize(colors=256, method=PILImage.Quantize.FASTOCTREE).save(path, optimize=True)
+
+
+SERVE = ("nice", "-n", "10", str(RERUN), "--serve-web", "--bind", "127.0.0.1", "--port", "0")
+SERVE_WEB = ("--web-viewer-port", "0")
+
+
+def _serve(rrd: Path) -> tuple[subprocess.Popen[str], str, str]:
+    """``rerun --serve-web FILE.rrd`` on loopback: the page's URL and the gRPC proxy's."""
+    viewer = subprocess.Popen(
+        [*SERVE, *SERVE_WEB, str(rrd)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        start_new_session=True,
+    )
+    assert viewer.stdout is not None
+    page = grpc = None
+    until = time.monotonic() + 60
+    while (page is None or grpc is None) and time.monotonic() < until:
+        line = viewer.stdout.readline()
+        if not line:
+            break
+        m = re.search(r"connect at (http://127\.0\.0\.1:\d+\?url=\S+)", line)
+        page = m.group(1) if m else page
+        m = re.search(r"Connect by running `rerun --connect (\S+)`", line)
+        grpc = m.group(1) if m else grpc
+    assert page is not None, "rerun printed no web viewer URL"
+    assert grpc is not None, "rerun printed no gRPC URL"
+    return viewer, page.replace("localhost", "127.0.0.1"), grpc
+
+
+def _show_tab(grpc_url: str, tab: str) -> None:
+    """The blueprint with ``tab`` active, sent to the viewer for the recording's application and
+    recording id (a new id would make the viewer show a new, empty recording)."""
+    import rerun as rr
+
+    rec = rr.RecordingStream(
+        APPLICATION_ID, recording_id=RECORDING_ID, make_default=False, make_thread_default=False
+    )
+    rec.connect_grpc(grpc_url)
+    rec.send_blueprint(build_blueprint([1, 2], active_tab=tab), make_active=True, make_default=True)
+    rec.flush(timeout_sec=30)
+    rec.disconnect()
+
+
+def test_every_tab_of_a_recording_in_the_web_viewer(tmp_path: Path) -> None:
+    rrd = record_mission(tmp_path / "mission.rrd").rrd
+    docs = os.environ.get("SHAPESHIFTER_DOCS_SHOTS")
+    viewer, page, grpc = _serve(rrd)
+    try:
+        with Chromium(tmp_path / "chromium") as cdp:
+            cdp.navigate(page)
+            t0 = time.monotonic()
+            png, img = _wait(cdp, lambda im: overview_ok(overview_checks(im)), LOAD_BACKSTOP_S)
+            timings = {"load_s": time.monotonic() - t0}
+            (tmp_path / "overview.png").write_bytes(png)
+            checks = overview_checks(img)
+            assert overview_ok(checks), checks
+            previous = img
+            for tab in TABS:
+
+                def changed(im: Image, before: Image = previous) -> float:
+                    diff = np.abs(_region(im, *RIGHT) - _region(before, *RIGHT)).max(axis=-1) > 40
+                    return float(diff.mean())
+
+                def shown(im: Image, tab: str = tab) -> bool:
+                    """The tab's series colours drawn, and (after the first) another tab than before."""
+                    colours = all(v >= 25 for v in tab_checks(im, tab).values())
+                    return colours and (tab == TABS[0] or changed(im) > 0.02)
+
+                t0 = time.monotonic()
+                if tab != TABS[0]:
+                    _show_tab(grpc, tab)
+                png, img = _wait(cdp, shown, TAB_BACKSTOP_S)
+                timings[tab] = time.monotonic() - t0
+                name = "tab_" + tab.lower().replace(" & ", "_").replace(" ", "_") + ".png"
+                (tmp_path / name).write_bytes(png)
+                assert shown(img), (tab, tab_checks(img, tab), changed(img))
+                previous = img
+                if docs:
+                    Path(docs).mkdir(parents=True, exist_ok=True)
+                    _docs_copy(png, Path(docs) / f"gcs_{name}")
+            # The status panels and the events stay across tabs (a re-sent blueprint resets the
+            # map's and the 3D view's cameras in rerun 0.41, so those are checked at load only).
+            after = overview_checks(img)
+            assert all(after[f"status_{n}_text_px"] > 150 for n in ("cobot1", "cobot2", "pair")), after
+            assert all(after[f"event_{lv}_px"] > 15 for lv in ("WARN", "ERROR", "CRITICAL")), after
+            print("web viewer timings [s]:", {k: round(v, 1) for k, v in timings.items()})
+    finally:
+        os.killpg(viewer.pid, signal.SIGTERM)
+        viewer.communicate(timeout=30)
