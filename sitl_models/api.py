@@ -28,7 +28,7 @@ if TYPE_CHECKING:
 
 
 # sitl_models.terrain.TERRAIN_NAMES (a test keeps them equal)
-TERRAIN_NAMES = ("flat", "slope", "sotra", "sotra-flank", "sotra-mixed")
+TERRAIN_NAMES = ("flat", "slope", "sotra", "sotra-flank", "sotra-mixed", "sotra-crossing")
 
 
 def terrain_by_name(name: str, slope_deg: float = 5.0) -> Terrain:

@@ -251,13 +251,18 @@ SOTRA_MIXED_GROUND = CrrField(
     ),
 )
 
-TERRAIN_NAMES = ("flat", "slope", "sotra", "sotra-flank", "sotra-mixed")
+# The planned demo's crossing (TRUE field, for the SITL only): the same flank, firm at 0.02, with one
+# soft patch of 0.25 (13-37 m north of the Home-base) that a short route meets within minutes.
+SOTRA_CROSSING_GROUND = CrrField(0.02, (CrrPatch(25.0, 0.0, 12.0, 0.25),))
+
+TERRAIN_NAMES = ("flat", "slope", "sotra", "sotra-flank", "sotra-mixed", "sotra-crossing")
 
 
 def terrain_by_name(name: str, slope_deg: float = 5.0) -> Terrain:
     """``flat``, ``slope`` (``slope_deg`` uphill to the north), ``sotra`` (synthetic) or
     ``sotra-flank`` (the same with the Home-base on its gentle southern flank) or ``sotra-mixed``
-    (that flank with its C_rr field)."""
+    (that flank with its C_rr field) or ``sotra-crossing`` (the flank with one soft patch near the
+    Home-base, for the planned demo mission)."""
     if name == "flat":
         return FlatTerrain()
     if name == "slope":
@@ -268,4 +273,7 @@ def terrain_by_name(name: str, slope_deg: float = 5.0) -> Terrain:
         return SotraPatera().with_home_base_at(SOTRA_FLANK_NORTH_M, 0.0)
     if name == "sotra-mixed":
         return GroundedTerrain(SotraPatera().with_home_base_at(SOTRA_FLANK_NORTH_M, 0.0), SOTRA_MIXED_GROUND)
+    if name == "sotra-crossing":
+        flank = SotraPatera().with_home_base_at(SOTRA_FLANK_NORTH_M, 0.0)
+        return GroundedTerrain(flank, SOTRA_CROSSING_GROUND)
     raise ValueError(f"unknown terrain {name!r}; choose {', '.join(TERRAIN_NAMES)}")

@@ -55,13 +55,15 @@ def start_children(
     via: Callable[[list[int]], list[int]] | None = None,
     companion_args: Sequence[str] = (),
     sitl_args: Sequence[str] = (),
+    terrain: str = TERRAIN,
 ) -> None:
     """The companion (on two free ports, retried if another process takes one first), then the SITL.
 
     ``via`` maps the companion's two Cobot ports to the ports the SITL's API links send to
     (default: the same): a test puts fault-injection proxies (``sitl_models.netem``) between.
     ``companion_args`` and ``sitl_args`` are appended to each command line (``shapeshifter
-    campaign`` varies the approach speed through them)."""
+    campaign`` varies the approach speed through them). ``terrain``: the SITL's (a mission file's
+    ``[mission] terrain``)."""
     py = sys.executable
     for attempt in range(3):
         p0, p1 = free_udp_port(), free_udp_port()
@@ -83,7 +85,7 @@ def start_children(
                 raise
     sitl_ports = via([p0, p1]) if via is not None else [p0, p1]
     argv = [
-        py, "-m", "sitl_models.cli", *_config_args(args), "--cobots", "2", "--terrain", TERRAIN,
+        py, "-m", "sitl_models.cli", *_config_args(args), "--cobots", "2", "--terrain", terrain,
         "--seed", str(args.seed), "--lockstep", "--speed", "1", "--no-gcs-link",
         "--host", "127.0.0.1", "--remote-host", "127.0.0.1",
         "--api-bind-ports", "0,0", "--api-remote-ports", ",".join(str(p) for p in sitl_ports),

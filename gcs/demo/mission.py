@@ -4,7 +4,8 @@ The mission is an ordinary GCS mission file (``gcs/missions/titan_demo.toml``, t
 :mod:`gcs.operator.mission_file`), so an operator can run the same steps by hand with
 ``shapeshifter gcs --mission``. Each step's name starts with its phase (``"roll: ..."``); a step
 without a prefix belongs to the phase before it. :func:`fit_mission` sets the roll step's distance
-and rate and scales the timeouts of the roll and return phases with the distance.
+and rate and scales the timeouts of the roll and return phases with the distance; a mission without
+one (``titan_crossing.toml``: a planned route whose ``go run=I`` steps roll and fly) is run as written.
 """
 
 from __future__ import annotations
@@ -68,11 +69,26 @@ def phases(mission: Mission) -> list[tuple[str, tuple[Step, ...]]]:
     return [(key, tuple(steps)) for key, steps in groups]
 
 
-def roll_step(mission: Mission) -> Step:
+def find_roll_step(mission: Mission) -> Step | None:
     for step in mission.steps:
         if step.command == "roll" and step.args and str(step.args[0]).lower() == "distance":
             return step
-    raise MissionError(f"{mission.name}: no 'roll distance' step to set the roll distance on")
+    return None
+
+
+def roll_step(mission: Mission) -> Step:
+    step = find_roll_step(mission)
+    if step is None:
+        raise MissionError(f"{mission.name}: no 'roll distance' step to set the roll distance on")
+    return step
+
+
+def go_run(step: Step) -> int:
+    """The run of the route a ``go run=I`` step carries out (0: not such a step)."""
+    if step.command != "go":
+        return 0
+    run = step.kwargs.get("run", step.args[0] if step.args else 0)
+    return int(run) if isinstance(run, int) else 0
 
 
 def planned_roll_m(mission: Mission) -> float:
@@ -87,8 +103,11 @@ def check_roll(distance_m: float, rate_rad_s: float) -> None:
 
 
 def fit_mission(mission: Mission, roll_distance_m: float, roll_rate_rad_s: float) -> Mission:
-    """The mission with the roll distance and rate set; roll/return timeouts scaled by the distance."""
+    """The mission with the roll distance and rate set; roll/return timeouts scaled by the distance.
+    A mission without a ``roll distance`` step (a planned route: its runs roll) is left as it is."""
     check_roll(roll_distance_m, roll_rate_rad_s)
+    if find_roll_step(mission) is None:
+        return mission
     target = roll_step(mission)
     scale = max(1.0, roll_distance_m / planned_roll_m(mission))
     out: list[Step] = []

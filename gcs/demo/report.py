@@ -197,7 +197,10 @@ def _clean(x: Any) -> Any:
 
 
 def build_report(
-    meta: MissionMeta, phases: Sequence[PhaseRecord], model: Mapping[str, Any] | None = None
+    meta: MissionMeta,
+    phases: Sequence[PhaseRecord],
+    model: Mapping[str, Any] | None = None,
+    route: Mapping[str, Any] | None = None,
 ) -> dict[str, Any]:
     out_phases = []
     for p in phases:
@@ -212,6 +215,8 @@ def build_report(
         "model": dict(model or {}),
         "phases": out_phases,
     }
+    if route is not None:
+        report["route"] = dict(route)
     cleaned: dict[str, Any] = _clean(report)
     return cleaned
 
@@ -270,6 +275,9 @@ def render_markdown(report: Mapping[str, Any]) -> str:
     if model:
         lines += ["", "Analytic model (`sitl_models.energy`) at the measured speeds and slope:", ""]
         lines += [f"* {k}: {_f(v, '.3f') if isinstance(v, float) else v}" for k, v in model.items()]
+    route = report.get("route")
+    if route:
+        lines += _route_lines(route)
     lines += [
         "",
         "## Phases",
@@ -302,6 +310,35 @@ def render_markdown(report: Mapping[str, Any]) -> str:
         lines += ["", "## Files", ""]
         lines += [f"* {k}: `{v}`" for k, v in outputs.items()]
     return "\n".join(lines) + "\n"
+
+
+def _route_lines(route: Mapping[str, Any]) -> list[str]:
+    """The planned route: planned against measured energy per run, and the saving of the plan."""
+    lines = [
+        "",
+        "## Planned route",
+        "",
+        f"Modes {' -> '.join(route['modes'])}; planned {_f(route['planned_J'], '.0f')} J, measured "
+        f"{_f(route['measured_J'], '.0f')} J (both Cobots). The plan saves "
+        f"{_f(_pct(route['saved_vs_always_roll_fraction']), '.1f')} % against always rolling "
+        f"({_f(route['always_roll_J'], '.0f')} J) and "
+        f"{_f(_pct(route['saved_vs_always_fly_fraction']), '.1f')} % "
+        f"against always flying ({_f(route['always_fly_J'], '.0f')} J), the planner's totals.",
+        "",
+        "| run | mode | from N,E | to N,E | m | m/s | planned J | measured J | off | vehicle s (planned) |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in route["runs"]:
+        ok = "" if r["within_tolerance"] else " **!**"
+        lines.append(
+            f"| {r['run']} | {r['mode']} | {r['start_ne'][0]:.1f}, {r['start_ne'][1]:.1f} | "
+            f"{r['end_ne'][0]:.1f}, {r['end_ne'][1]:.1f} | {_f(r['distance_m'])} | "
+            f"{_f(r['speed_m_s'], '.2f')} | "
+            f"{_f(r['planned_J'], '.0f')} | {_f(r['measured_J'], '.0f')} | "
+            f"{_f(_pct(r['error_fraction']), '+.1f', ' %')}{ok} | {_f(r['vehicle_s'], '.0f')} "
+            f"({_f(r['planned_s'], '.0f')}) |"
+        )
+    return lines
 
 
 def _pct(fraction: Any) -> float | None:

@@ -1,12 +1,14 @@
 """``shapeshifter demo``: the full simulated Titan mission from one command (docs/demo.md).
 
-Starts ``shapeshifter sitl`` (two Cobots at the Home-base on the ``sotra-flank`` terrain, lockstep,
+Starts ``shapeshifter sitl`` (two Cobots at the Home-base on the ``sotra-flank`` terrain or the
+mission file's ``[mission] terrain``, lockstep,
 no GCS link) and ``shapeshifter companion`` (lockstep, on the SITL's API links) as subprocesses on
 free UDP ports, each in its own process group, plus a headless GCS in this process
 (:class:`~gcs.session.session.GcsSession` recording ``mission.rrd`` and ``mission.tlog``); then flies the
 mission file ``gcs/missions/titan_demo.toml`` phase by phase (survey, dock, roll, undock, return),
 measures each phase (:mod:`gcs.demo.meter`) and writes ``mission_report.json`` and
-``mission_report.md`` (:mod:`gcs.demo.report`) into ``--out``, with the children's output in
+``mission_report.md`` (:mod:`gcs.demo.report`; a planned route's energy per run beside the
+measurement: :mod:`gcs.demo.planned`) into ``--out``, with the children's output in
 ``--out/logs``. Every process it started is stopped at the end and the report written: on success,
 on a failed phase, on SIGINT (Ctrl-C), SIGTERM or SIGHUP at any moment once it has started a
 process -- also a second or third signal during the clean-up, which is recorded, never raised
@@ -33,6 +35,7 @@ from gcs.app import GcsOptions, open_gcs
 from gcs.fleet.events import Kind, Level
 from gcs.fleet.fleet import Fleet
 from gcs.operator.mission_file import Mission, MissionError, Step, StepResult, run_mission
+from gcs.operator.route_commands import route_planned
 from gcs.session.session import GcsSession
 from mavlink_dialect.signing_key import load_key
 from shapeshifter.stop_signals import StopSignals, signal_name
@@ -41,7 +44,8 @@ from .ending import RunState, clean_up, outcome_of
 from .energy import model_figures
 from .launch import ROOT, SYSIDS, TERRAIN, process_info, start_children
 from .meter import PhaseMeter
-from .mission import estimate_vehicle_s, fit_mission, load_demo_mission, phase_info, phases
+from .mission import estimate_vehicle_s, find_roll_step, fit_mission, load_demo_mission, phase_info, phases
+from .planned import route_figures
 from .processes import ChildError, ChildProcesses
 from .progress import Progress
 from .report import MissionMeta, PhaseRecord, build_report, summarise, write_report
@@ -102,6 +106,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"shapeshifter demo: {exc}", file=sys.stderr)
         return 2
     plan = phases(mission)
+    terrain = mission.terrain or TERRAIN
+    # the roll distance applies to a mission with a 'roll distance' step (a planned route rolls its runs)
+    roll_m = args.roll_distance_m if find_roll_step(mission) is not None else math.nan
     total_s = estimate_vehicle_s(args.roll_distance_m, args.roll_rate_rad_s, cfg.pair.cylinder_radius_m)
     # Installed for good: after the clean-up began, every signal is recorded, also once the report
     # is written (a handler put back then would turn a late SIGTERM into exit code -15).
@@ -109,7 +116,7 @@ def run(args: argparse.Namespace) -> int:
     st = RunState(out, ChildProcesses(log_dir=out / "logs", cwd=ROOT), stops)
     outcome: BaseException | None = None
     try:
-        _fly(st, args, cfg, mission, plan, total_s, wall0)
+        _fly(st, args, cfg, mission, plan, total_s, wall0, terrain)
     except BaseException as exc:  # classified below, where no signal can raise any more
         outcome = exc
     finally:
@@ -140,9 +147,9 @@ def run(args: argparse.Namespace) -> int:
     meta = MissionMeta(
         mission=mission.name,
         world=args.world,
-        terrain=TERRAIN,
+        terrain=terrain,
         seed=args.seed,
-        roll_distance_m=args.roll_distance_m,
+        roll_distance_m=roll_m,
         roll_rate_rad_s=args.roll_rate_rad_s,
         started_utc=started,
         wall_s=time.monotonic() - wall0,
@@ -160,13 +167,14 @@ def run(args: argparse.Namespace) -> int:
         cleanup_errors=tuple(st.cleanup_errors),
     )
     roll = next((r for r in records if r.kind == "roll" and r.ran), None)
-    model = model_figures(cfg, summarise(records, args.roll_distance_m), roll, TERRAIN)
-    report = build_report(meta, records, model)
+    model = model_figures(cfg, summarise(records, roll_m), roll, terrain)
+    route = route_planned(st.session) if st.session is not None else None
+    report = build_report(meta, records, model, route_figures(route, plan, records) if route else None)
     paths = write_report(out, report)
     s = report["summary"]
     st.say(
         f"demo: {'completed' if s['ok'] else 'FAILED'} in {meta.wall_s:.0f} s wall "
-        f"({meta.vehicle_s:.0f} s vehicle); rolled {_num(s['rolled_m'])} m of {args.roll_distance_m:g}; "
+        f"({meta.vehicle_s:.0f} s vehicle); rolled {_num(s['rolled_m'])} m of {roll_m:g}; "
         f"J/m per Cobot rolling {_num(s['rolling_J_per_m_per_cobot'])}, flying "
         f"{_num(s['flying_J_per_m_per_cobot'])}; report {paths[1]}"
     )
@@ -182,6 +190,7 @@ def _fly(
     plan: list[tuple[str, tuple[Step, ...]]],
     total_s: float,
     wall0: float,
+    terrain: str,
 ) -> None:
     """Start the GCS and the children, then fly the phases; raises whatever stops the run."""
     children, say = st.children, st.say
@@ -193,14 +202,15 @@ def _fly(
             save_rrd=st.out / "mission.rrd",
             tlog=st.out / "mission.tlog",
             viewer="none",
-            terrain=TERRAIN,
+            terrain=terrain,
             cobots=SYSIDS,
             signing_key=signing_key,
             signing_state=st.out / "gcs.signing.state" if signing_key is not None else None,
         ),
     )
     say(f"demo: GCS on udp 127.0.0.1:{session.link.local_address[1]}, recording into {st.out}/")
-    start_children(children, args, session.link.local_address[1], st.out, sim_limit_s=4.0 * total_s + 300.0)
+    limit_s = 4.0 * total_s + 300.0
+    start_children(children, args, session.link.local_address[1], st.out, limit_s, terrain=terrain)
     for child in children.children:
         say(f"demo: started {child.name} (pid {child.pid}, own process group)")
     if not session.wait_for_cobots(SYSIDS, timeout_s=60.0):

@@ -5,6 +5,7 @@
     [mission]
     name = "hop"
     timeout_s = 60            # default vehicle-time limit of a step's condition
+    terrain = "sotra-flank"   # optional: the SITL terrain it is written for (``shapeshifter demo``)
 
     [[step]]
     command = "arm"
@@ -27,6 +28,11 @@
     args = [1]                # the Cobot (default: the one heard)
     start = true              # default; false only uploads
     until = "mission_done(1)"
+
+    [[step]]                  # the planner's route (its ground map relative to the mission file),
+    command = "route"         # then one run of it per step (``go run=I``)
+    args = [50.0, 0.5]
+    kwargs = { terrain = "sotra-crossing", crr_map = "ground.json" }
 
     [geofence]                # optional: goto targets and take-offs beyond it are refused locally
     north_m = [-5.0, 50.0]    # world NED about the Home-base, m
@@ -97,6 +103,7 @@ class Mission:
     name: str
     steps: tuple[Step, ...]
     geofence: Geofence | None = None  # [geofence]: the session's from when the mission runs
+    terrain: str | None = None  # [mission] terrain: the SITL terrain it is written for (the demo's)
 
 
 @dataclass(frozen=True, slots=True)
@@ -175,6 +182,10 @@ def _step(raw: Any, index: int, default_timeout_s: float, folder: Path = Path())
         cmd = COMMANDS.get(command)
         if cmd is None:
             raise MissionError(f"{where}: unknown command {command!r}; known: {', '.join(sorted(COMMANDS))}")
+        if command == "route" and isinstance(kwargs.get("crr_map"), str) and kwargs["crr_map"]:
+            # a ground map beside the mission file, as a plan step's file
+            path = Path(kwargs["crr_map"])
+            kwargs = {**kwargs, "crr_map": str(path if path.is_absolute() else (folder / path).resolve())}
         try:
             bind(cmd, args, kwargs)
         except UsageError as exc:
@@ -233,7 +244,10 @@ def parse_mission(text: str, source: str = "<mission>") -> Mission:
             fence = parse_geofence(doc["geofence"], f"mission {name}")
         except GeofenceError as exc:
             raise MissionError(str(exc)) from None
-    return Mission(name, steps, fence)
+    terrain = head.get("terrain")
+    if terrain is not None and not isinstance(terrain, str):
+        raise MissionError(f"{source}: [mission] terrain must be a name, got {terrain!r}")
+    return Mission(name, steps, fence, terrain)
 
 
 def load_mission(path: str | Path) -> Mission:

@@ -10,6 +10,8 @@ run by run (``replan.mode_runs``): a roll run is one ROLL_DISTANCE of its length
 planned speed along the pair's axis (``replan.roll_command``: a run the axis does not point along
 is refused), waited for until the pair is DOCKED again; a fly run is the demo's steps (undock,
 both Cobots fly to its end at the vehicles' cruise speed, the base lands, the top docks onto it).
+``go run=I`` carries out only the I-th run of the plan as ``route`` made it (not as replanned), so
+a mission file can run each as a step and phase of its own (``gcs/missions/titan_crossing.toml``).
 """
 
 from __future__ import annotations
@@ -31,7 +33,14 @@ if TYPE_CHECKING:
     from gcs.planner.replan import RouteWatch
 
 # The route in force per session (the console's): ``go`` carries it out, estimates replan it.
-_ROUTES: weakref.WeakKeyDictionary[GcsSession, tuple[RouteWatch, float]] = weakref.WeakKeyDictionary()
+# The plan as ``route`` made it is kept beside the watch: ``go run=I`` carries out its runs.
+_ROUTES: weakref.WeakKeyDictionary[GcsSession, tuple[RouteWatch, float, Plan]] = weakref.WeakKeyDictionary()
+
+
+def route_planned(session: GcsSession) -> Plan | None:
+    """The plan of the route in force as ``route`` made it (what ``go run=I`` carries out), or None."""
+    held = _ROUTES.get(session)
+    return held[2] if held is not None else None
 
 
 def _draw(session: GcsSession, plan: Plan) -> None:
@@ -140,8 +149,8 @@ def route(
 
     with session.locked():
         session.fleet.ground_watch = on_estimate
-    _ROUTES[session] = (watch, cfg.pair.cylinder_radius_m)
     plan = watch.plan
+    _ROUTES[session] = (watch, cfg.pair.cylinder_radius_m, plan)
     _draw(session, plan)
     text = (
         f"{plan.total_energy_J / 1e3:.2f} kJ, {plan.total_time_s:.0f} s: {_runs(plan)}; "
@@ -297,25 +306,36 @@ def _roll_run(session: GcsSession, run: list[PlannedSegment], radius_m: float) -
     return res
 
 
-@register("go", "carry out the route in force: roll runs along the pair's axis, fly runs by undocking", False)
-def go(session: GcsSession) -> CommandResult:
+@register(
+    "go",
+    "carry out the route in force: roll runs along the pair's axis, fly runs by undocking",
+    False,
+    Param("run", int, 0, "only this run (1-based) of the plan as 'route' made it; 0: all, as replanned"),
+)
+def go(session: GcsSession, run: int = 0) -> CommandResult:
     from gcs.planner.replan import mode_runs
 
     held = _ROUTES.get(session)
     if held is None:
         return refused("go", "planner", "no route: plan one with 'route N E' first")
-    watch, radius_m = held
-    runs = mode_runs(watch.plan)  # the plan as it is now: a replan while this runs is for the next go
+    watch, radius_m, planned = held
+    if run > 0:  # one run of the plan as made (a mission file runs each as a phase of its own)
+        all_runs = mode_runs(planned)
+        if run > len(all_runs):
+            return refused("go", "planner", f"the route has {len(all_runs)} runs, not {run}")
+        runs = [all_runs[run - 1]]
+    else:
+        runs = mode_runs(watch.plan)  # the plan as it is now: a replan while this runs is for the next go
     done: list[str] = []
-    for run in runs:
-        if run[0].mode == "roll":
-            res = _roll_run(session, run, radius_m)
+    for one in runs:
+        if one[0].mode == "roll":
+            res = _roll_run(session, one, radius_m)
         else:
-            res = _fly_run(session, run, watch.goal.terrain, watch.goal.slope_deg)
+            res = _fly_run(session, one, watch.goal.terrain, watch.goal.slope_deg)
         if not res.accepted:
             so_far = f" (done: {', '.join(done)})" if done else ""
             return CommandResult(
                 "go", res.target, False, res.result, f"{res.reason or res.result_name}{so_far}"
             )
-        done.append(res.name if run[0].mode == "roll" else res.reason)
+        done.append(res.name if one[0].mode == "roll" else res.reason)
     return CommandResult("go", "planner", True, mavlink.MAV_RESULT_ACCEPTED, "; ".join(done))

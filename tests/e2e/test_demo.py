@@ -86,10 +86,11 @@ def test_fit_mission_refuses_bad_values(distance: float, rate: float) -> None:
         fit_mission(load_demo_mission(None), distance, rate)
 
 
-def test_a_mission_without_a_roll_step_is_refused() -> None:
+def test_a_mission_without_a_roll_step_is_run_as_written() -> None:
     mission = parse_mission('[[step]]\nname = "survey: wait"\nuntil = "elapsed() > 1"\n')
+    assert fit_mission(mission, 10.0, 2.5) == mission  # a planned route rolls its own runs
     with pytest.raises(MissionError, match="roll distance"):
-        fit_mission(mission, 10.0, 2.5)
+        roll_step(mission)
 
 
 def test_demo_refuses_bad_options_before_starting_anything(tmp_path: Path) -> None:
