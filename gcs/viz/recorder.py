@@ -131,6 +131,11 @@ class TelemetryRecorder:
     def log_static(self) -> None:
         """World frame, terrain and Home-base: once, at the start of a recording."""
         scene.log_world(self.rec, self._terrain, self._terrain_half_extent_m)
+        # The cameras' target over the Home-base until a Cobot is heard: in the file's first chunks,
+        # so a viewer opening the recording finds its tracking entity before anything else.
+        scene.at(self.rec, 0.0, 0.0)
+        home = (0.0, 0.0, -self._terrain(0.0, 0.0))
+        self.rec.log(ent.FOCUS, rr.Transform3D(translation=home, quaternion=(0.0, 0.0, 0.0, 1.0)))
         self.status.log_static([])
 
     def _cobot_viz(self, sysid: int) -> CobotViz:

@@ -53,7 +53,6 @@ def record_mission(path: Path, terrain: str = "sotra-flank") -> MissionRecording
     """Write the scripted mission to ``path`` (FILE batching, compacted on close)."""
     opts = GcsOptions(save_rrd=path, cobots=(1, 2), terrain=terrain, tlog=None, recording_id=RECORDING_ID)
     recorder = new_recorder(CFG, opts)
-    recorder.log_static()
     parser: Any = new_codec(255, 190)
     cobots = [SyntheticCobot(1, alt_m=3.0), SyntheticCobot(2, alt_m=2.0, radius_m=3.0)]
     cobots[1].armed = False

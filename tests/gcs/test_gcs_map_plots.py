@@ -142,7 +142,7 @@ def test_chunks_are_few(mission: tuple[MissionRecording, Recording]) -> None:
     m, _ = mission
     stats = chunk_stats(m.rrd)
     assert stats.blueprints == 1
-    assert stats.chunks["/" + ent.FOCUS] <= 3, stats.chunks
+    assert stats.chunks["/" + ent.FOCUS] <= 4, stats.chunks  # with the first row, at the start
     assert stats.rows_per_chunk > 20, stats.rows_per_chunk
 
 

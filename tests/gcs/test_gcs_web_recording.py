@@ -39,7 +39,7 @@ pytestmark = [
         CHROMIUM is None, reason="Chromium not installed (Debian: apt-get install -y chromium)"
     ),
 ]
-LOAD_BACKSTOP_S = 300.0  # the first load (wasm viewer and the recording) on a loaded 2-core machine
+LOAD_BACKSTOP_S = 240.0  # the first load (wasm viewer and the recording) on a loaded 2-core machine
 TAB_BACKSTOP_S = 120.0
 
 
@@ -61,8 +61,9 @@ RIGHT = (0.61, 1.0, 0.1, 0.95)
 
 
 def overview_checks(img: Image) -> dict[str, float]:
-    """The status panels (three with dark text), the map (terrain with relief, a grid) and the
-    warnings in their levels' colours."""
+    """The status panels (three with dark text), the map (terrain with relief, a grid, filling
+    the view: its camera follows ``world/focus`` from 70 m up, not the whole 300 m terrain) and
+    the warnings in their levels' colours."""
     out: dict[str, float] = {}
     status = _region(img, *STATUS)
     w = status.shape[1]
@@ -86,7 +87,7 @@ def overview_checks(img: Image) -> dict[str, float]:
 def overview_ok(c: dict[str, float]) -> bool:
     return (
         all(c[f"status_{n}_text_px"] > 150 for n in ("cobot1", "cobot2", "pair"))
-        and c["map_ground"] > 0.4
+        and c["map_ground"] > 0.8  # zoomed on the focus (the whole terrain square leaves ~0.65)
         and c["map_relief_std"] > 1.5
         and c["map_grid_px"] > 50
         and all(c[f"event_{lv}_px"] > 15 for lv in ("WARN", "ERROR", "CRITICAL"))
@@ -187,6 +188,7 @@ def _show_tab(grpc_url: str, tab: str) -> None:
     rec.disconnect()
 
 
+@pytest.mark.timeout(600)
 def test_every_tab_of_a_recording_in_the_web_viewer(tmp_path: Path) -> None:
     rrd = record_mission(tmp_path / "mission.rrd").rrd
     docs = os.environ.get("SHAPESHIFTER_DOCS_SHOTS")
