@@ -1,7 +1,7 @@
 """End to end: ``shapeshifter gcs --serve-web`` with live UDP traffic, the web viewer opened in
 headless Chromium (``chromium.py``: websocket-client on the DevTools protocol), a screenshot, and
-the 3D scene checked (Titan's ground and both Cobots' shells drawn in their colours). Skips where
-Chromium is missing.
+the 3D scene checked (Titan's ground, and the followed Cobot's shell drawn in its colour). Skips
+where Chromium is missing.
 """
 
 from __future__ import annotations
@@ -94,12 +94,12 @@ def test_web_viewer_renders_the_scene(tmp_path: Path) -> None:
                 source.run(250)  # keep the Cobots flying while the viewer loads
                 png, _ = cdp.screenshot()
                 checks = _scene_checks(png)
-                if checks["ground"] > 0.2 and checks["cobot1_px"] > 15 and checks["cobot2_px"] > 15:
+                if checks["ground"] > 0.2 and max(checks["cobot1_px"], checks["cobot2_px"]) > 15:
                     break
         (tmp_path / "web_viewer.png").write_bytes(png)
         assert checks["ground"] > 0.2, checks
-        assert checks["cobot1_px"] > 15, checks
-        assert checks["cobot2_px"] > 15, checks
+        # The cameras follow the active Cobot: it is drawn; the other, 10 m away, may be out of frame.
+        assert max(checks["cobot1_px"], checks["cobot2_px"]) > 15, checks
         source.close()
     finally:
         gcs.send_signal(signal.SIGTERM)

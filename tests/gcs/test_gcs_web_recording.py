@@ -226,11 +226,11 @@ def test_every_tab_of_a_recording_in_the_web_viewer(tmp_path: Path) -> None:
                 if docs:
                     Path(docs).mkdir(parents=True, exist_ok=True)
                     _docs_copy(png, Path(docs) / f"gcs_{name}")
-            # The status panels and the events stay across tabs (a re-sent blueprint resets the
-            # map's and the 3D view's cameras in rerun 0.41, so those are checked at load only).
+            # The status panels stay across tabs (a re-sent blueprint resets the map's and the
+            # 3D view's cameras and scrolls the events to the top in rerun 0.41, so those are
+            # checked at load only).
             after = overview_checks(img)
             assert all(after[f"status_{n}_text_px"] > 150 for n in ("cobot1", "cobot2", "pair")), after
-            assert all(after[f"event_{lv}_px"] > 15 for lv in ("WARN", "ERROR", "CRITICAL")), after
             print("web viewer timings [s]:", {k: round(v, 1) for k, v in timings.items()})
     finally:
         os.killpg(viewer.pid, signal.SIGTERM)
