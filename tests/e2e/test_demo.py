@@ -47,7 +47,7 @@ VENV_BIN = Path(sys.executable).parent
 ROLL_M = 10.0
 # Live-only entities: link health sampled on the loop's ticks, the demo's operator events, the
 # status panels refreshed on the ticks, and the mission phases (the demo's, not in the tlog).
-_LIVE_ONLY = ("/link", "/events", "/status", "/state/mission")
+_LIVE_ONLY = ("/link", "/events", "/status", "/state/mission", "/world/marks")  # marks: phases too
 
 # -- the mission -----------------------------------------------------------------------------
 

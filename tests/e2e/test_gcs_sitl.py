@@ -242,7 +242,7 @@ def test_tlog_reads_in_mavlogdump(flight: tuple[Path, Path, Path, str]) -> None:
 def test_replay_reproduces_the_live_series(flight: tuple[Path, Path, Path, str]) -> None:
     live, again = read_recording(flight[0]), read_recording(flight[2])
     for entity, comps in live.temporal.items():
-        if entity.startswith(("/link", "/events", "/status", "/state/mission")):  # live only
+        if entity.startswith(("/link", "/events", "/status", "/state/mission", "/world/marks")):  # live only
             continue
         for comp, series in comps.items():
             other = again.series(entity, comp)
