@@ -20,6 +20,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
 import sys
 import tempfile
 import time
@@ -68,8 +69,8 @@ def main() -> int:
                 time.sleep(0.5)
             shot.write_bytes(png)
     finally:
-        viewer.terminate()
-        viewer.wait(10)
+        os.killpg(viewer.pid, signal.SIGTERM)  # the rerun wrapper and the viewer binary it started
+        viewer.communicate(timeout=30)
     print(
         json.dumps(
             {
