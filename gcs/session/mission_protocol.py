@@ -206,7 +206,8 @@ def upload(
 
     def request_or_ack(msg: Any) -> bool:
         mid = msg._header.msgId
-        return bool((mid in _REQUESTS and msg.mission_type == mission_type) or mid == _ACK)
+        # An ACK of another list (a late copy of the mission's, say) is not this transfer's answer.
+        return bool((mid in _REQUESTS or mid == _ACK) and msg.mission_type == mission_type)
 
     last_seq = -1  # the item sent last (-1: only the count so far): what a timeout resends
     sent_last = count == 0

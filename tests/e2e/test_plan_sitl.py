@@ -35,22 +35,25 @@ CFG = load_airframe("titan")
 
 
 @contextlib.contextmanager
-def _chain(d: Path, netem: NetemSettings | None = None) -> Iterator[tuple[GcsSession, NetemProxy | None]]:
-    """SITL + companion (lockstep) + a GCS session; with ``netem`` a fault-injection proxy on the
-    companion's GCS link (both directions)."""
+def _chain(
+    d: Path, netem: NetemSettings | None = None, lockstep: bool = True
+) -> Iterator[tuple[GcsSession, NetemProxy | None]]:
+    """SITL + companion (lockstep, or both in real time) + a GCS session; with ``netem`` a
+    fault-injection proxy on the companion's GCS link (both directions)."""
+    step = ["--lockstep"] if lockstep else []
     gcs_port, c0, c1, b0, b1 = (free_udp_port() for _ in range(5))
     proxy = NetemProxy(("127.0.0.1", gcs_port), netem).start() if netem is not None else None
     companion_gcs = proxy.address[1] if proxy is not None else gcs_port
     py = sys.executable
     with open(d / "sitl.err", "wb") as sitl_err, open(d / "companion.err", "wb") as comp_err:
         sitl = subprocess.Popen(
-            [py, "-m", "sitl_models.cli", "--cobots", "2", "--lockstep", "--no-gcs-link", "--duration", "600",
+            [py, "-m", "sitl_models.cli", "--cobots", "2", *step, "--no-gcs-link", "--duration", "600",
              "--api-remote-ports", f"{c0},{c1}", "--api-bind-ports", f"{b0},{b1}"],
             stdout=subprocess.DEVNULL, stderr=sitl_err, start_new_session=True, cwd=ROOT,
         )  # fmt: skip
         companion = subprocess.Popen(
             [py, "-m", "shapeshifter.cli", "companion", "--cobot0", f"udpin:127.0.0.1:{c0}",
-             "--cobot1", f"udpin:127.0.0.1:{c1}", "--gcs", f"udpout:127.0.0.1:{companion_gcs}", "--lockstep"],
+             "--cobot1", f"udpin:127.0.0.1:{c1}", "--gcs", f"udpout:127.0.0.1:{companion_gcs}", *step],
             stdout=subprocess.DEVNULL, stderr=comp_err, start_new_session=True, cwd=ROOT,
         )  # fmt: skip
     session = open_gcs(CFG, GcsOptions(connect=f"udpin:127.0.0.1:{gcs_port}", save_rrd=d / "plan.rrd"))
@@ -144,7 +147,10 @@ def test_a_lossy_gcs_link_costs_retries_not_the_plan(tmp_path: Path) -> None:
     lost requests, items and acks are sent again (the GCS after 1.5 s, the vehicle after 0.25 s)
     and the plan still comes back equal."""
     lossy = NetemSettings(drop_pct=15.0, delay_ms=20.0, jitter_ms=10.0, seed=7)
-    with _chain(tmp_path, lossy) as (session, proxy):
+    # In real time: the vehicle gives a transfer up 5 s after its last message on its own clock,
+    # the GCS resends after 1.5 s on the wall's; a lockstep SITL ten times faster than real time
+    # would end the transfer at the first lost request (docs/operator_guide.md).
+    with _chain(tmp_path, lossy, lockstep=False) as (session, proxy):
         _round_trip(session)
         assert proxy is not None
         dropped = sum(c.dropped for c in proxy.counters.values())
