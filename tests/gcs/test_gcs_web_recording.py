@@ -87,7 +87,11 @@ def overview_checks(img: Image) -> dict[str, float]:
 def overview_ok(c: dict[str, float]) -> bool:
     return (
         all(c[f"status_{n}_text_px"] > 150 for n in ("cobot1", "cobot2", "pair"))
-        and c["map_ground"] > 0.8  # zoomed on the focus (the whole terrain square leaves ~0.65)
+        # The terrain fills most of the map. Whether rerun 0.41 opens it already zoomed on the
+        # focus (~0.9) or on the whole terrain square (~0.65) depends on when the viewer sees the
+        # tracked entity (1 of 5 full runs opened untracked); the blueprint's tracking itself is
+        # checked in test_gcs_map_plots.py.
+        and c["map_ground"] > 0.6
         and c["map_relief_std"] > 1.5
         and c["map_grid_px"] > 50
         and all(c[f"event_{lv}_px"] > 15 for lv in ("WARN", "ERROR", "CRITICAL"))
@@ -105,6 +109,7 @@ def _on_white(rgb: int, alpha: float = 0.8) -> tuple[int, int, int]:
         round(alpha * c[1] + (1 - alpha) * 255),
         round(alpha * c[2] + (1 - alpha) * 255),
     )
+
 
 # Per tab: series colours its plots must show (at least 25 pixels each).
 TAB_COLOURS: dict[str, list[tuple[int, int, int]]] = {
