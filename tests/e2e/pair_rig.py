@@ -137,10 +137,13 @@ class PairRig:
         # What each proxied vehicle sent (up), decoded from the proxy's trace once tapping starts:
         # (arrival on the proxy's clock, message).
         self.tapped: dict[int, list[tuple[float, Any]]] = {i: [] for i in self.proxies}
+        # The motor commands each proxied vehicle was sent (down), likewise.
+        self.commanded: dict[int, list[tuple[float, Any]]] = {i: [] for i in self.proxies}
         self._tap_seen: dict[int, int] | None = None  # deliveries of each proxy read so far
         self._tap_since_s = 0.0
         self._next_side_s = 0.0  # wall time of the next look at the tap and the watch socket
         self._tap_codec = {i: loader.new_codec(0, 0) for i in self.proxies}
+        self._tap_down_codec = {i: loader.new_codec(0, 0) for i in self.proxies}
 
     # ---- processes -----------------------------------------------------------------------
     def _log(self, name: str) -> IO[bytes]:
@@ -223,7 +226,8 @@ class PairRig:
             hook(m)
 
     def start_tap(self, since_s: float) -> None:
-        """Decode what the vehicles send through their proxies from ``since_s`` (proxy clock) on."""
+        """Decode what the vehicles send through their proxies from ``since_s`` (proxy clock) on,
+        and the motor commands they are sent."""
         self._tap_seen = dict.fromkeys(self.proxies, 0)
         self._tap_since_s = since_s
         self.tap()
@@ -234,9 +238,15 @@ class PairRig:
         for i, proxy in self.proxies.items():
             self._tap_seen[i], new = proxy.deliveries_since(self._tap_seen[i])
             for dv in new:
-                if dv.direction is Direction.UP and dv.sent_s >= self._tap_since_s:
+                if dv.sent_s < self._tap_since_s:
+                    continue
+                if dv.direction is Direction.UP:
                     for m in self._tap_codec[i].parse_buffer(dv.release.data) or []:
                         self.tapped[i].append((dv.release.arrived_s, m))
+                else:
+                    for m in self._tap_down_codec[i].parse_buffer(dv.release.data) or []:
+                        if m.get_type() == "SHAPESHIFTER_MOTOR_COMMAND":
+                            self.commanded[i].append((dv.sent_s, m))
 
     def pump_watch(self) -> None:
         self.tap()

@@ -5,7 +5,8 @@ subprocesses; ``NetemProxy`` on both Cobot links, with no impairment, as a tap: 
 sent is decoded from the proxy's trace, so the vehicles' own reports are read even while the
 companion is dead. Promised, and checked on vehicle time:
 
-* each vehicle's own motor-command timeout (SIM_MOTOR_TO) fires: each says "Motor command
+* each vehicle's own motor-command timeout fires SIM_MOTOR_TO after the last command it was sent
+  (the command's stamp: the vehicle time of the IMU sample it answered): each says "Motor command
   timeout ... docked: braking the roll with own rotors", brakes the pair to rest (its dock brake,
   ``tests/e2e/test_fault_brake.py`` measures the stop) and then, at rest on flat ground, stops its
   rotors: its ACTUATOR_OUTPUT_STATUS falls below 1 rad/s on every rotor;
@@ -92,12 +93,22 @@ def test_a_killed_companion_stops_the_rotors_and_a_new_one_adopts_the_pair_and_r
             t_kill, t_timeout, t_still = _vehicle_reports(rig, index, killed_at)
             assert t_timeout is not None
             assert t_still is not None
-            figures.append((t_timeout - t_kill, t_still - t_kill))
-            assert 0.0 < t_timeout - t_kill <= 0.2, (index, t_kill, t_timeout)  # SIM_MOTOR_TO 0.1 s
+            # SIM_MOTOR_TO (0.1 s) after the last command the vehicle got, stamped with the vehicle
+            # time of the IMU sample it answered: never early (less the 4 ms IMU period the
+            # timeout's time is read from), late by the command's latency only.
+            t_command = max(m.time_usec for _, m in rig.commanded[index]) * 1e-6
+            figures.append((t_timeout - t_command, t_timeout - t_kill, t_still - t_kill))
+            assert 0.09 < t_timeout - t_command <= 0.3, (index, t_command, t_timeout)
+            # The companion's last command answered an IMU sample at most the loop's lateness
+            # before the kill.
+            assert 0.0 < t_timeout - t_kill <= 0.5, (index, t_kill, t_timeout)
             # the brake from 1.5 rad/s at 2 rad/s^2, the 0.5 s rest, sampled at 10 Hz
             assert t_still - t_timeout <= 3.0, (index, t_timeout, t_still)
-        said = ", ".join(f"{a:.3f} s, {b:.3f} s" for a, b in figures)
-        print(f"kill: motor-command timeout, rotors < 1 rad/s after braking (Cobot 1, Cobot 2): {said}")
+        said = ", ".join(f"{a:.3f} s, {b:.3f} s, {c:.3f} s" for a, b, c in figures)
+        print(
+            "kill: motor-command timeout after the last command and after the kill, rotors "
+            f"< 1 rad/s after braking (Cobot 1, Cobot 2): {said}"
+        )
 
         # A new companion on the same ports (the SITL untouched) adopts the docked pair.
         sitl_pid = rig.sitl.pid
