@@ -455,7 +455,7 @@ class Vehicle:
     def publish_cold(self, t: float) -> None:
         """Queue the streams due now that ``jit_telemetry`` does not pack, after the hot ones, and
         the mission manager's (its retries, time-outs and progress messages)."""
-        self.mission.tick(self, *self.mission_progress())
+        self.mission.tick(self, *self.mission_progress(), tuple(self.navigator.take_jump_changes()))
         due = [table.due_cold(t) for _, table in self._tables]
         if self.commander.home_changed:
             self.commander.home_changed = False

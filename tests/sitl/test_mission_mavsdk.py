@@ -264,6 +264,67 @@ def test_mavsdk_flies_a_mission_to_completion() -> None:
     assert stopped["world"]["hard_landings"] == 0
 
 
+def do_jump(seq: int, target: int, repeat: int) -> RawItem:
+    """MAV_CMD_DO_JUMP (177) in MAV_FRAME_MISSION: param1 the target item, param2 the repeats."""
+    return RawItem(seq, 2, 177, 0, 1, float(target), float(repeat), 0.0, 0.0, 0, 0, 0.0, 0)
+
+
+JUMP_ITEMS = [
+    raw(0, 22, alt=3.0),  # NAV_TAKEOFF
+    raw(1, 16, 5.0, 0.0, 3.0, p2=1.0),  # WAYPOINT A, 1 m acceptance
+    raw(2, 16, 5.0, 5.0, 3.0, p2=1.0),  # WAYPOINT B, 5 m east of A
+    do_jump(3, 1, 1),  # back to A, once
+    raw(4, 21, 0.0, 5.0, 0.0),  # NAV_LAND
+]
+
+
+async def _fly_jump(port: int) -> dict[str, Any]:
+    mav, system = await connect(port)
+    try:
+        raw_plugin, action = MissionRawAsync(system), ActionAsync(system)
+        tel = TelemetryAsync(system)
+        await raw_plugin.upload_mission(JUMP_ITEMS)
+        await first(tel.subscribe_health(), lambda h: h.is_armable and h.is_home_position_ok)
+        await action.arm()
+        await raw_plugin.start_mission()
+        await first(tel.subscribe_flight_mode(), lambda m: m == FlightMode.MISSION)
+        await first(tel.subscribe_in_air(), bool, timeout_s=60.0)
+        await first(tel.subscribe_armed(), lambda a: a is False, timeout_s=180.0)
+        down = await raw_plugin.download_mission()
+        return {"down": down}
+    finally:
+        mav.destroy()
+
+
+def test_mavsdk_do_jump_flies_the_loop_again() -> None:
+    """A DO_JUMP back to waypoint A once: A and B flown twice, then the landing; the jump item is
+    never current nor reached, MISSION_CURRENT goes back from B to A, the jump item is sent again
+    to MAVSDK (the transfer partner) when taken, and the download still shows repeat count 1."""
+    port = free_udp_port()
+    gcs = GcsListener()
+    try:
+        with SitlProcess(cobots=1, speed=SPEED, api_remote_ports=[port], gcs_remote_port=gcs.port) as sitl:
+            r = asyncio.run(asyncio.wait_for(_fly_jump(port), 240.0))
+            stopped = sitl.stop()
+    finally:
+        gcs.close()
+    print("reached at vehicle time", list(zip(gcs.reached, gcs.reached_t_s, strict=True)))
+    assert gcs.reached == [0, 1, 2, 1, 2, 4]
+    lap = gcs.reached_t_s
+    assert lap[3] - lap[2] > 2.0
+    assert lap[4] - lap[3] > 2.0
+    seqs = [c[0] for c in gcs.current]
+    assert 3 not in seqs
+    assert seqs[seqs.index(2) + 1] == 1  # from B back to A
+    assert gcs.current[-1][2] == mavlink.MISSION_STATE_COMPLETE
+    jump_down = r["down"][3]
+    assert (jump_down.command, jump_down.param1, jump_down.param2) == (177, 1.0, 1.0)
+    c = stopped["vehicles"][0]["vehicle"]
+    assert c.get("mission_jump_item_sent", 0) == 1
+    assert c.get("handler_error", 0) == 0
+    assert stopped["world"]["hard_landings"] == 0
+
+
 async def _breach(port: int, gcs: GcsListener) -> dict[str, Any]:
     mav, system = await connect(port)
     try:

@@ -140,3 +140,61 @@ def test_set_current_jumps_and_a_new_upload_restarts() -> None:
     nav.store.commit(MISSION, [item(wp, 7.0)])
     nav.step(0.2, (1.0, 0.0, -3.0), 0.0, False, HOME, NP)
     assert (nav.current, nav.reached, nav.finished) == (0, -1, False)
+
+
+def jump(target: int, repeat: int) -> MissionItem:
+    return MissionItem(mavlink.MAV_CMD_DO_JUMP, mavlink.MAV_FRAME_MISSION, float(target), float(repeat))
+
+
+def test_do_jump_repeats_then_goes_on() -> None:
+    """WP0, WP1, DO_JUMP to 0 twice, WP3: three laps of 0-1, then 3; the jump never reached."""
+    wp = mavlink.MAV_CMD_NAV_WAYPOINT
+    nav = nav_of(item(wp, 3.0), item(wp, 3.0, 3.0), jump(0, 2), item(wp, 0.0, 3.0))
+    reached, _, _ = fly(nav, (0.0, 0.0, -3.0), seconds=120.0)
+    assert [s for _, s in reached] == [0, 1, 0, 1, 0, 1, 3]
+    assert nav.take_jump_changes() == [2, 2]  # each jump taken, reported once
+    assert nav.take_jump_changes() == []
+    assert nav.finished
+    assert nav.store.jumps_taken == {}  # ended on its last item: the counts start over (PX4)
+    nav.start(landed=False)  # a finished mission starts over, its jumps again
+    reached, _, _ = fly(nav, (0.0, 3.0, -3.0), seconds=120.0)
+    assert [s for _, s in reached] == [0, 1, 0, 1, 0, 1, 3]
+
+
+def test_do_jump_last_item_and_used_up_counts() -> None:
+    """A mission ending in a DO_JUMP finishes after its laps; its counts stay used up (PX4 zeroes
+    them only when the last item is flown), until it starts over."""
+    wp = mavlink.MAV_CMD_NAV_WAYPOINT
+    nav = nav_of(item(wp, 3.0), item(wp, 3.0, 3.0), jump(0, 1))
+    reached, _, _ = fly(nav, (0.0, 0.0, -3.0), seconds=120.0)
+    assert [s for _, s in reached] == [0, 1, 0, 1]
+    assert nav.finished
+    assert nav.current == 1
+    assert nav.store.jumps_taken == {2: 1}
+    nav.start(landed=False)
+    assert nav.store.jumps_taken == {}
+
+
+def test_do_jump_current_is_resolved_without_counting() -> None:
+    """A DO_JUMP as the current item (uploaded or set) leads to its target, uncounted; a target
+    outside the list or a loop of jumps ends the mission; a new upload zeroes the counts."""
+    wp = mavlink.MAV_CMD_NAV_WAYPOINT
+    nav = nav_of(jump(2, 1), item(wp, 20.0), item(wp, 3.0))
+    assert nav.current == 2  # resolved on start
+    assert nav.store.jumps_taken == {}
+    nav.store.set_current(0)
+    leg = nav.step(0.0, (0.0, 0.0, -3.0), 0.0, False, HOME, NP)
+    assert nav.current == 2
+    assert math.isclose(leg.target_ned_m[0], 3.0, abs_tol=1e-6)
+    assert nav.take_jump_changes() == []
+    assert nav.wants_lift()
+    out = nav_of(item(wp, 1.0), jump(7, 3))  # target 7 of 2 items
+    out.step(0.0, (1.0, 0.0, -3.0), 0.0, False, HOME, NP)
+    assert out.reached == 0
+    assert out.finished
+    loop = nav_of(jump(1, 5), jump(0, 5), item(wp, 1.0))  # ten jump items in a row: no item
+    assert loop.finished
+    assert loop.step(0.0, (0.0, 0.0, -3.0), 0.0, False, HOME, NP).kind == "hold"
+    nav.store.jumps_taken[0] = 1
+    nav.store.commit(MISSION, [jump(1, 1), item(wp, 1.0)])
+    assert nav.store.jumps_taken == {}

@@ -1,7 +1,8 @@
 """The mission manager's MAVLink face: MISSION_* messages in, the protocol's answers out, and the
 progress PX4 streams (MISSION_CURRENT on every change and at 10 Hz, MISSION_ITEM_REACHED on every
-new item reached and again up to 10 times at that rate, as ``MavlinkMissionManager::send``; the
-periodic ones go out with the vehicle's other cold streams, ``due_at``).
+new item reached and again up to 10 times at that rate, a DO_JUMP item again to the last transfer
+partner each time the jump is taken, as ``MavlinkMissionManager::send``; the periodic ones go out
+with the vehicle's other cold streams, ``due_at``).
 
 Mission messages count only when addressed to this system exactly and to component 1, 190
 (MISSION_PLANNER) or 0 (PX4's CHECK_SYSID_COMPID_MISSION); others are counted and dropped.
@@ -162,11 +163,18 @@ class MissionLink:
             else:
                 link.send(item_message(o, ts, tc))
 
-    def tick(self, v: Vehicle, seq_current: int, seq_reached: int, state: int) -> None:
-        """Per vehicle tick: the protocol's retries and timeouts, then the progress messages."""
+    def tick(
+        self, v: Vehicle, seq_current: int, seq_reached: int, state: int, jumps: tuple[int, ...] = ()
+    ) -> None:
+        """Per vehicle tick: the protocol's retries and timeouts, the DO_JUMP items taken since
+        the last tick (sent again), then the progress messages."""
         t = v.world.t_s
         self._poked = False
         out = self.protocol.tick(t)
+        for seq in jumps:
+            again = self.protocol.jump_changed(seq)
+            v.counters["mission_jump_item_sent"] += len(again)
+            out += again
         if out:
             self._send(v, out)
         count = self.store.count(0)

@@ -18,6 +18,15 @@ is reported (MISSION_ITEM_REACHED). Rules (PX4 multicopter):
   altitude, at least MIS_TAKEOFF_ALT above home (PX4 inserts a take-off);
 * items without a position are reached at once (DO_CHANGE_SPEED sets the speed; NAV_DELAY waits
   param1 s); NAV_RETURN_TO_LAUNCH is reached and hands over to Return mode;
+* DO_JUMP (PX4's ``MissionBase::getNonJumpItem``) is never the current item: passing on from an
+  item, a DO_JUMP whose count (taken so far) is below its repeat count (param2) is counted and
+  followed to its target (param1), one whose repeats are used up is stepped over; a current item
+  that is a DO_JUMP (an upload or MISSION_SET_CURRENT pointing at one) is resolved the same way
+  without counting. A target outside the list, or more than ``MAX_JUMP_ITERATION`` jump items in
+  a row, ends the mission there. A DO_JUMP is not reported reached; each jump taken is reported
+  (``take_jump_changes``: the mission link sends that item again, PX4's item_do_jump_changed).
+  The counts start at 0 with every new mission and when a finished mission starts over; PX4
+  also zeroes them when the mission ends on its last item;
 * after the last item the mission is finished (MISSION_STATE_COMPLETE) and the vehicle holds where
   it is (or stays landed).
 """
@@ -42,6 +51,8 @@ LOITER_UNLIM = int(mavlink.MAV_CMD_NAV_LOITER_UNLIM)
 RTL = int(mavlink.MAV_CMD_NAV_RETURN_TO_LAUNCH)
 CHANGE_SPEED = int(mavlink.MAV_CMD_DO_CHANGE_SPEED)
 DELAY = int(mavlink.MAV_CMD_NAV_DELAY)
+JUMP = int(mavlink.MAV_CMD_DO_JUMP)
+MAX_JUMP_ITERATION = 10  # PX4's MissionBase::MAX_JUMP_ITERATION
 POSITION_CMDS = frozenset((WP, TAKEOFF, LAND, LOITER_TIME, LOITER_UNLIM))
 
 
@@ -85,6 +96,7 @@ class Navigator:
         self._rally_version = -1
         self._rally: list[tuple[float, float]] = []
         self.changed = False  # progress to report (the vehicle pokes its mission link)
+        self._jump_changes: list[int] = []  # jump items taken since the last report
 
     # ---- state -----------------------------------------------------------------------------
     @property
@@ -124,8 +136,10 @@ class Navigator:
         if self.finished:
             self.store.current_seq, self.reached, self.finished = 0, -1, False
             self.speed_m_s = math.nan
+            self.store.jumps_taken.clear()
         self.started = True
         self._takeoff_first = landed
+        self._resolve_current()
         self._new_item()
 
     def state(self, in_mission: bool, paused: bool) -> int:
@@ -160,6 +174,8 @@ class Navigator:
         if self.finished or not items or self.current >= len(items):
             if not self.finished and items:
                 self._finish()
+            return self._hold(p_ned_m)
+        if items[self.current].command == JUMP and not self._resolve_current():
             return self._hold(p_ned_m)
         it = items[self.current]
         cmd = it.command
@@ -235,7 +251,8 @@ class Navigator:
         self._sync()
         if self.finished or not self.valid or self.current >= len(self.items):
             return False
-        return self.items[self.current].command != LAND
+        nxt = self._non_jump(self.current, count=False)
+        return nxt is not None and self.items[nxt].command != LAND
 
     def on_landed(self) -> None:
         """Landing detected: a LAND item being descended is reached."""
@@ -269,12 +286,59 @@ class Navigator:
             self._hold_ned_m = p
         return Leg("hold", self._hold_ned_m, 0.0)
 
+    # ---- DO_JUMP ---------------------------------------------------------------------------
+    def _non_jump(self, index: int, count: bool) -> int | None:
+        """From ``index``, the first item that is not a DO_JUMP, following each jump with repeats
+        left (counted when ``count``) and stepping over the others; None past either end, at a
+        jump target outside the list, or after MAX_JUMP_ITERATION jump items (module doc)."""
+        items, taken = self.items, self.store.jumps_taken
+        i = index
+        for _ in range(MAX_JUMP_ITERATION):
+            if not 0 <= i < len(items):
+                return None
+            it = items[i]
+            if it.command != JUMP:
+                return i
+            target = int(it.param1) if math.isfinite(it.param1) else -1
+            if not 0 <= target < len(items):
+                return None
+            repeat = int(it.param2) if math.isfinite(it.param2) else 0
+            if taken.get(i, 0) < repeat:
+                if count:
+                    taken[i] = taken.get(i, 0) + 1
+                    self._jump_changes.append(i)
+                i = target
+            else:
+                i += 1
+        return None
+
+    def _resolve_current(self) -> bool:
+        """A current DO_JUMP resolved to the item it leads to, uncounted (PX4's
+        loadCurrentMissionItem); False, and the mission finished, when it leads nowhere."""
+        if not self.valid or self.current >= len(self.items) or self.items[self.current].command != JUMP:
+            return True
+        nxt = self._non_jump(self.current, count=False)
+        if nxt is None:
+            self._finish()
+            return False
+        self.store.current_seq = nxt
+        self.changed = True
+        return True
+
+    def take_jump_changes(self) -> list[int]:
+        """The DO_JUMP items taken since the last call, in order (each to be sent again)."""
+        out, self._jump_changes = self._jump_changes, []
+        return out
+
     def _advance(self) -> None:
         self.reached = self.current
-        if self.current + 1 >= len(self.items):
+        nxt = self._non_jump(self.current + 1, count=True)
+        if nxt is None:
+            if self.current + 1 == len(self.items):
+                self.store.jumps_taken.clear()  # PX4: completed on its last item
             self._finish()
             return
-        self.store.current_seq = self.current + 1
+        self.store.current_seq = nxt
         self._new_item()
 
     def _finish(self) -> None:

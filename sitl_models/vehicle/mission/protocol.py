@@ -347,6 +347,15 @@ class MissionProtocol:
         self.store.set_current(seq)
         return []
 
+    def jump_changed(self, seq: int) -> list[Out]:
+        """A DO_JUMP was taken: the item goes again to the last transfer partner, unless a
+        transfer runs (PX4's send() on mission_result.item_do_jump_changed)."""
+        if self.state is not State.IDLE or self.partner.link < 0 or not 0 <= seq < self.store.count(MISSION):
+            return []
+        self.mission_type = MISSION
+        self._count("jump_item_sent")
+        return [ItemOut(self.partner, seq, self.store.items[MISSION][seq], False, MISSION, self.int_mode)]
+
     def tick(self, t: float) -> list[Out]:
         """Retries and the protocol timeout (PX4's ``send``: the retry first)."""
         if (

@@ -92,6 +92,9 @@ class PlanStore:
     current_seq: int = 0
     version: dict[int, int] = field(default_factory=lambda: dict.fromkeys(TYPES, 0))
     current_version: int = 0  # bumped by MISSION_SET_CURRENT (the navigator jumps)
+    # DO_JUMP: the times each jump item (by index) was taken (PX4's do_jump_current_count, kept
+    # in the dataman item; a new mission starts them at 0)
+    jumps_taken: dict[int, int] = field(default_factory=dict)
 
     def count(self, mission_type: int) -> int:
         return len(self.items[mission_type])
@@ -103,6 +106,7 @@ class PlanStore:
         self.version[mission_type] += 1
         if mission_type == MISSION:
             self.current_seq = current_seq if 0 <= current_seq < len(items) else 0
+            self.jumps_taken.clear()
 
     def set_current(self, seq: int) -> None:
         self.current_seq = seq
