@@ -6,8 +6,11 @@
   MISSION_ITEM_INT -> our MISSION_ACK ACCEPTED.
 * clear: MISSION_CLEAR_ALL -> MISSION_ACK; set current: MISSION_SET_CURRENT -> MISSION_CURRENT.
 
-Each step waits ``timeout_s`` (QGC: 1.5 s) of wall time for its answer and then sends its last
-message again, at most ``retries`` times (QGC and MAVSDK: 5); then the transfer ends with
+Each step waits ``timeout_s`` (QGC: 1.5 s) for its answer and then sends its last message again,
+at most ``retries`` times (QGC and MAVSDK: 5); the seconds are the vehicle's (its telemetry's
+clock, ``vehicle_wait.VehicleTimer``), as the vehicle's own retry and protocol timeouts are, so a
+lockstep SITL many times faster than real time does not give a transfer up between two of our
+resends (against a real vehicle they are the wall's, as QGC counts). Then the transfer ends with
 ``MissionTimeoutError`` (an upload also tells the vehicle MISSION_ACK OPERATION_CANCELLED, as MAVSDK
 does, and so does an upload interrupted by Ctrl-C). A MISSION_ACK that is not ACCEPTED ends it
 with ``MissionRefusedError``, which names the MAV_MISSION_RESULT and the STATUSTEXT that explains
@@ -26,6 +29,8 @@ from typing import TYPE_CHECKING, Any
 from gcs.fleet.mission_track import MissionRecord
 from gcs.plan.items import MISSION, MISSION_TYPE_NAMES, MissionItem, from_wire
 from mavlink_dialect.generated import shapeshifter as mavlink
+
+from .vehicle_wait import POLL_S, VehicleTimer
 
 if TYPE_CHECKING:
     from .session import GcsSession
@@ -110,12 +115,16 @@ class _Exchange:
     def _from_vehicle(self, rec: MissionRecord) -> bool:
         return rec.sysid == self.sysid and rec.compid in (AUTOPILOT, ONBOARD)
 
+    def _vehicle_time_s(self) -> float:
+        track = self.session.fleet.cobots.get(self.sysid)
+        return track.t_vehicle_s if track is not None else 0.0
+
     def wait(self, accept: Callable[[Any], bool], resend: Callable[[], Any] | None, what: str) -> Any:
         """The first answer ``accept`` takes; on each timeout ``resend()`` goes out again; a
         MISSION_ACK of this type that is not ACCEPTED raises MissionRefusedError."""
         cond = self.session.condition
         tries = 0
-        deadline = time.monotonic() + self.timeout_s
+        timer = VehicleTimer(self._vehicle_time_s)
 
         def accept_or_refusal(msg: Any) -> bool:
             if msg._header.msgId == _ACK and msg.mission_type == self.mission_type:
@@ -129,9 +138,8 @@ class _Exchange:
                     if msg._header.msgId == _ACK and msg.type != mavlink.MAV_MISSION_ACCEPTED:
                         raise self.refused(msg.type)
                     return msg
-                remaining = deadline - time.monotonic()
-                if remaining > 0:
-                    cond.wait(remaining)
+                if timer.update() < self.timeout_s:
+                    cond.wait(POLL_S)
                     continue
                 tries += 1
                 if resend is None or tries > self.retries:
@@ -139,10 +147,10 @@ class _Exchange:
                         self.operation,
                         self.sysid,
                         self.mission_type,
-                        f"no {what} after {self.attempts} sends ({self.timeout_s:g} s each)",
+                        f"no {what} after {self.attempts} sends ({self.timeout_s:g} s of vehicle time each)",
                     )
                 self.send(resend())
-                deadline = time.monotonic() + self.timeout_s
+                timer.restart()
 
     def refused(self, result: int) -> MissionRefusedError:
         cond = self.session.condition

@@ -11,6 +11,7 @@ import math
 import signal
 import subprocess
 import sys
+import time
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -36,10 +37,11 @@ CFG = load_airframe("titan")
 
 @contextlib.contextmanager
 def _chain(
-    d: Path, netem: NetemSettings | None = None, lockstep: bool = True
+    d: Path, netem: NetemSettings | None = None, lockstep: bool = True, speed: float = 1.0
 ) -> Iterator[tuple[GcsSession, NetemProxy | None]]:
     """SITL + companion (lockstep, or both in real time) + a GCS session; with ``netem`` a
-    fault-injection proxy on the companion's GCS link (both directions)."""
+    fault-injection proxy on the companion's GCS link (both directions); ``speed`` the SITL's
+    (0: lockstep as fast as the companion answers)."""
     step = ["--lockstep"] if lockstep else []
     gcs_port, c0, c1, b0, b1 = (free_udp_port() for _ in range(5))
     proxy = NetemProxy(("127.0.0.1", gcs_port), netem).start() if netem is not None else None
@@ -47,7 +49,8 @@ def _chain(
     py = sys.executable
     with open(d / "sitl.err", "wb") as sitl_err, open(d / "companion.err", "wb") as comp_err:
         sitl = subprocess.Popen(
-            [py, "-m", "sitl_models.cli", "--cobots", "2", *step, "--no-gcs-link", "--duration", "600",
+            [py, "-m", "sitl_models.cli", "--cobots", "2", *step, "--speed", str(speed), "--no-gcs-link",
+             "--duration", "600",
              "--api-remote-ports", f"{c0},{c1}", "--api-bind-ports", f"{b0},{b1}"],
             stdout=subprocess.DEVNULL, stderr=sitl_err, start_new_session=True, cwd=ROOT,
         )  # fmt: skip
@@ -143,15 +146,18 @@ until = "landed(1)"
 
 
 def test_a_lossy_gcs_link_costs_retries_not_the_plan(tmp_path: Path) -> None:
-    """15 % of the datagrams lost each way between the companion and the GCS, 20 +- 10 ms: the
-    lost requests, items and acks are sent again (the GCS after 1.5 s, the vehicle after 0.25 s)
-    and the plan still comes back equal."""
+    """15 % of the datagrams lost each way between the companion and the GCS, 20 +- 10 ms, the
+    SITL in lockstep as fast as the companion answers (several times real time): the lost
+    requests, items and acks are sent again (the GCS after 1.5 s, the vehicle after 0.25 s, both
+    on the vehicle's clock, so the vehicle's 5 s protocol timeout never falls between two of the
+    GCS's resends) and the plan still comes back equal."""
     lossy = NetemSettings(drop_pct=15.0, delay_ms=20.0, jitter_ms=10.0, seed=7)
-    # In real time: the vehicle gives a transfer up 5 s after its last message on its own clock,
-    # the GCS resends after 1.5 s on the wall's; a lockstep SITL ten times faster than real time
-    # would end the transfer at the first lost request (docs/operator_guide.md).
-    with _chain(tmp_path, lossy, lockstep=False) as (session, proxy):
+    with _chain(tmp_path, lossy, lockstep=True, speed=0.0) as (session, proxy):
+        w0, v0 = time.monotonic(), session.fleet.t_vehicle_s
         _round_trip(session)
+        _round_trip(session)
+        factor = (session.fleet.t_vehicle_s - v0) / (time.monotonic() - w0)
+        print(f"two round trips at {factor:.1f} x real time")
         assert proxy is not None
         dropped = sum(c.dropped for c in proxy.counters.values())
         assert dropped > 0

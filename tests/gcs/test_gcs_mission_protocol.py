@@ -11,6 +11,7 @@ The recording is read back for the plan and the progress in the 3D view.
 from __future__ import annotations
 
 import io
+import itertools
 import socket
 import threading
 import time
@@ -62,6 +63,10 @@ class MissionPeer(threading.Thread):
         self.deny_count = False
         self.ask_beyond = False
         self.silent = False
+        self.mute = False  # nothing at all goes out (a dead link): the vehicle's clock stands
+        self.clock_scale = 1.0  # vehicle seconds per wall second (a lockstep SITL: 10)
+        self.t_vehicle_s = 0.0
+        self.arrivals: list[tuple[str, float]] = []  # (type, the vehicle time it arrived)
         self.received: list[Any] = []
         self.lock = threading.Lock()
 
@@ -73,15 +78,19 @@ class MissionPeer(threading.Thread):
             return [m for m in self.received if m.get_type() == mtype]
 
     def run(self) -> None:
-        next_slow = 0.0
-        t0 = time.monotonic()
+        next_slow = next_pos = 0.0
+        last = time.monotonic()
         while self.running:
             now = time.monotonic()
-            if now >= next_slow:
+            self.t_vehicle_s += (now - last) * self.clock_scale
+            last = now
+            if now >= next_pos and not self.mute:  # the vehicle's clock, 50 Hz of wall time
+                next_pos = now + 0.02
+                t_ms = int(self.t_vehicle_s * 1e3)
+                self.send(self.v.local_position_ned_encode(t_ms, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0))
+            if now >= next_slow and not self.mute:
                 next_slow = now + 0.1
                 self.send(self.v.heartbeat_encode(2, 12, 129, self.mode, 4))
-                t_us = int((now - t0) * 1e6)
-                self.send(self.v.local_position_ned_encode(t_us // 1000, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0))
                 total = len(self.stored[MISSION])
                 self.send(self.v.mission_current_encode(self.current, total, 3 if total else 1, 0))
             try:
@@ -91,6 +100,7 @@ class MissionPeer(threading.Thread):
             for m in self.dec.parse_buffer(data) or []:
                 with self.lock:
                     self.received.append(m)
+                    self.arrivals.append((m.get_type(), self.t_vehicle_s))
                 left = self.drop.get(m.get_type(), 0)
                 if left > 0:
                     self.drop[m.get_type()] = left - 1
@@ -248,6 +258,32 @@ def test_a_silent_vehicle_times_out_and_is_told_the_upload_is_cancelled(
     assert peer.of("MISSION_ACK")[-1].type == mavlink.MAV_MISSION_OPERATION_CANCELLED
     res = session.command("plan", "download", "1")
     assert res.result == NO_ACK
+
+
+def test_resends_wait_the_vehicles_seconds(gcs: tuple[GcsSession, MissionPeer]) -> None:
+    """A vehicle whose clock runs ten times faster than the wall (a lockstep SITL): a silent
+    vehicle's MISSION_COUNT comes again after 2 s of its own time (the wall's 2 s would be 20)."""
+    session, peer = gcs
+    peer.clock_scale = 10.0
+    peer.silent = True
+    with pytest.raises(protocol.MissionTimeoutError, match=r"after 4 sends \(2 s of vehicle time each\)"):
+        protocol.upload(session, 1, load_plan(EXAMPLE).mission, MISSION, timeout_s=2.0, retries=3)
+    with peer.lock:
+        sent_t = [t for kind, t in peer.arrivals if kind == "MISSION_COUNT"]
+    gaps = [b - a for a, b in itertools.pairwise(sent_t)]
+    print("MISSION_COUNT resent after (vehicle s)", [round(g, 2) for g in gaps])
+    assert len(gaps) == 3
+    assert all(1.7 <= g <= 8.0 for g in gaps), gaps  # 2 s, less one 0.2 s clock step, plus lag
+
+
+def test_a_dead_link_still_times_out(gcs: tuple[GcsSession, MissionPeer]) -> None:
+    """Nothing heard from the vehicle at all: its clock stands, the wall's seconds count after
+    vehicle_wait.STALL_S and the upload ends, cancelled, as on a silent link."""
+    session, peer = gcs
+    peer.mute = peer.silent = True
+    with pytest.raises(protocol.MissionTimeoutError, match=r"no MISSION_REQUEST_INT 0 after 4 sends"):
+        protocol.upload(session, 1, load_plan(EXAMPLE).mission, MISSION, **FAST)
+    assert len(peer.of("MISSION_COUNT")) == 4
 
 
 def test_a_request_for_an_item_that_does_not_exist_ends_the_upload(
