@@ -24,6 +24,7 @@ SUB_AUTO_LOITER = 3
 SUB_AUTO_MISSION = 4
 SUB_AUTO_RTL = 5
 SUB_AUTO_LAND = 6
+SUB_POSCTL_ORBIT = 1  # entered by MAV_CMD_DO_ORBIT, not by DO_SET_MODE
 
 _MAIN_NAMES = {
     MAIN_MANUAL: "MANUAL",
@@ -81,6 +82,8 @@ def mode_name(custom: int) -> str:
     if main == MAIN_AUTO:
         sub_name = _AUTO_SUB_NAMES.get(sub)
         return f"AUTO.{sub_name}" if sub_name else f"UNKNOWN({main},{sub})"
+    if main == MAIN_POSCTL and sub == SUB_POSCTL_ORBIT:
+        return "POSCTL.ORBIT"
     name = _MAIN_NAMES.get(main)
     return name if name else f"UNKNOWN({main},{sub})"
 

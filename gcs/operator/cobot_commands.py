@@ -17,6 +17,8 @@ PRESTREAM_S = 0.3
 FORCE_DISARM = 21196.0
 # SET_POSITION_TARGET_LOCAL_NED type_mask bits: 1-4 pos, 8-32 vel, 64-256 acc, 1024 yaw, 2048 yaw rate.
 MASK_VELOCITY = 1 | 2 | 4 | 64 | 128 | 256 | 1024
+INT32_MAX = 2**31 - 1  # COMMAND_INT x/y "unset": the vehicle's own centre (the MAVLink spec)
+NO_ORIGIN = "no world origin (latitude/longitude of the Home-base) configured"
 
 
 @register("arm", "arm the motors", True)
@@ -128,7 +130,7 @@ def goto(
         return refused("goto", str(sysid), "no such Cobot heard yet")
     origin = session.fleet.origin
     if origin is None:
-        return refused("goto", str(sysid), "no world origin (latitude/longitude of the Home-base) configured")
+        return refused("goto", str(sysid), NO_ORIGIN)
     lat, lon, alt = origin.to_geo(north_m, east_m, down_m)
     session.stop_stream(f"offboard:{sysid}")  # a `velocity` stream would otherwise keep OFFBOARD
     yaw = NAN if math.isnan(yaw_deg) else math.radians(yaw_deg)
@@ -143,6 +145,91 @@ def goto(
         alt,
         name="goto",
     )
+
+
+@register(
+    "orbit",
+    "circle a centre (world N/E about the Home-base, m, or lat/lon; none: start on the circle)",
+    True,
+    Param("radius_m", float, help="> 0 clockwise seen from above, < 0 counter-clockwise"),
+    Param("velocity_m_s", float, NAN, "tangential speed; NaN: the vehicle's (1 m/s at first)"),
+    Param("north_m", float, NAN),
+    Param("east_m", float, NAN),
+    Param("down_m", float, NAN, "altitude (world NED, < 0 is up); NaN: the current one"),
+    Param("yaw_behaviour", int, 0, "ORBIT_YAW_BEHAVIOUR: 0 front to the centre .. 3 tangent"),
+    Param("lat_deg", float, NAN),
+    Param("lon_deg", float, NAN),
+)
+def orbit(
+    session: GcsSession,
+    sysid: int,
+    radius_m: float,
+    velocity_m_s: float,
+    north_m: float,
+    east_m: float,
+    down_m: float,
+    yaw_behaviour: int,
+    lat_deg: float,
+    lon_deg: float,
+) -> CommandResult:
+    """MAV_CMD_DO_ORBIT as QGroundControl's "orbit": COMMAND_INT in MAV_FRAME_GLOBAL, param1 the
+    radius (its sign the direction), param2 the speed (NaN: the vehicle keeps its own), param3
+    the yaw behaviour, x/y the centre's lat/lon (1e-7 deg; INT32_MAX: none, the vehicle puts the
+    centre one radius south of itself so it starts on the circle), z the altitude AMSL (NaN: the
+    current one). PX4 flies it in POSCTL.ORBIT on vehicle time; the local limits (``limits.py``) check the
+    circle like a ``goto`` target before anything is sent."""
+    centre = orbit_centre(session, sysid, north_m, east_m, lat_deg, lon_deg, down_m, radius_m)
+    if isinstance(centre, CommandResult):
+        return centre
+    lat, lon, alt = centre
+    session.stop_stream(f"offboard:{sysid}")
+    return session.command_int(
+        sysid,
+        AUTOPILOT,
+        mavlink.MAV_CMD_DO_ORBIT,
+        mavlink.MAV_FRAME_GLOBAL,
+        (radius_m, velocity_m_s, float(yaw_behaviour), NAN),
+        INT32_MAX if math.isnan(lat) else round(lat * 1e7),
+        INT32_MAX if math.isnan(lon) else round(lon * 1e7),
+        alt,
+        name="orbit",
+    )
+
+
+def orbit_centre(
+    session: GcsSession,
+    sysid: int,
+    north_m: float,
+    east_m: float,
+    lat_deg: float,
+    lon_deg: float,
+    down_m: float,
+    radius_m: float,
+) -> tuple[float, float, float] | CommandResult:
+    """(lat, lon, AMSL altitude) of an orbit's centre (NaN: not given), or the refusal."""
+    if not math.isfinite(radius_m) or radius_m == 0.0:
+        return refused("orbit", str(sysid), f"radius_m must be finite and not 0, got {radius_m:g}")
+    ne, ll = (north_m, east_m), (lat_deg, lon_deg)
+    for pair, names in ((ne, "north_m and east_m"), (ll, "lat_deg and lon_deg")):
+        if sum(math.isnan(v) for v in pair) == 1 or any(math.isinf(v) for v in pair):
+            return refused("orbit", str(sysid), f"{names} go together, both finite, got {pair}")
+    if not math.isnan(north_m) and not math.isnan(lat_deg):
+        return refused("orbit", str(sysid), "a centre as north_m/east_m or as lat_deg/lon_deg, not both")
+    if math.isinf(down_m):
+        return refused("orbit", str(sysid), f"down_m must be finite or NaN, got {down_m}")
+    if not (math.isnan(lat_deg) or (-90.0 <= lat_deg <= 90.0 and -180.0 <= lon_deg <= 180.0)):
+        return refused("orbit", str(sysid), f"lat_deg/lon_deg out of range, got {ll}")
+    origin = session.fleet.origin
+    if origin is None and not (math.isnan(north_m) and math.isnan(down_m)):
+        return refused("orbit", str(sysid), NO_ORIGIN)
+    lat, lon, alt = lat_deg, lon_deg, NAN
+    if origin is not None:
+        down = 0.0 if math.isnan(down_m) else down_m
+        if not math.isnan(north_m):
+            lat, lon, _ = origin.to_geo(north_m, east_m, down)
+        if not math.isnan(down_m):
+            alt = origin.to_geo(0.0, 0.0, down_m)[2]
+    return lat, lon, alt
 
 
 @register(

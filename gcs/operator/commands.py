@@ -7,6 +7,8 @@ arm       MAV_CMD_COMPONENT_ARM_DISARM 1                        (disarm: 0, ``fo
 takeoff   MAV_CMD_NAV_TAKEOFF, param7 = home AMSL + ``alt_m`` (NaN: PX4's MIS_TAKEOFF_ALT)
 goto      MAV_CMD_DO_REPOSITION (COMMAND_INT, MAV_FRAME_GLOBAL: the world NED point about the
           Home-base as lat/lon/AMSL through the world origin; flag CHANGE_MODE: PX4 flies it in Hold)
+orbit     MAV_CMD_DO_ORBIT (COMMAND_INT, MAV_FRAME_GLOBAL: radius, speed, yaw behaviour, the centre's
+          lat/lon from world N/E or given, AMSL altitude; PX4 flies it in POSCTL.ORBIT)
 velocity  SET_POSITION_TARGET_LOCAL_NED velocity stream (20 Hz, NED m/s and a yaw rate),
           pre-streamed, then MAV_CMD_DO_SET_MODE OFFBOARD (asked every time)
 hold      stop the stream, MAV_CMD_DO_SET_MODE AUTO.LOITER      (``stop N`` is the same)

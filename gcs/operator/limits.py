@@ -7,6 +7,8 @@ number that was exceeded:
 
 * ``goto``: the target at most ``goto_max_m`` (horizontal) from where the Cobot is now, and at most
   ``max_alt_m`` above the Home-base datum;
+* ``orbit``: the whole circle as a ``goto`` target: its far side at most ``goto_max_m`` from the
+  Cobot, the altitude at most ``max_alt_m``, and every point of it inside the geofence;
 * ``takeoff``: ``alt_m`` at most ``max_alt_m``;
 * ``roll``: a rate (``roll rate W``, ``roll distance D rate_rad_s=R``) at most the companion's own
   limit, as it reports it (SHAPESHIFTER_CONFIGURATION ``max_roll_rate``: the same number its
@@ -196,6 +198,8 @@ def check(
     ``fleet`` under the session's lock."""
     if name == "goto" and target is not None:
         return _goto(limits, fleet, target, values["north_m"], values["east_m"], values["down_m"])
+    if name == "orbit" and target is not None:
+        return _orbit(limits, fleet, target, values)
     if name == "takeoff":
         return _altitude(limits, values["alt_m"], "take-off altitude")
     if name == "roll":
@@ -231,6 +235,48 @@ def _goto(
     reason = _altitude(limits, -down_m, "target altitude")
     if reason is None and limits.geofence is not None:
         reason = limits.geofence.outside(north_m, east_m, -down_m)
+    return reason
+
+
+ORBIT_FENCE_POINTS = 36  # the circle's points checked against the geofence (every 10 deg)
+_ORBIT_POINT = ("north_m", "east_m", "down_m", "lat_deg", "lon_deg")
+
+
+def _orbit(limits: OperatorLimits, fleet: Fleet, sysid: int, values: Mapping[str, Any]) -> str | None:
+    """The orbit's circle within the goto distance, the altitude limit and the geofence. The
+    centre: north_m/east_m, lat_deg/lon_deg, or (none) one radius south of the Cobot, where the
+    vehicle puts it; values the command refuses itself (NaN radius, half a centre) pass here."""
+    r = abs(values["radius_m"])
+    t = fleet.cobots.get(sysid)
+    here = t.p_world_ned_m if t is not None else (math.nan, math.nan, math.nan)
+    if not math.isfinite(r) or r == 0.0 or any(math.isinf(values[k]) for k in _ORBIT_POINT):
+        return None
+    centre = (values["north_m"], values["east_m"])
+    lat, lon = values["lat_deg"], values["lon_deg"]
+    if not (math.isnan(lat) or (-90.0 <= lat <= 90.0 and -180.0 <= lon <= 180.0)):
+        return None
+    if math.isnan(centre[0]) and not math.isnan(lat) and fleet.origin is not None:
+        centre = fleet.origin.to_ned(lat, lon, fleet.origin.alt_m)[:2]
+    elif math.isnan(centre[0]):
+        centre = (here[0] - max(r, 1.0), here[1])
+    if not all(math.isfinite(c) for c in centre):
+        return None
+    if not math.isnan(here[0]):
+        far = math.hypot(centre[0] - here[0], centre[1] - here[1]) + r
+        if far > limits.goto_max_m:
+            return (
+                f"the orbit reaches {far:.0f} m from Cobot {sysid}, beyond the {limits.goto_max_m:g} m "
+                "goto limit"
+            )
+    alt = -values["down_m"]
+    reason = _altitude(limits, alt, "orbit altitude")
+    if reason is None and limits.geofence is not None:
+        for k in range(ORBIT_FENCE_POINTS):
+            a = 2.0 * math.pi * k / ORBIT_FENCE_POINTS
+            n, e = centre[0] + r * math.cos(a), centre[1] + r * math.sin(a)
+            why = limits.geofence.outside(n, e, alt)
+            if why is not None:
+                return f"the orbit leaves the geofence: {why}"
     return reason
 
 

@@ -165,3 +165,38 @@ def test_an_uploaded_plans_fence_limits_goto(session: GcsSession) -> None:
     cleared = with_plan_fence(session.limits, Plan(source="/x/open.plan"), TITAN_ORIGIN)
     assert cleared.geofence is not None
     assert cleared.geofence.zones == ()
+
+
+def test_orbit_is_checked_as_goto_targets_are(session: GcsSession) -> None:
+    """``orbit``: the circle's far side within the goto distance, its altitude under the limit and
+    every point of it inside the geofence; the centre as N/E, as lat/lon, or none (one radius
+    south of the Cobot, where the vehicle puts it); bad centres refused with the reason."""
+    from dataclasses import replace
+
+    far = session.command("orbit", 1, radius_m=50, north_m=990, east_m=-2)  # Cobot 1 at N 10 E -2
+    assert far.result == LOCAL
+    assert "the orbit reaches 1030 m from Cobot 1, beyond the 1000 m goto limit" in far.reason
+    assert SENT in session.command("orbit", 1, radius_m=50, north_m=900, east_m=-2).reason
+    assert SENT in session.command("orbit", 1, radius_m=50, north_m=990, east_m=-2, force=1).reason
+    lat, lon, _ = TITAN_ORIGIN.to_geo(990.0, -2.0, 0.0)
+    assert "1030 m from Cobot 1" in session.command("orbit", 1, 50, lat_deg=lat, lon_deg=lon).reason
+    assert "reaches 1990 m" in session.command("orbit", 1, -995).reason  # no centre: 995 m south
+    assert SENT in session.command("orbit", 1, 3).reason
+    assert "orbit altitude 30 m is above the 20 m limit" in session.command("orbit", 1, 3, down_m=-30).reason
+    session.limits = replace(session.limits, geofence=Geofence((-5.0, 30.0), (-4.0, 4.0), 8.0, "box"))
+    wide = session.command("orbit", 1, radius_m=5, north_m=12, east_m=0).reason
+    assert "the orbit leaves the geofence: east" in wide
+    assert "outside the geofence's -4 .. 4 m (box)" in wide
+    assert SENT in session.command("orbit", 1, radius_m=3, north_m=12, east_m=0).reason
+    for args, kwargs, why in (
+        ((0,), {}, "radius_m must be finite and not 0"),
+        (("wide",), {}, "radius_m must be float"),
+        ((3,), {"north_m": 5}, "north_m and east_m go together"),
+        ((3,), {"lat_deg": lat, "lon_deg": math.inf}, "lat_deg and lon_deg go together"),
+        ((3,), {"north_m": 5, "east_m": 1, "lat_deg": lat, "lon_deg": lon}, "not both"),
+        ((3,), {"lat_deg": 95.0, "lon_deg": lon}, "out of range"),
+        ((3,), {"down_m": -math.inf}, "down_m must be finite or NaN"),
+    ):
+        res = session.command("orbit", 1, *args, **kwargs)
+        assert not res.accepted
+        assert why in res.reason, (args, kwargs, res.reason)

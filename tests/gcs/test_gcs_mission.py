@@ -140,6 +140,7 @@ def test_px4_mode_names_round_trip() -> None:
         main, sub = parse_mode(name)
         assert mode_name(custom_mode(main, sub)) == name
     assert mode_name(custom_mode(4, 9)) == "UNKNOWN(4,9)"
+    assert mode_name(custom_mode(3, 1)) == "POSCTL.ORBIT"  # DO_ORBIT's, as PX4 reports it
     with pytest.raises(ValueError, match="known: "):
         parse_mode("SPORT")
 

@@ -25,6 +25,7 @@ TEMP = mavlink.MAV_RESULT_TEMPORARILY_REJECTED
 DENIED = mavlink.MAV_RESULT_DENIED
 UNSUPPORTED = mavlink.MAV_RESULT_UNSUPPORTED
 FAILED = mavlink.MAV_RESULT_FAILED
+INT32_MAX = 2**31 - 1  # COMMAND_INT x/y "unset" (the MAVLink spec)
 
 PX4_VERSION = (1 << 24) | (14 << 16) | (0 << 8) | 255  # 1.14.0, FIRMWARE_VERSION_TYPE_OFFICIAL
 CAPABILITIES = (
@@ -177,13 +178,15 @@ def set_mode_message(v: Vehicle, link: UdpMavLink, msg: Any) -> None:
 
 
 def _orbit(v: Vehicle, p: tuple[float, ...], frame: int | None) -> Outcome:
-    """MAV_CMD_DO_ORBIT: radius, speed, yaw behaviour, centre lat/lon (x/y 1e7 in COMMAND_INT),
-    altitude (AMSL; above home in a GLOBAL_RELATIVE_ALT frame)."""
+    """MAV_CMD_DO_ORBIT: radius, speed, yaw behaviour, centre lat/lon (x/y 1e7 in COMMAND_INT;
+    INT32_MAX, the MAVLink spec's "unset", or 0/0 there: no centre), altitude (AMSL; above home in
+    a GLOBAL_RELATIVE_ALT frame)."""
     lat, lon, alt = p[4], p[5], p[6]
+    unset = frame is not None and ((p[4] == 0 and p[5] == 0) or INT32_MAX in (p[4], p[5]))
     if frame is not None:
         lat, lon = lat * 1e-7, lon * 1e-7
     center = None
-    if math.isfinite(lat) and math.isfinite(lon) and not (frame is not None and p[4] == 0 and p[5] == 0):
+    if math.isfinite(lat) and math.isfinite(lon) and not unset:
         if not (-90.0 <= lat <= 90.0 and -180.0 <= lon <= 180.0):
             return Outcome(DENIED, "Orbit: latitude/longitude out of range")
         n, e, _ = geo_to_ned(v.geo, lat, lon, 0.0)
