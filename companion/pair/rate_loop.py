@@ -9,7 +9,8 @@ configuration of its own to change: the pair (``companion.pair.controller``) own
     bias learnt at rest -> the rolled distance (omega_y l dt) -> what is asked (:class:`Demand`):
       ROLL   the supervisor's ramped rate (``roll_supervisor``) + feedforward J_c alpha
       RATE   a procedure's rate (uprighting before undocking)
-      HOLD   omega = 0 (DOCKED with both armed: a brake, e.g. on a slope)
+      HOLD   omega = 0 (DOCKED with both armed: a brake, e.g. on a slope); a roll that comes to
+             rest hands over with the PI's integral at zero (the ground holds the pair at rest)
       -> PI + allocation (``control.roll_control``, the law: pure functions) -> 4 speeds per Cobot
          (the PI's gains scaled down when the measured round trip exceeds ``ref_delay_s``)
       BRAKE  a safety stop: the ramp from the measured rate to rest, on whichever Cobot's IMU is
@@ -239,6 +240,10 @@ class RateLoop:
             rolled = self.roll.distance_m - self.roll.start_distance_m
             events.append(RollFinished(f"{self.roll.last_result or 'roll stopped'}; rolled {rolled:.2f} m"))
             self.roll.idle()
+            # At rest the ground's static rolling resistance holds the pair (up to C_rr m g l): the
+            # integral's rolling torque would only press the rotors against it (on soft ground,
+            # 0.25, 2.7 W for nothing). HOLD starts from zero and builds what a slope needs.
+            self.reset_pi()
         elif inp.demand == Demand.BRAKE and self.roll.at_rest(now_s, omega[1]):
             events.append(BrakeAtRest(self.roll.distance_m - self._brake_from_m))
             self.roll.idle()

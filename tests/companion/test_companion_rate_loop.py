@@ -8,7 +8,7 @@ import pytest
 
 from companion.airframe.loader import load_airframe
 from companion.control.allocation import PairAllocation, wrench_from_pair_forces
-from companion.control.roll_control import RollGains
+from companion.control.roll_control import RollGains, RollPIState
 from companion.control.roll_supervisor import RollLimits
 from companion.pair import gcs_requests as g
 from companion.pair.gcs_requests import GcsRequests, PairStatus
@@ -74,6 +74,34 @@ def test_a_distance_roll_on_a_wheel_finishes_on_its_goal() -> None:
     assert travelled == pytest.approx(0.5, rel=0.02)
     assert loop.roll.mode == "idle"
     assert loop.steps == k + 1
+
+
+def test_a_roll_that_comes_to_rest_leaves_no_torque_held_against_the_ground() -> None:
+    """Rolled against soft ground (C_rr 0.25: 0.12 N m of resistance), the integral carries the
+    rolling torque; once at rest the ground holds the pair, so HOLD starts from zero torque."""
+    loop = _loop()
+    loop.roll.roll_distance(0.5, 1.0, 1.0)
+    resist_Nm = 0.25 * CFG.pair_mass_kg() * CFG.world.gravity_m_s2 * CFG.pair.cylinder_radius_m
+    omega, finished, held = 0.0, -1, []
+    for k in range(3000):
+        out = _step(loop, k, omega, Demand.ROLL if finished < 0 else Demand.HOLD)
+        if finished < 0 and k > 200:
+            held.append(loop.gains.ki_Nm_rad[1] * loop.pi.integral_rad[1])
+        if any(isinstance(e, RollFinished) for e in out.events):
+            finished = k
+            assert loop.pi == RollPIState()
+        tau = _tau_y(out)
+        if omega == 0.0 and abs(tau) <= resist_Nm:
+            continue  # static: the ground holds it
+        sgn = 1.0 if (omega > 0.0 or (omega == 0.0 and tau > 0.0)) else -1.0
+        new = omega + 0.004 * (tau - sgn * resist_Nm) / J_CONTACT
+        omega = 0.0 if new * sgn < 0.0 else new
+        if finished >= 0 and k > finished + 50:
+            break
+    assert finished > 0
+    assert max(held) > 0.5 * resist_Nm  # while rolling the integral carried the resistance
+    assert abs(_tau_y(_step(loop, k + 1, 0.0, Demand.HOLD, configuration=PairConfig.DOCKED))) < 1e-3
+    assert omega == 0.0
 
 
 def test_hold_opposes_a_push_and_the_other_demands_are_plain_speeds() -> None:
