@@ -2,8 +2,9 @@
 
 A mission such as ``gcs/missions/titan_crossing.toml`` plans a route (``route``) and carries it out
 one run per phase (``go run=I``: consecutive segments of one mode). For each such phase the
-planned energy is the run's segments plus the transitions it performs (the undock before a fly
-run, the dock after it: ``gcs/planner/plan.py``'s model), the measured energy the sum of both
+planned energy is the run's segments plus the transitions it performs (a roll run's start and
+stop ramps, the undock that opens a fly run and the dock that closes it: ``gcs/planner/plan.py``'s
+model), the measured energy the sum of both
 Cobots' power-model energy over the phase (:mod:`gcs.demo.meter`). The totals set the plan against
 the planner's always-roll and always-fly figures for the same leg.
 """
@@ -43,8 +44,8 @@ def route_figures(
         at += len(run)
     planned = [sum(s.energy_J for s in run) for run in runs]
     planned_s = [sum(s.time_s for s in run) for run in runs]
-    for before, t in plan.transitions:  # the undock opens a fly run, the dock closes it
-        seg = before if t.kind == "undock" else before - 1
+    for before, t in plan.transitions:  # an undock or a start ramp opens a run, a dock or a stop closes it
+        seg = before if t.kind in ("undock", "start") else before - 1
         i = max(k for k, f in enumerate(first) if f <= seg)
         planned[i] += t.energy_J
         planned_s[i] += t.time_s

@@ -46,6 +46,7 @@ MODES = ("roll", "fly")
 FLYING_COBOTS = 2
 _LAM_MAX_J_S = 1e7
 _LAM_BISECTIONS = 48
+_RAMP_SAMPLES = 16
 
 
 @dataclass(frozen=True, slots=True)
@@ -58,6 +59,15 @@ class DockingParams:
     descent_rate_m_s: float = 0.2
     lift_height_m: float = 1.5
     prestream_s: float = 0.6
+
+
+@dataclass(frozen=True, slots=True)
+class RollRamp:
+    """The companion's roll ramp (``RollLimits.accel_rad_s2``; tests/gcs/test_planner.py keeps it
+    equal): a roll run speeds up from rest and slows down to rest at this angular acceleration,
+    the feedforward J_c alpha on top of the rolling torque."""
+
+    accel_rad_s2: float = 3.0
 
 
 class PlanError(ValueError):
@@ -121,6 +131,41 @@ def transition_costs(
     return Transition("undock", e_undock, t_undock), Transition("dock", e_dock, t_dock)
 
 
+def ramp_costs(
+    model: EnergyModel, v_m_s: Array, f_static_N: Array, steady_W: Array, ramp: RollRamp | None = None
+) -> tuple[Array, Array, Array]:
+    """(start, stop, time): what speeding a roll up from rest to v and slowing it to rest cost
+    beyond rolling the ramps' distance steadily at v (J each, s each; arrays as v).
+
+    Over a ramp of T = v / (l a) the speed rises (falls) linearly and the rotors make the
+    rolling torque plus (minus) J_c a: the energy model's rolling power against F_s +- J_c a / l,
+    averaged over ``_RAMP_SAMPLES`` speeds (midpoint rule). The ramp covers v T / 2, which the
+    steady price (``steady_W``, the segment's rolling power at v) already counts as P T / 2: that
+    is subtracted; the time lost is T / 2.
+    Slowing down is not free: the rotors brake the pair (their power does not come back), unless
+    the ground alone decelerates it faster than a (F_s l > J_c a, the sign of the torque turns).
+    A ramp beyond the rotors' thrust (NaN power: the companion scales it and takes longer) is
+    priced at the steady power."""
+    r = ramp or RollRamp()
+    v = np.asarray(v_m_s, dtype=np.float64)
+    fs = np.asarray(f_static_N, dtype=np.float64)
+    a = r.accel_rad_s2
+    t_ramp = v / (model.radius_m * a)
+    k = (np.arange(_RAMP_SAMPLES) + 0.5) / _RAMP_SAMPLES
+    vk = v[..., None] * k
+    df = model.contact_inertia_kg_m2 * a / model.radius_m
+    steady = np.asarray(steady_W, dtype=np.float64)
+    half = 0.5 * t_ramp
+    costs = []
+    for sign in (1.0, -1.0):  # speeding up, slowing down
+        with np.errstate(invalid="ignore"):
+            p = roll_power_W(model, vk, fs[..., None] + sign * df).mean(axis=-1)
+        extra = p * t_ramp - steady * half
+        costs.append(np.where(np.isfinite(extra), extra, steady * half))
+    e_start, e_stop = costs
+    return np.maximum(e_start, 0.0), np.maximum(e_stop, 0.0), half
+
+
 def _mode_speeds(model: EnergyModel, segs: list[RouteSegment], lam: float) -> tuple[Array, Array]:
     """Per segment, (speed (m/s), power (W)) in each mode at time price lam: arrays (n, 2)."""
     th = np.radians([s.slope_deg for s in segs])
@@ -146,26 +191,51 @@ def _mode_speeds(model: EnergyModel, segs: list[RouteSegment], lam: float) -> tu
 
 
 def _dp(
-    seg_cost: Array, trans_cost: Array, start: int | None, allowed: tuple[int, ...]
+    seg_cost: Array, trans_cost: Array, end_cost: Array, allowed: tuple[int, ...]
 ) -> tuple[list[int], float]:
-    """Least-cost mode sequence over segments (rows) x modes; inf where no sequence is feasible."""
+    """Least-cost mode sequence over segments (rows) x modes; inf where no sequence is feasible.
+
+    ``trans_cost[i, k, m]``: entering segment i in mode m from mode k (row 0: from the start
+    mode, the same cost for either k), ``end_cost[m]``: ending the leg in mode m."""
     n = seg_cost.shape[0]
     cost = np.full((n, 2), math.inf)
     back = np.zeros((n, 2), dtype=np.int64)
     for m in allowed:
-        cost[0, m] = seg_cost[0, m] + (0.0 if start is None else trans_cost[start, m])
+        cost[0, m] = seg_cost[0, m] + trans_cost[0, 0, m]
     for i in range(1, n):
         for m in allowed:
-            options = [cost[i - 1, k] + trans_cost[k, m] for k in (0, 1)]
+            options = [cost[i - 1, k] + trans_cost[i, k, m] for k in (0, 1)]
             k_best = int(np.argmin(options))
             cost[i, m] = options[k_best] + seg_cost[i, m]
             back[i, m] = k_best
-    m_end = int(np.argmin(cost[-1]))
-    total = float(cost[-1, m_end])
+    final = cost[-1] + end_cost
+    m_end = int(np.argmin(final))
+    total = float(final[m_end])
     modes = [m_end]
     for i in range(n - 1, 0, -1):
         modes.append(int(back[i, modes[-1]]))
     return modes[::-1], total
+
+
+def _boundaries(
+    n: int, start: int | None, trans: tuple[Transition, Transition], stop: Array, begin: Array, field_: str
+) -> tuple[Array, Array]:
+    """Per boundary (n, 2, 2) and at the end (2,): energy or time (``field_``) of the transitions
+    and of the roll runs' ramps. A roll run pays its start ramp (``begin``) on its first segment
+    and its stop ramp (``stop``) after its last; a fly run its undock and dock. ``start`` None
+    prices the leg alone: nothing at either end."""
+    undock, dock = (getattr(t, field_) for t in trans)
+    out = np.zeros((n, 2, 2))
+    end = np.zeros(2)
+    for i in range(1, n):
+        out[i, 0, 1] = stop[i - 1] + undock  # roll -> fly
+        out[i, 1, 0] = dock + begin[i]  # fly -> roll
+    if start is not None:
+        out[0, :, 0] = begin[0] if start == 0 else dock + begin[0]
+        out[0, :, 1] = undock if start == 0 else 0.0
+        end[0] = stop[-1]
+        end[1] = dock  # a fly run ends docked again (``go``)
+    return out, end
 
 
 def _solve(
@@ -175,23 +245,68 @@ def _solve(
     trans: tuple[Transition, Transition],
     start: int | None,
     allowed: tuple[int, ...] = (0, 1),
+    ramp: RollRamp | None = None,
 ) -> tuple[list[int], Array, Array, Array, float, float]:
-    """Modes, speeds, energies and times per segment, total energy and time (transitions in)."""
+    """Modes, speeds, energies and times per segment, total energy and time (transitions and
+    ramps in)."""
     v, p = _mode_speeds(model, segs, lam)
     d = np.array([s.distance_m for s in segs])[:, None]
     with np.errstate(invalid="ignore", divide="ignore"):
         energy = np.where(np.isfinite(p) & (v > 0.0), d * p / v, math.inf)
         time = np.where(np.isfinite(energy), d / v, math.inf)
-    undock, dock = trans
-    t_e = np.array([[0.0, undock.energy_J], [dock.energy_J, 0.0]])
-    t_t = np.array([[0.0, undock.time_s], [dock.time_s, 0.0]])
-    modes, _ = _dp(energy + lam * time, t_e + lam * t_t, start, allowed)
+    fs = static_resistance_N(model, np.radians([s.slope_deg for s in segs]), [s.crr for s in segs])
+    e_up, e_dn, t_ramp = ramp_costs(model, v[:, 0], fs, p[:, 0], ramp)
+    e_up, e_dn, t_ramp = (np.where(np.isfinite(x), x, 0.0) for x in (e_up, e_dn, t_ramp))
+    te, end_e = _boundaries(len(segs), start, trans, e_dn, e_up, "energy_J")
+    tt, end_t = _boundaries(len(segs), start, trans, t_ramp, t_ramp, "time_s")
+    modes, _ = _dp(energy + lam * time, te + lam * tt, end_e + lam * end_t, allowed)
     rows = np.arange(len(segs))
     e_seg, t_seg = energy[rows, modes], time[rows, modes]
-    prev = [start, *modes[:-1]] if start is not None else [modes[0], *modes[:-1]]
-    e_tr = sum(float(t_e[a, b]) for a, b in zip(prev, modes, strict=True))
-    t_tr = sum(float(t_t[a, b]) for a, b in zip(prev, modes, strict=True))
+    prev = [0, *modes[:-1]]
+    e_tr = sum(float(te[i, a, b]) for i, (a, b) in enumerate(zip(prev, modes, strict=True)))
+    t_tr = sum(float(tt[i, a, b]) for i, (a, b) in enumerate(zip(prev, modes, strict=True)))
+    e_tr += float(end_e[modes[-1]])
+    t_tr += float(end_t[modes[-1]])
     return modes, v[rows, modes], e_seg, t_seg, float(e_seg.sum()) + e_tr, float(t_seg.sum()) + t_tr
+
+
+def _transitions(
+    model: EnergyModel,
+    segs: list[RouteSegment],
+    modes: list[int],
+    speeds: Array,
+    start: int | None,
+    trans: tuple[Transition, Transition],
+    lam: float,
+    ramp: RollRamp | None = None,
+) -> list[tuple[int, Transition]]:
+    """What the plan does between its segments and at its ends, in order: (index of the segment
+    it precedes (len(segs) after the last), Transition). ``start`` / ``stop`` are a roll run's
+    ramps, ``undock`` / ``dock`` a fly run's ends."""
+    th = np.radians([s.slope_deg for s in segs])
+    fs = static_resistance_N(model, th, [s.crr for s in segs])
+    p_roll = _mode_speeds(model, segs, lam)[1][:, 0]
+    e_up, e_dn, t_ramp = ramp_costs(model, speeds, fs, p_roll, ramp)
+    out: list[tuple[int, Transition]] = []
+    n = len(segs)
+    prev = start if start is not None else modes[0]
+    for i, m in enumerate(modes):
+        if m != prev or (i == 0 and start is not None):
+            if prev == 0 and m == 1 and i > 0:
+                out.append((i, Transition("stop", float(e_dn[i - 1]), float(t_ramp[i - 1]))))
+            if m == 1 and prev == 0:
+                out.append((i, trans[0]))
+            if m == 0:
+                if prev == 1:
+                    out.append((i, trans[1]))
+                out.append((i, Transition("start", float(e_up[i]), float(t_ramp[i]))))
+        prev = m
+    if start is not None:
+        if modes[-1] == 0:
+            out.append((n, Transition("stop", float(e_dn[-1]), float(t_ramp[-1]))))
+        else:
+            out.append((n, trans[1]))
+    return out
 
 
 def plan_route(
@@ -256,10 +371,5 @@ def plan_route(
         )
         for s, m, v, e, t in zip(segs, modes, speeds, e_seg, t_seg, strict=True)
     ]
-    prev = start if start is not None else modes[0]
-    transitions: list[tuple[int, Transition]] = []
-    for i, m in enumerate(modes):
-        if m != prev:
-            transitions.append((i, trans[0] if m == 1 else trans[1]))
-        prev = m
+    transitions = _transitions(model, segs, modes, speeds, start, trans, lam)
     return Plan(planned, transitions, e_total, t_total, always[0], always[1], lam, trans[0], trans[1])

@@ -129,6 +129,7 @@ class EnergyModel:
     h_fly_m: float
     lever_arm_m: float  # c
     rotor_z_m: float  # z_b of the thrust-(+z_P) rotors 1-4 (+h/2, companion/airframe/geometry.py)
+    contact_inertia_kg_m2: float  # J_c = J_y + M l^2 (M the pair's mass): rolling, about the contact line
     f_max_rotor_N: float
     battery_energy_J: float  # one battery, after energy_source
     capacity_energy_J: float
@@ -155,6 +156,7 @@ def build_model(cfg: Airframe, options: EnergyOptions | None = None) -> EnergyMo
     battery = cfg.cobot.battery
     e_one = battery.energy_J if opts.energy_source is EnergySource.CAPACITY else battery.paper_stated_energy_J
     phi = (np.arange(opts.phi_samples) + 0.5) * (2.0 * math.pi / opts.phi_samples)
+    l = cfg.pair.cylinder_radius_m
     return EnergyModel(
         options=opts,
         gravity_m_s2=cfg.world.gravity_m_s2,
@@ -170,6 +172,7 @@ def build_model(cfg: Airframe, options: EnergyOptions | None = None) -> EnergyMo
         h_fly_m=cfg.cobot.height_rotor_to_base_m,
         lever_arm_m=c,
         rotor_z_m=0.5 * cfg.pair.height_rotor_to_rotor_m,
+        contact_inertia_kg_m2=cfg.pair_inertia_kg_m2()[1] + cfg.pair_mass_kg() * l * l,
         f_max_rotor_N=cfg.cobot.max_thrust_rotor_N,
         battery_energy_J=e_one,
         capacity_energy_J=battery.energy_J,

@@ -9,9 +9,10 @@ import numpy as np
 import pytest
 
 from companion.airframe.loader import load_airframe
+from companion.control.roll_supervisor import RollLimits
 from companion.pair import procedures
-from gcs.planner.plan import DockingParams, PlanError, plan_route, transition_costs
-from gcs.planner.route import RouteSegment, split_route
+from gcs.planner.plan import DockingParams, PlanError, RollRamp, plan_route, transition_costs
+from gcs.planner.route import EDGE_M, RouteSegment, split_route
 from shapeshifter.cli import main
 from sitl_models import api, terrain
 from sitl_models.energy.model import EnergyModel, build_model
@@ -58,14 +59,14 @@ def test_uniform_ground_chooses_as_the_heat_map(model: EnergyModel) -> None:
     assert np.any((diff < 0) | np.isnan(hm.roll_range_m))
 
 
-def test_always_fly_counts_the_undock(model: EnergyModel) -> None:
+def test_always_fly_counts_the_undock_and_the_dock_at_the_goal(model: EnergyModel) -> None:
     segs = _leg(10.0, 0.2)
-    undock, _ = transition_costs(model)
+    undock, dock = transition_costs(model)
     p = plan_route(model, segs, start_mode="roll")
     assert {s.mode for s in p.segments} == {"fly"}
-    assert [t.kind for _, t in p.transitions] == ["undock"]
+    assert [(i, t.kind) for i, t in p.transitions] == [(0, "undock"), (len(segs), "dock")]
     moving = sum(s.energy_J for s in p.segments)
-    assert p.total_energy_J == pytest.approx(moving + undock.energy_J)
+    assert p.total_energy_J == pytest.approx(moving + undock.energy_J + dock.energy_J)
     assert p.always_fly_J == pytest.approx(p.total_energy_J)
     assert undock.energy_J > 0
     assert undock.time_s > 0
@@ -75,6 +76,35 @@ def _patch_plan(model: EnergyModel, radius_m: float) -> tuple[list[RouteSegment]
     ground = CrrField(0.01, (CrrPatch(500.0, 0.0, radius_m, 0.3),))
     segs = split_route(FlatTerrain(), ground, (0.0, 0.0), (1000.0, 0.0))
     return segs, [s.mode for s in plan_route(model, segs).segments]
+
+
+def test_segments_end_at_the_edges_of_a_patch() -> None:
+    """A patch of radius 12 m at 25 m north, the leg sampled from 0.5 m every 5 m: its edges at
+    13 and 37 m fall between samples, and the segments end there (to EDGE_M), not at a sample."""
+    ground = CrrField(0.02, (CrrPatch(25.0, 0.0, 12.0, 0.25),))
+    segs = split_route(FlatTerrain(), ground, (0.5, 0.0), (50.0, 0.0))
+    assert [round(s.crr, 3) for s in segs] == [0.02, 0.25, 0.02]
+    assert abs(segs[0].end_ne[0] - 13.0) <= EDGE_M
+    assert abs(segs[1].end_ne[0] - 37.0) <= EDGE_M
+    assert sum(s.distance_m for s in segs) == pytest.approx(49.5)
+    narrow = split_route(
+        FlatTerrain(), CrrField(0.02, (CrrPatch(12.0, 0.0, 1.0, 0.3),)), (0.0, 0.0), (20.0, 0.0)
+    )
+    assert [round(s.crr, 3) for s in narrow] == [0.02, 0.3, 0.02]  # inside one 5 m step
+    assert narrow[1].distance_m == pytest.approx(2.0, abs=2 * EDGE_M)
+
+
+def test_a_roll_run_pays_its_start_and_stop_ramps(model: EnergyModel) -> None:
+    segs = _leg(0.0, 0.02)
+    p = plan_route(model, segs, start_mode="roll")
+    assert [(i, t.kind) for i, t in p.transitions] == [(0, "start"), (len(segs), "stop")]
+    moving = sum(s.energy_J for s in p.segments)
+    ramps = sum(t.energy_J for _, t in p.transitions)
+    assert 0.0 < ramps < 0.1 * moving
+    assert p.total_energy_J == pytest.approx(moving + ramps)
+    alone = plan_route(model, segs, start_mode=None)  # the leg alone: no ramps at its ends
+    assert alone.transitions == []
+    assert alone.total_energy_J == pytest.approx(moving)
 
 
 def test_short_switch_not_taken_when_transitions_cost_more(model: EnergyModel) -> None:
@@ -181,4 +211,5 @@ def test_mirrors_stay_equal() -> None:
     theirs = procedures.DockingParams()
     for name in DockingParams.__dataclass_fields__:
         assert getattr(ours, name) == getattr(theirs, name), name
+    assert RollRamp().accel_rad_s2 == RollLimits().accel_rad_s2
     assert api.TERRAIN_NAMES == terrain.TERRAIN_NAMES
