@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 from .energy.model import (
     EnergyModel,
     ModelError,
+    box_area_m2,
     build_model,
     fly_power_W,
     roll_power_W,
@@ -47,6 +48,7 @@ __all__ = [
     "GroundError",
     "ModelError",
     "Terrain",
+    "box_area_m2",
     "build_model",
     "fly_power_W",
     "load_crr_field",

@@ -34,21 +34,12 @@ def route_figures(
     plan: Plan, phases: Sequence[tuple[str, tuple[Step, ...]]], records: Sequence[PhaseRecord]
 ) -> dict[str, Any]:
     """Per run: mode, ends, distance, planned and measured energy (J, the pair), their error."""
-    from gcs.planner.replan import mode_runs
+    from gcs.planner.replan import mode_runs, run_timelines
 
     runs = mode_runs(plan)
-    first: list[int] = []  # index of each run's first segment in plan.segments
-    at = 0
-    for run in runs:
-        first.append(at)
-        at += len(run)
-    planned = [sum(s.energy_J for s in run) for run in runs]
-    planned_s = [sum(s.time_s for s in run) for run in runs]
-    for before, t in plan.transitions:  # an undock or a start ramp opens a run, a dock or a stop closes it
-        seg = before if t.kind in ("undock", "start") else before - 1
-        i = max(k for k, f in enumerate(first) if f <= seg)
-        planned[i] += t.energy_J
-        planned_s[i] += t.time_s
+    ends = [line[-1] for line in run_timelines(plan)]  # each run's planned (time, energy)
+    planned = [e for _, e in ends]
+    planned_s = [t for t, _ in ends]
     by_key = {r.key: r for r in records}
     phase_of_run = {go_run(s): key for key, steps in phases for s in steps if go_run(s) > 0}
     rows: list[dict[str, Any]] = []

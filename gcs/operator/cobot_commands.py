@@ -113,19 +113,28 @@ def _offboard(
     Param("east_m", float),
     Param("down_m", float),
     Param("yaw_deg", float, NAN),
+    Param("speed_m_s", float, -1.0),
 )
 def goto(
-    session: GcsSession, sysid: int, north_m: float, east_m: float, down_m: float, yaw_deg: float
+    session: GcsSession,
+    sysid: int,
+    north_m: float,
+    east_m: float,
+    down_m: float,
+    yaw_deg: float,
+    speed_m_s: float = -1.0,
 ) -> CommandResult:
     """MAV_CMD_DO_REPOSITION as QGroundControl's "go to": PX4 flies it in Hold (AUTO.LOITER) on
     vehicle time, so nothing has to stream from the GCS. COMMAND_INT in MAV_FRAME_GLOBAL: x, y =
     lat/lon (1e-7 deg) of the world NED point through the world origin (the Home-base datum), z =
-    AMSL altitude; param1 = -1 (cruise speed), param2 = MAV_DO_REPOSITION_FLAGS_CHANGE_MODE (switch
-    to Hold: sent every time, whatever the last HEARTBEAT said), param4 = yaw (rad, as PX4 reads
-    it; NaN keeps the heading)."""
+    AMSL altitude; param1 = ``speed_m_s`` (ground speed; -1, the default: the cruise speed),
+    param2 = MAV_DO_REPOSITION_FLAGS_CHANGE_MODE (switch to Hold: sent every time, whatever the
+    last HEARTBEAT said), param4 = yaw (rad, as PX4 reads it; NaN keeps the heading)."""
     for v in (north_m, east_m, down_m):
         if not math.isfinite(v):
             return refused("goto", str(sysid), f"position must be finite, got {v}")
+    if not (speed_m_s == -1.0 or (math.isfinite(speed_m_s) and speed_m_s > 0.0)):
+        return refused("goto", str(sysid), f"speed must be > 0 m/s (or -1: cruise), got {speed_m_s}")
     if track_of(session, sysid) is None:
         return refused("goto", str(sysid), "no such Cobot heard yet")
     origin = session.fleet.origin
@@ -139,7 +148,7 @@ def goto(
         AUTOPILOT,
         mavlink.MAV_CMD_DO_REPOSITION,
         mavlink.MAV_FRAME_GLOBAL,
-        (-1.0, float(mavlink.MAV_DO_REPOSITION_FLAGS_CHANGE_MODE), 0.0, yaw),
+        (float(speed_m_s), float(mavlink.MAV_DO_REPOSITION_FLAGS_CHANGE_MODE), 0.0, yaw),
         round(lat * 1e7),
         round(lon * 1e7),
         alt,

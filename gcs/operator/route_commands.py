@@ -9,7 +9,8 @@ as a MISSION event. ``route`` with no point (N = nan) forgets it. ``go`` carries
 run by run (``replan.mode_runs``): a roll run is one ROLL_DISTANCE of its length at its mean
 planned speed along the pair's axis (``replan.roll_command``: a run the axis does not point along
 is refused), waited for until the pair is DOCKED again; a fly run is the demo's steps (undock,
-both Cobots fly to its end at the vehicles' cruise speed, the base lands, the top docks onto it).
+both Cobots fly to its end at the run's planned speed (DO_REPOSITION's speed), the base lands, the
+top docks onto it; heights and waits from ``gcs.planner.plan.FlightParams``, which prices them).
 ``go run=I`` carries out only the I-th run of the plan as ``route`` made it (not as replanned), so
 a mission file can run each as a step and phase of its own (``gcs/missions/titan_crossing.toml``).
 """
@@ -48,6 +49,20 @@ def _draw(session: GcsSession, plan: Plan) -> None:
     log_route = getattr(session.sink, "log_route", None)
     if log_route is not None:
         log_route([(s.start_ne, s.end_ne, s.mode, s.speed_m_s) for s in plan.segments])
+
+
+def _draw_energy(session: GcsSession, plan: Plan, index: int) -> None:
+    """Run ``index`` (0-based) of ``plan`` begins: its planned cumulative energy into the
+    recording, on top of the runs before it (``TelemetryRecorder.log_planned_energy``)."""
+    from gcs.planner.replan import run_timelines
+
+    log = getattr(session.sink, "log_planned_energy", None)
+    if log is None:
+        return
+    lines = run_timelines(plan)
+    before = sum(line[-1][1] for line in lines[:index])
+    with session.locked():
+        log(lines[index], before)
 
 
 def _runs(plan: Plan) -> str:
@@ -159,8 +174,6 @@ def route(
     return CommandResult("route", "planner", True, mavlink.MAV_RESULT_ACCEPTED, text)
 
 
-FLY_ALT_M = 3.0  # flown runs: this high above the terrain, as the demo flies
-
 _FLY_RUN = """
 [mission]
 name = "go: fly run"
@@ -177,7 +190,8 @@ retry_s = 1.0
 name = "Cobot {top} heads for the run's end"
 command = "goto"
 args = [{top}, {n}, {e1}, {d}]
-until = "elapsed() > 2"
+kwargs = {{ speed_m_s = {v} }}
+until = "elapsed() > {head_s}"
 timeout_s = 10
 retry_s = 0.5
 
@@ -201,6 +215,7 @@ timeout_s = 30
 name = "Cobot {base} heads for the run's end"
 command = "goto"
 args = [{base}, {n}, {e}, {d}]
+kwargs = {{ speed_m_s = {v} }}
 until = "{arrived}"
 timeout_s = {fly_s}
 retry_s = 0.5
@@ -228,15 +243,17 @@ timeout_s = 120
 retry_s = 1.0
 
 [[step]]
-name = "the pair rests 2 s (the gyro bias at rest)"
-until = "elapsed() > 2 and config() == 'DOCKED'"
+name = "the pair rests {rest_s} s (the gyro bias at rest)"
+until = "elapsed() > {rest_s} and config() == 'DOCKED'"
 timeout_s = 5
 """
 
 
 def _fly_run(session: GcsSession, run: list[PlannedSegment], terrain: str, slope_deg: float) -> CommandResult:
-    """Undock, both Cobots fly to the run's end (the top 1 m east of the base), the base lands
-    on it and the top docks onto the base: the demo's steps (gcs/missions/titan_demo.toml)."""
+    """Undock, both Cobots fly to the run's end (the top 1 m east of the base) at the run's planned
+    speed, the base lands on it and the top docks onto the base: the demo's steps
+    (gcs/missions/titan_demo.toml), flown as ``FlightParams`` says and the planner prices them."""
+    from gcs.planner.plan import FlightParams
     from sitl_models.api import terrain_by_name
 
     from .mission_file import parse_mission, run_mission
@@ -249,16 +266,18 @@ def _fly_run(session: GcsSession, run: list[PlannedSegment], terrain: str, slope
         return refused("go", "planner", "the companion has not said which Cobot is the top and the base")
     n, e = run[-1].end_ne
     ground = terrain_by_name(terrain, slope_deg)
-    d = -(ground.height_m(n, e) + FLY_ALT_M)
+    fl = FlightParams()
+    d = -(ground.height_m(n, e) + fl.fly_alt_m)
     distance = sum(s.distance_m for s in run)
+    speed = sum(s.speed_m_s * s.distance_m for s in run) / max(distance, 1e-9)  # as planned
     arrived = (
         f"dist({top}, {n}, {e + 1.0}) < 0.5 and dist({base}, {n}, {e}) < 0.5"
         f" and speed({top}) < 0.3 and speed({base}) < 0.3"
     )
     text = _FLY_RUN.format(
         arrived=arrived,
-        top=top, base=base, imu=imu, n=n, e=e, e1=e + 1.0, d=d, alt=FLY_ALT_M, alt_ok=FLY_ALT_M - 0.5,
-        fly_s=60.0 + 3.0 * distance,
+        top=top, base=base, imu=imu, n=n, e=e, e1=e + 1.0, d=d, alt=fl.fly_alt_m, alt_ok=fl.fly_alt_m - 0.5,
+        fly_s=60.0 + 3.0 * distance, v=round(speed, 3), head_s=fl.head_start_s, rest_s=fl.rest_s,
     )  # fmt: skip
     result = run_mission(session, parse_mission(text, "go"))
     failed = [r for r in result.steps if not r.ok]
@@ -323,11 +342,13 @@ def go(session: GcsSession, run: int = 0) -> CommandResult:
         all_runs = mode_runs(planned)
         if run > len(all_runs):
             return refused("go", "planner", f"the route has {len(all_runs)} runs, not {run}")
-        runs = [all_runs[run - 1]]
+        runs, plan, first = [all_runs[run - 1]], planned, run - 1
     else:
-        runs = mode_runs(watch.plan)  # the plan as it is now: a replan while this runs is for the next go
+        plan = watch.plan  # the plan as it is now: a replan while this runs is for the next go
+        runs, first = mode_runs(plan), 0
     done: list[str] = []
-    for one in runs:
+    for k, one in enumerate(runs):
+        _draw_energy(session, plan, first + k)
         if one[0].mode == "roll":
             res = _roll_run(session, one, radius_m)
         else:

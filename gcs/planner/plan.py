@@ -30,6 +30,7 @@ from numpy.typing import NDArray
 
 from sitl_models.api import (
     EnergyModel,
+    box_area_m2,
     fly_power_W,
     maximise_range,
     optimal_fly,
@@ -47,18 +48,25 @@ FLYING_COBOTS = 2
 _LAM_MAX_J_S = 1e7
 _LAM_BISECTIONS = 48
 _RAMP_SAMPLES = 16
+# The companion's undocking (companion/pair/undocking.py): the hold once upright, the lift-off ramp.
+UPRIGHT_HOLD_S = 0.5
+UPRIGHT_CRR = 0.02  # the ground under the pair while it turns upright (not known here)
+LIFT_RAMP_S = 0.5
 
 
 @dataclass(frozen=True, slots=True)
 class DockingParams:
-    """The companion's docking settings the transitions are priced with (the GCS may not import
-    ``companion.pair``; tests/gcs/test_planner.py keeps these equal to its ``DockingParams``)."""
+    """The companion's docking and undocking settings the transitions are priced with (the GCS may
+    not import ``companion.pair``; tests/gcs/test_planner.py keeps these equal to its
+    ``DockingParams``)."""
 
     approach_height_m: float = 1.0
     align_settle_s: float = 1.0
     descent_rate_m_s: float = 0.2
     lift_height_m: float = 1.5
     prestream_s: float = 0.6
+    upright_rate_rad_s: float = 0.8
+    lift_thrust_factor: float = 1.3
 
 
 @dataclass(frozen=True, slots=True)
@@ -68,6 +76,27 @@ class RollRamp:
     the feedforward J_c alpha on top of the rolling torque."""
 
     accel_rad_s2: float = 3.0
+
+
+@dataclass(frozen=True, slots=True)
+class FlightParams:
+    """How ``go`` flies a run and the vehicles' PX4 parameters its steps follow (the SITL's
+    defaults; tests/gcs/test_planner.py keeps them equal to ``vehicle_params`` and to
+    ``gcs/operator/route_commands.py``, which flies by these)."""
+
+    fly_alt_m: float = 3.0  # both Cobots fly this high above the terrain
+    head_start_s: float = 2.0  # the top heads out this long before the base is armed
+    rest_s: float = 2.0  # docked again, the pair rests (gyro bias), rotors stopped
+    spoolup_s: float = 1.0  # COM_SPOOLUP_TIME: the base idles after arming
+    takeoff_speed_m_s: float = 1.5  # MPC_TKO_SPEED
+    land_speed_m_s: float = 0.7  # MPC_LAND_SPEED
+    land_trigger_s: float = 0.3  # the land detector's hold (LNDMC_TRIG_TIME)
+    disarm_land_s: float = 2.0  # COM_DISARM_LAND
+    climb_speed_m_s: float = 3.0  # MPC_Z_VEL_MAX_UP
+    descent_speed_m_s: float = 1.5  # MPC_Z_VEL_MAX_DN
+    acc_up_m_s2: float = 2.0  # MPC_ACC_UP_MAX
+    acc_down_m_s2: float = 1.0  # MPC_ACC_DOWN_MAX
+    acc_hor_m_s2: float = 1.0  # MPC_ACC_HOR
 
 
 class PlanError(ValueError):
@@ -109,26 +138,124 @@ class Plan:
 
 def hover_power_W(model: EnergyModel) -> float:
     """Electrical hover power of one Cobot (four rotors at m g / 4, still air)."""
-    f = model.cobot_mass_kg * model.gravity_m_s2 / 4.0
+    return _thrust_power_W(model, model.cobot_mass_kg * model.gravity_m_s2, 0.0)
+
+
+def _thrust_power_W(model: EnergyModel, thrust_N: float, v_up_m_s: float) -> float:
+    """One Cobot's four rotors making ``thrust_N`` upward while it climbs at ``v_up_m_s`` (< 0:
+    descends): the air crosses the discs axially (``rotor_electrical_power_W``)."""
+    f = max(thrust_N, 0.0) / 4.0
     return 4.0 * float(
-        rotor_electrical_power_W(f, 0.0, 0.0, model.air_density_kg_m3, model.disc_area_m2, model.efficiency)
+        rotor_electrical_power_W(
+            f, v_up_m_s, 0.0, model.air_density_kg_m3, model.disc_area_m2, model.efficiency
+        )
     )
 
 
+def vertical_move(
+    model: EnergyModel, height_m: float, v_max_m_s: float, a_start_m_s2: float, a_stop_m_s2: float
+) -> tuple[float, float]:
+    """(energy J, time s) of one Cobot climbing (height > 0) or descending from rest to rest.
+
+    A trapezoidal speed profile, as the vehicle's auto modes fly it: up to ``v_max`` at
+    ``a_start``, down to rest at ``a_stop`` (a triangle when the height is too short). The thrust
+    is m (g + a) while the climb speeds up and m (g - a) while it slows (descending the other way
+    round), plus the drag 1/2 C_d rho (2 l w) v^2 against the motion (on Titan 2 N at 1.5 m/s,
+    twice the weight), the power the rotors' at that thrust with the climb's axial inflow
+    (Glauert, as the SITL); midpoint rule, 16 points per phase.
+    """
+    h = abs(height_m)
+    if h <= 0.0:
+        return 0.0, 0.0
+    up = 1.0 if height_m > 0.0 else -1.0
+    a1, a2 = a_start_m_s2, a_stop_m_s2
+    v = min(v_max_m_s, math.sqrt(2.0 * h * a1 * a2 / (a1 + a2)))
+    t1, t2 = v / a1, v / a2
+    t_cruise = max(h - 0.5 * v * (t1 + t2), 0.0) / v
+    mg = model.cobot_mass_kg * model.gravity_m_s2
+    m = model.cobot_mass_kg
+    # drag of the vertical motion on the Cobot's top-view area 2 l w (the box at 90 deg)
+    k_drag = model.drag_k_kg_m3 * float(
+        box_area_m2(model.h_fly_m, model.radius_m, model.width_m, 0.5 * math.pi)
+    )
+
+    def power(accel_up: float, speed: float) -> float:
+        return _thrust_power_W(model, mg + m * accel_up + up * k_drag * speed * speed, up * speed)
+
+    energy = power(0.0, v) * t_cruise
+    k = (np.arange(_RAMP_SAMPLES) + 0.5) / _RAMP_SAMPLES
+    for t_phase, accel_up, rising in ((t1, up * a1, True), (t2, -up * a2, False)):
+        for x in k:
+            energy += power(accel_up, v * (x if rising else 1.0 - x)) * t_phase / _RAMP_SAMPLES
+    return energy, t1 + t_cruise + t2
+
+
 def transition_costs(
-    model: EnergyModel, docking: DockingParams | None = None
+    model: EnergyModel,
+    docking: DockingParams | None = None,
+    flight: FlightParams | None = None,
+    ramp: RollRamp | None = None,
 ) -> tuple[Transition, Transition]:
-    """(undock, dock) energy and time from hover power and the companion's docking settings."""
+    """(undock, dock): what ``go``'s fly run does around the flight itself, step by step, from
+    hover power, the climbs' and descents' power and the vehicles' and companion's settings.
+
+    Undock (the pair at rest, docked): it rolls upright (a quarter turn on average, at the
+    companion's ``upright_rate``: priced as a roll of l pi / 2 with both ramps, on C_rr 0.02),
+    the top lifts off at 1.3 x its weight for 0.5 s and climbs ``lift_height_m``, heads out and
+    climbs to ``fly_alt_m`` while the base, ``head_start_s`` later, idles ``spoolup_s`` and takes
+    off to ``fly_alt_m`` - 0.5 m; the top hovers meanwhile. Dock (both at the run's end): each
+    Cobot's speed-up and slow-down along the run (v / a_hor, at hover power), the base lands
+    (``land_speed``, the land detector, ``disarm_land_s``: the top hovers), the top descends to
+    ``approach_height_m`` above the pair's top, settles ``align_settle_s`` and descends the rest
+    at ``descent_rate_m_s``, then the pair rests ``rest_s``. Not priced: the companion's wait for
+    the top to centre within 1.5 cm over the base (docs/planner.md: measured 10-16 s of hover).
+    """
     p = docking or DockingParams()
+    fl = flight or FlightParams()
+    r = ramp or RollRamp()
     p_h = hover_power_W(model)
     mg = model.cobot_mass_kg * model.gravity_m_s2
-    t_climb = p.lift_height_m / p.descent_rate_m_s
-    t_undock = p.prestream_s + t_climb + p.align_settle_s
-    e_undock = FLYING_COBOTS * (p_h * t_undock + mg * p.lift_height_m / model.efficiency)
-    t_descent = p.approach_height_m / p.descent_rate_m_s
-    t_dock = 2.0 * t_descent + p.align_settle_s
-    e_dock = p_h * (2.0 * t_descent) + p_h * (p.align_settle_s + t_descent)
-    return Transition("undock", e_undock, t_undock), Transition("dock", e_dock, t_dock)
+    l = model.radius_m
+    # upright: a quarter turn (the mean of a uniform angle) at the upright rate, both ramps
+    v_up = p.upright_rate_rad_s * l
+    fs = static_resistance_N(model, 0.0, UPRIGHT_CRR)
+    p_roll = roll_power_W(model, v_up, fs)
+    e_a, e_b, t_half = ramp_costs(model, np.asarray(v_up), fs, p_roll, r)
+    t_upright = 0.5 * math.pi * l / v_up + 2.0 * float(t_half) + UPRIGHT_HOLD_S
+    e_upright = float(p_roll) * 0.5 * math.pi * l / v_up + float(e_a) + float(e_b)
+    # the top lifts off and climbs; then to the flying height, heading out
+    e_lift = _thrust_power_W(model, p.lift_thrust_factor * mg, 0.0) * LIFT_RAMP_S
+    e_climb, t_climb = vertical_move(
+        model, p.lift_height_m, fl.climb_speed_m_s, fl.acc_up_m_s2, fl.acc_down_m_s2
+    )
+    e_up2, t_up2 = vertical_move(
+        model, fl.fly_alt_m - p.lift_height_m, fl.climb_speed_m_s, fl.acc_up_m_s2, fl.acc_down_m_s2
+    )
+    e_tko, t_tko = vertical_move(
+        model, fl.fly_alt_m - 0.5, fl.takeoff_speed_m_s, fl.acc_up_m_s2, fl.acc_down_m_s2
+    )
+    t_wait = fl.head_start_s + fl.spoolup_s + t_tko  # the top airborne, waiting for the base
+    e_top = e_lift + e_climb + p_h * t_wait + (e_up2 - p_h * t_up2)
+    t_undock = t_upright + LIFT_RAMP_S + t_climb + t_wait
+    undock = Transition("undock", e_upright + e_top + e_tko, t_undock)
+    # both slow down at the end (and sped up at the start): v / a_hor each at hover power
+    v_fly = float(optimal_fly(model, 0.0).speed_m_s)
+    t_speed = v_fly / fl.acc_hor_m_s2
+    e_land, t_land = vertical_move(model, -fl.fly_alt_m, fl.land_speed_m_s, fl.acc_down_m_s2, fl.acc_up_m_s2)
+    t_landed = t_land + fl.land_trigger_s + fl.disarm_land_s
+    e_desc, t_desc = vertical_move(
+        model,
+        -(fl.fly_alt_m - p.approach_height_m - l),
+        fl.descent_speed_m_s,
+        fl.acc_down_m_s2,
+        fl.acc_up_m_s2,
+    )
+    t_final = p.approach_height_m / p.descent_rate_m_s
+    e_dock = (
+        FLYING_COBOTS * p_h * t_speed + e_land + p_h * t_landed + e_desc + p_h * (p.align_settle_s + t_final)
+    )
+    t_dock = t_speed + t_landed + t_desc + p.align_settle_s + t_final + fl.rest_s
+    return undock, Transition("dock", e_dock, t_dock)
 
 
 def ramp_costs(

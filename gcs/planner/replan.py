@@ -158,6 +158,32 @@ def mode_runs(plan: Plan) -> list[list[PlannedSegment]]:
     return runs
 
 
+OPENS_A_RUN = ("start", "undock")  # transition kinds at a run's first segment; "stop", "dock" close it
+
+
+def run_timelines(plan: Plan) -> list[list[tuple[float, float]]]:
+    """Per run of ``mode_runs``: its planned cumulative (time s, energy J) from the run's start,
+    through what opens it (a roll's start ramp, a flight's undock), its segments and what closes
+    it (the stop ramp, the dock), one point at the start and after each of those."""
+    out: list[list[tuple[float, float]]] = []
+    first = 0
+    for run in mode_runs(plan):
+        last = first + len(run) - 1
+        opening = [t for b, t in plan.transitions if b == first and t.kind in OPENS_A_RUN]
+        closing = [t for b, t in plan.transitions if b == last + 1 and t.kind not in OPENS_A_RUN]
+        steps = [(t.time_s, t.energy_J) for t in opening]
+        steps += [(s.time_s, s.energy_J) for s in run]
+        steps += [(t.time_s, t.energy_J) for t in closing]
+        t_s, e_J = 0.0, 0.0
+        points = [(0.0, 0.0)]
+        for dt, de in steps:
+            t_s, e_J = t_s + dt, e_J + de
+            points.append((t_s, e_J))
+        out.append(points)
+        first = last + 1
+    return out
+
+
 class RouteWatch:
     """The plan in force and when to make it again (module doc)."""
 

@@ -106,6 +106,9 @@ def build_blueprint(
     energy = _tab(
         "Energy",
         _row(ids, "energy used, measured vs analytic model [J]", ["energy/**"]),
+        _plot(
+            "Route: planned vs measured energy, both Cobots [J]", [ent.ROUTE_PLANNED_J, ent.ROUTE_MEASURED_J]
+        ),
         _plot("Pair: rolled distance since docking [m]", [ent.PAIR_ROLLED]),
     )
     systems = [*ids, *sorted(set(companions))]

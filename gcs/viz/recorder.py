@@ -85,6 +85,8 @@ class TelemetryRecorder:
         self._pair_rolled = self.batcher.scalars(ent.PAIR_ROLLED)
         self._pair_config = self.batcher.scalars(ent.PAIR_CONFIG)
         self._ground_crr = self.batcher.scalars(ent.GROUND_CRR)
+        self._route_measured = self.batcher.scalars(ent.ROUTE_MEASURED_J)
+        self._route_e0_J: dict[int, float] = {}  # energy used per Cobot when the route's first run began
         self._ground_sigma = self.batcher.scalars(ent.GROUND_CRR_SIGMA)
         # The drawn ground map: an estimate is drawn once 2 m from the last drawn one, the map
         # logged at most every 5 s of vehicle time (a long roll makes thousands of estimates).
@@ -221,6 +223,29 @@ class TelemetryRecorder:
             self.fleet.t_wall_s if math.isfinite(self.fleet.t_wall_s) else 0.0,
         )
         scene.log_route(self.rec, segments, self._terrain)
+
+    def log_planned_energy(self, points: Sequence[tuple[float, float]], offset_J: float) -> None:
+        """A run of the route begins now: its planned cumulative energy (``points``: (s after now,
+        J), ``gcs.planner.replan.run_timelines``) on top of the runs before it (``offset_J``), at
+        vehicle time from now. The first run also starts the measured series: both Cobots'
+        energy drawn since then (``_energy``)."""
+        t0 = self.fleet.t_vehicle_s
+        wall0 = self.fleet.t_wall_s if math.isfinite(self.fleet.t_wall_s) else 0.0
+        if not self._route_e0_J:
+            self._route_e0_J = {
+                s: c.energy_used_J for s, c in self.fleet.cobots.items() if math.isfinite(c.energy_used_J)
+            }
+        for dt, e in points:
+            scene.at(self.rec, t0 + dt, wall0 + dt)
+            self.rec.log(ent.ROUTE_PLANNED_J, rr.Scalars(offset_J + e))
+
+    def _route_energy(self, t: CobotTrack, wall: float) -> None:
+        e0 = self._route_e0_J
+        if t.sysid not in e0:
+            return
+        used = [self.fleet.cobots[s].energy_used_J - e for s, e in e0.items() if s in self.fleet.cobots]
+        if all(math.isfinite(u) for u in used):
+            self._route_measured.add(t.t_vehicle_s, wall, sum(used))
 
     def _ground(self, wall: float) -> None:
         """A C_rr estimate (already in ``fleet.ground``): its series, and the map if it moved on."""
@@ -418,6 +443,7 @@ class TelemetryRecorder:
         viz = self._viz.get(t.sysid) or self._cobot_viz(t.sysid)
         viz.power.add(t.t_vehicle_s, wall, t.power_W)
         viz.measured_J.add(t.t_vehicle_s, wall, t.energy_used_J)
+        self._route_energy(t, wall)
 
     def _battery(self, msg: Any, t: CobotTrack, wall: float) -> None:
         viz = self._viz.get(t.sysid) or self._cobot_viz(t.sysid)

@@ -343,6 +343,13 @@ def test_goto_is_one_reposition_in_global_coordinates(gcs: tuple[GcsSession, Pee
     assert res.accepted, res
     assert len(peer.of("COMMAND_INT")) == 3
     assert peer.of("COMMAND_INT")[-1][1].param2 == mavlink.MAV_DO_REPOSITION_FLAGS_CHANGE_MODE
+    assert session.command("goto", 1, 0.0, 0.0, -3.0, speed_m_s=0.86).accepted  # a planned speed
+    assert peer.of("COMMAND_INT")[-1][1].param1 == pytest.approx(0.86)
+    for bad in (0.0, -2.0, math.nan):
+        refused = session.command("goto", 1, 0.0, 0.0, -3.0, speed_m_s=bad)
+        assert not refused.accepted
+        assert "speed must be > 0" in refused.reason
+    assert len(peer.of("COMMAND_INT")) == 4  # nothing sent for a refused speed
 
 
 def test_velocity_streams_before_offboard_and_land_stops_it(gcs: tuple[GcsSession, Peer]) -> None:

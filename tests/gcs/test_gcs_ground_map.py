@@ -163,3 +163,50 @@ def test_the_energy_estimate_rolls_on_the_learnt_crr_near_where_it_was_learnt() 
     assert est.crr_at(fleet, (last.north_m + 3.0, 0.5, 0.0)) == pytest.approx(0.15)
     far = (last.north_m + LEARNT_REACH_M + 1.0, 0.5, 0.0)
     assert est.crr_at(fleet, far) == CFG.pair.rolling_resistance
+
+
+def test_the_recording_sets_the_plans_energy_beside_what_both_cobots_drew(tmp_path: Path) -> None:
+    """Each run of a route logs its planned cumulative energy from when it begins (on top of the
+    runs before it); both Cobots' energy drawn since the first run is the measured series."""
+    from gcs.planner.plan import plan_route
+    from gcs.planner.replan import run_timelines
+    from gcs.planner.route import split_route
+    from sitl_models.api import CrrField, CrrPatch, build_model, terrain_by_name
+
+    ground = CrrField(0.02, (CrrPatch(25.0, 0.0, 12.0, 0.25),))
+    plan = plan_route(build_model(CFG), split_route(terrain_by_name("flat"), ground, (0.5, 0.0), (50.0, 0.0)))
+    lines = run_timelines(plan)
+    assert [len(line) for line in lines] == [4, 4, 4]  # start, segment, stop / undock, segment, dock
+    assert sum(line[-1][1] for line in lines) == pytest.approx(plan.total_energy_J)
+    assert sum(line[-1][0] for line in lines) == pytest.approx(plan.total_time_s)
+    path = tmp_path / "route_energy.rrd"
+    recorder = new_recorder(CFG, GcsOptions(save_rrd=path))
+    decoder = FrameDecoder()
+    codecs: dict[int, Any] = {s: new_codec(s, 1) for s in (1, 2)}
+
+    def energy(t_s: float, used_J: dict[int, float]) -> None:
+        for s, e in used_J.items():
+            frame = codecs[s].shapeshifter_energy_status_encode(int(t_s * 1e6), 1.0, e / 100.0, 8e2, 0, 0)
+            for msg in decoder.decode(frame.pack(codecs[s])):
+                recorder.handle(msg, 1.7e9 + t_s)
+
+    energy(10.0, {1: 96.0, 2: 0.0})  # docking cost 96 J before the route
+    recorder.log_planned_energy(lines[0], 0.0)  # run 1 begins at 10 s
+    energy(40.0, {1: 106.0, 2: 10.0})
+    energy(95.0, {1: 108.0, 2: 12.0})
+    recorder.log_planned_energy(lines[1], lines[0][-1][1])  # run 2 begins at 95 s
+    energy(100.0, {1: 150.0, 2: 12.0})
+    recorder.close()
+    rec = read_recording(path)
+    planned = rec.series("/" + ent.ROUTE_PLANNED_J, "Scalars:scalars")
+    assert planned.t_vehicle_s[0] == pytest.approx(10.0)
+    assert planned.t_vehicle_s[3] == pytest.approx(10.0 + lines[0][-1][0])
+    assert planned.array()[3, 0] == pytest.approx(lines[0][-1][1])
+    assert planned.t_vehicle_s[4] == pytest.approx(95.0)  # run 2 from where run 1 ended in the plan
+    assert planned.array()[4, 0] == pytest.approx(lines[0][-1][1])
+    assert planned.array()[-1, 0] == pytest.approx(lines[0][-1][1] + lines[1][-1][1])
+    measured = rec.series("/" + ent.ROUTE_MEASURED_J, "Scalars:scalars")
+    by_time = dict(zip(measured.t_vehicle_s.tolist(), measured.array()[:, 0].tolist(), strict=True))
+    assert by_time[40.0] == pytest.approx(20.0)  # both Cobots, from the route's start
+    assert by_time[95.0] == pytest.approx(24.0)
+    assert by_time[100.0] == pytest.approx(66.0)

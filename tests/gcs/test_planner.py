@@ -11,7 +11,7 @@ import pytest
 from companion.airframe.loader import load_airframe
 from companion.control.roll_supervisor import RollLimits
 from companion.pair import procedures
-from gcs.planner.plan import DockingParams, PlanError, RollRamp, plan_route, transition_costs
+from gcs.planner.plan import DockingParams, FlightParams, PlanError, RollRamp, plan_route, transition_costs
 from gcs.planner.route import EDGE_M, RouteSegment, split_route
 from shapeshifter.cli import main
 from sitl_models import api, terrain
@@ -212,4 +212,24 @@ def test_mirrors_stay_equal() -> None:
     for name in DockingParams.__dataclass_fields__:
         assert getattr(ours, name) == getattr(theirs, name), name
     assert RollRamp().accel_rad_s2 == RollLimits().accel_rad_s2
+    import inspect
+
+    from sitl_models.vehicle.fc.land_detector import land_detect
+    from sitl_models.vehicle.vehicle_params import default_specs
+
+    px4 = {p.name: p.default for p in default_specs(load_airframe("titan"), 1)}
+    fl = FlightParams()
+    for name, ours in [
+        ("COM_SPOOLUP_TIME", fl.spoolup_s),
+        ("MPC_TKO_SPEED", fl.takeoff_speed_m_s),
+        ("MPC_LAND_SPEED", fl.land_speed_m_s),
+        ("COM_DISARM_LAND", fl.disarm_land_s),
+        ("MPC_Z_VEL_MAX_UP", fl.climb_speed_m_s),
+        ("MPC_Z_VEL_MAX_DN", fl.descent_speed_m_s),
+        ("MPC_ACC_UP_MAX", fl.acc_up_m_s2),
+        ("MPC_ACC_DOWN_MAX", fl.acc_down_m_s2),
+        ("MPC_ACC_HOR", fl.acc_hor_m_s2),
+    ]:
+        assert px4[name] == ours, name
+    assert inspect.signature(land_detect).parameters["trigger_s"].default == fl.land_trigger_s
     assert api.TERRAIN_NAMES == terrain.TERRAIN_NAMES
