@@ -2,10 +2,13 @@
 
 :class:`Companion` is handed its open links and a clock (never opens a socket itself). One pass
 of :meth:`Companion.poll` waits for input (at most ``max_wait_s``), reads every ready link, routes
-each frame (:mod:`companion.bridge.router`), decodes only the messages the companion acts on, hands them
-to the :class:`~companion.pair.controller.PairController`, then runs its periodic work. Frames are
-handled in arrival order, so an answer to a vehicle's TIMESYNC goes out after the motor commands
-for the IMU sample that preceded it (the lockstep contract with the SITL).
+each frame (:mod:`companion.bridge.router`), decodes only the messages the companion acts on (the
+hot ones straight from the checked frame, :mod:`companion.px4.inbound`; the rest with pymavlink),
+hands them to the :class:`~companion.pair.controller.PairController`, then runs its periodic work.
+Frames are handled in arrival order, so an answer to a vehicle's TIMESYNC is queued after the
+motor commands for the IMU sample that preceded it (the lockstep contract with the SITL). What a
+pass sends leaves in one datagram per link: the Cobots' as soon as their input is handled (the
+motor commands and the lockstep's answers), the GCS's at the end of the pass.
 
 Clocks: :class:`WallClock` (monotonic; hardware, real-time SITL) or :class:`VehicleClock`
 (``--lockstep``: the latest HIGHRES_IMU time of either Cobot, so timeouts and periodic work run
@@ -27,6 +30,7 @@ from companion.bridge.router import Router
 from companion.pair.controller import PairController
 from companion.pair.mission_gate import GATED_MSGIDS, MissionGate
 from companion.pair.state import PairConfig
+from companion.px4.inbound import decode_hot
 from mavlink_dialect.generated import shapeshifter as d
 from mavlink_dialect.loader import new_codec
 
@@ -187,7 +191,9 @@ class Companion:
         now = self.clock.now_s()
         msg = None
         if msgid in COBOT_MSGIDS and not self._throttled(index, msgid, now):
-            msg = self._decode(frame)
+            msg = decode_hot(frame)
+            if msg is None:
+                msg = self._decode(frame)
         if msgid == d.MAVLINK_MSG_ID_HIGHRES_IMU:
             # The rolling loop's input: the motor commands go out before the GCS copy does.
             self.pair.on_cobot_frame(index, frame.compid, frame.seq, msg, now)
@@ -243,6 +249,7 @@ class Companion:
         """
         n = 0
         gcs_ready = False
+        lead_rx: list[float] = []  # when each leading IMU frame of this pass was read
         for key, _ in self._selector_for_links().select(max_wait_s):
             index = key.data
             if index < 0:
@@ -255,14 +262,20 @@ class Companion:
             for frame in frames:
                 self.handle_cobot_frame(index, frame)
                 if lead and frame.msgid == d.MAVLINK_MSG_ID_HIGHRES_IMU:
-                    self.latency.add(time.perf_counter() - t_rx)
+                    lead_rx.append(t_rx)
                 n += 1
+        self.router.flush_cobots()  # the motor commands and the lockstep's answers first
+        if lead_rx:
+            t_out = time.perf_counter()
+            for t_rx in lead_rx:
+                self.latency.add(t_out - t_rx)
         if gcs_ready:
             n += self._serve_gcs()
         now = self.clock.now_s()
         if now >= self._next_tick_s or now < self._next_tick_s - 1.0:
             self._next_tick_s = now + TICK_PERIOD_S
             self.pair.tick(now)
+        self.router.flush()
         return n
 
     def _serve_gcs(self) -> int:

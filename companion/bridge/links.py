@@ -10,6 +10,13 @@ Links are opened by :func:`open_link` (the only place a socket or a tty is opene
 the companion; their constructors take an open socket or file descriptor. Reads are non-blocking
 and return checked :class:`~companion.bridge.framing.Frame` objects; a link never raises on bad input.
 
+``send`` sends one frame now; ``queue`` keeps frames for one datagram that ``flush`` sends (the
+companion queues what a pass of its loop sends on a link and flushes it at the end: one
+``sendto`` for a tick's frames instead of one per frame, as PX4's MAVLink module packs a UDP
+datagram). A datagram holds at most ``DATAGRAM_MAX_BYTES`` (one 1500-byte Ethernet frame, no IP
+fragmentation); a frame that would overflow it flushes what is queued first. A serial link
+writes queued frames at once (a byte stream has no datagrams).
+
 A link with ``signing`` (a :class:`mavlink_dialect.signing.LinkSigning`) signs every frame it
 sends (a forwarded frame is re-signed with this link's key, link id and timestamp) and returns
 only the frames its policy accepts; the others are counted in ``signing.stats`` by reason. A
@@ -35,6 +42,7 @@ from .framing import Frame, FrameSplitter
 
 SOCKET_BUFFER_BYTES = 4 * 1024 * 1024
 MAX_DATAGRAM = 65535
+DATAGRAM_MAX_BYTES = 1472  # 1500-byte Ethernet MTU - IPv4 (20) - UDP (8) headers
 SERIAL_PENDING_LIMIT = 64 * 1024
 DEFAULT_BAUD = 921600
 _SO_RCVBUFFORCE = int(getattr(socket, "SO_RCVBUFFORCE", 33))  # Linux values where Python lacks them
@@ -85,7 +93,13 @@ class Link(Protocol):
         """Read and drop (counted, unparsed) what is waiting, at most ``max_packets`` reads."""
 
     def send(self, raw: bytes) -> bool:
-        """Queue one frame; False (and counted) if it had to be dropped."""
+        """Send one frame now; False (and counted) if it had to be dropped."""
+
+    def queue(self, raw: bytes) -> bool:
+        """Keep one frame for the next :meth:`flush`; False (and counted) if it had to be dropped."""
+
+    def flush(self) -> bool:
+        """Send what :meth:`queue` kept (one datagram per ``DATAGRAM_MAX_BYTES``); False if dropped."""
 
     def close(self) -> None: ...
 
@@ -110,6 +124,8 @@ class UdpLink:
         self.splitter = FrameSplitter()
         self.signing = signing
         self._scratch = bytearray(MAX_DATAGRAM)
+        self._queued: list[bytes] = []
+        self._queued_bytes = 0
 
     def fileno(self) -> int:
         return self.sock.fileno()
@@ -160,8 +176,11 @@ class UdpLink:
         return n
 
     def send(self, raw: bytes) -> bool:
-        remote = self.remote
-        if remote is None:
+        self.flush()  # what was queued leaves first
+        return self.queue(raw) and self.flush()
+
+    def queue(self, raw: bytes) -> bool:
+        if self.remote is None:
             self.stats.tx_dropped += 1
             return False
         if self.signing is not None:
@@ -170,13 +189,29 @@ class UdpLink:
                 self.stats.tx_dropped += 1
                 return False
             raw = signed
+        if self._queued and self._queued_bytes + len(raw) > DATAGRAM_MAX_BYTES:
+            self.flush()
+        self._queued.append(raw)
+        self._queued_bytes += len(raw)
+        return True
+
+    def flush(self) -> bool:
+        frames = self._queued
+        if not frames:
+            return True
+        data = frames[0] if len(frames) == 1 else b"".join(frames)
+        self._queued = []
+        self._queued_bytes = 0
+        remote = self.remote  # set: queue() takes nothing before there is a peer
         try:
-            self.sock.sendto(raw, remote)
+            if remote is None:
+                raise OSError("no peer")
+            self.sock.sendto(data, remote)
         except OSError:
-            self.stats.tx_dropped += 1
+            self.stats.tx_dropped += len(frames)
             return False
-        self.stats.tx_frames += 1
-        self.stats.tx_bytes += len(raw)
+        self.stats.tx_frames += len(frames)
+        self.stats.tx_bytes += len(data)
         return True
 
     def close(self) -> None:
@@ -225,17 +260,22 @@ class SerialLink:
         """Nothing: a byte stream cannot drop whole frames, and its baud rate bounds a flood."""
         return 0
 
-    def flush(self) -> None:
+    def flush(self) -> bool:
+        """Write what is pending as far as the tty takes it now; False if a write error dropped it."""
         while self._pending:
             try:
                 n = os.write(self.fd, self._pending)
             except (BlockingIOError, InterruptedError):
-                return
+                return True
             except OSError:
                 self.stats.tx_dropped += 1
                 self._pending.clear()
-                return
+                return False
             del self._pending[:n]
+        return True
+
+    def queue(self, raw: bytes) -> bool:
+        return self.send(raw)  # a byte stream: written at once, as far as the tty takes it
 
     def send(self, raw: bytes) -> bool:
         if self.signing is not None:

@@ -13,6 +13,11 @@ Rules (targets read from the frame by :mod:`companion.bridge.framing`, payloads 
   locally; the companion's own sysid is handled locally only; a Cobot's sysid goes to that Cobot.
   An unknown target is dropped and counted (``no_route``).
 
+What the router sends is queued on the links (``Link.queue``) and leaves with :meth:`Router.flush`
+(the companion's loop calls it once a pass: the Cobot links first, they carry the lockstep's
+answer and the motor commands; the GCS link with :meth:`Router.flush_gcs`), so a pass's frames
+for one link share one datagram.
+
 Signing is the links' business (:mod:`companion.bridge.links`): a signed link hands the router only
 the frames its policy accepted and re-signs what the router sends on it.
 
@@ -74,7 +79,7 @@ class Router:
         self.stats = RouterStats(to_cobot=[0] * len(self.cobots))
 
     def send_to_gcs(self, raw: bytes) -> bool:
-        ok = self.gcs.send(raw)
+        ok = self.gcs.queue(raw)
         if ok:
             self.stats.to_gcs += 1
         return ok
@@ -83,10 +88,23 @@ class Router:
         return self.stats.withheld.get((sysid, compid), 0)
 
     def send_to_cobot(self, index: int, raw: bytes) -> bool:
-        ok = self.cobots[index].send(raw)
+        ok = self.cobots[index].queue(raw)
         if ok:
             self.stats.to_cobot[index] += 1
         return ok
+
+    def flush_cobots(self) -> None:
+        """Send what is queued for the Cobots (a datagram per link)."""
+        for link in self.cobots:
+            link.flush()
+
+    def flush_gcs(self) -> None:
+        self.gcs.flush()
+
+    def flush(self) -> None:
+        """Send everything queued: the Cobots' links first, then the GCS's."""
+        self.flush_cobots()
+        self.gcs.flush()
 
     def from_cobot(self, index: int, frame: Frame) -> bool:
         """Route a frame that arrived on Cobot link ``index``; True if the companion should handle it."""

@@ -7,7 +7,6 @@ is the caller's business.
 
 from __future__ import annotations
 
-import struct
 from collections.abc import Sequence
 from typing import Any
 
@@ -19,10 +18,22 @@ from mavlink_dialect.loader import new_codec
 from .offboard import OffboardSetpoint, position_target_args
 
 STATUSTEXT_MAX = 50
-_MOTOR_STRUCT = struct.Struct("<QI4fBBB")
-_MOTOR_ID: bytes = int(d.MAVLINK_MSG_ID_SHAPESHIFTER_MOTOR_COMMAND).to_bytes(3, "little")
-_MOTOR_CRC_EXTRA: bytes = bytes((d.MAVLink_shapeshifter_motor_command_message.crc_extra,))
 _crc16 = fastcrc.crc16.mcrf4xx
+
+
+class _HandPacked:
+    """What packing one message by hand needs: its wire-order struct, id bytes and CRC_EXTRA."""
+
+    __slots__ = ("crc_extra", "msgid", "pack")
+
+    def __init__(self, cls: Any) -> None:
+        self.pack = cls.unpacker.pack  # the dialect's own wire-order format
+        self.msgid: bytes = int(cls.id).to_bytes(3, "little")
+        self.crc_extra: bytes = bytes((cls.crc_extra,))
+
+
+_MOTOR = _HandPacked(d.MAVLink_shapeshifter_motor_command_message)
+_TIMESYNC = _HandPacked(d.MAVLink_timesync_message)
 
 
 class Encoder:
@@ -146,16 +157,22 @@ class Encoder:
         zero bytes trimmed (MAVLink 2); CRC with CRC_EXTRA."""
         flags = d.SHAPESHIFTER_MOTOR_FLAG_ZERO_TORQUE if zero_torque else 0
         n = rotor_speed_rad_s
-        payload = _MOTOR_STRUCT.pack(
+        payload = _MOTOR.pack(
             time_usec, seq & 0xFFFFFFFF, n[0], n[1], n[2], n[3], target_system, target_component, flags
         )
+        return self._frame(_MOTOR, payload)
+
+    def _frame(self, kind: _HandPacked, payload: bytes) -> bytes:
+        """A MAVLink 2 frame around a packed payload, byte for byte as pymavlink's ``_pack``:
+        trailing zero bytes trimmed (at least one kept), the component's seq (then advanced),
+        the CRC over header and payload with CRC_EXTRA."""
         plen = len(payload)
         while plen > 1 and payload[plen - 1] == 0:
             plen -= 1
         mav = self.mav
-        head = bytes((0xFD, plen, 0, 0, mav.seq, mav.srcSystem, mav.srcComponent)) + _MOTOR_ID
-        body = head + payload[:plen]
-        crc = _crc16(body[1:] + _MOTOR_CRC_EXTRA)
+        head = bytes((0xFD, plen, 0, 0, mav.seq, mav.srcSystem, mav.srcComponent))
+        body = head + kind.msgid + payload[:plen]
+        crc = _crc16(body[1:] + kind.crc_extra)
         mav.seq = (mav.seq + 1) % 256
         return body + bytes((crc & 0xFF, crc >> 8))
 
@@ -168,5 +185,5 @@ class Encoder:
         return self._pack(msg)
 
     def timesync(self, tc1: int, ts1: int) -> bytes:
-        msg = self.mav.timesync_encode(tc1, ts1)
-        return self._pack(msg)
+        """TIMESYNC (tc1, ts1) packed by hand: the lockstep's answer, every tick."""
+        return self._frame(_TIMESYNC, _TIMESYNC.pack(tc1, ts1))

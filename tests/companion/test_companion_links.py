@@ -10,7 +10,7 @@ import time
 import pytest
 
 from companion.bridge.framing import FrameSplitter
-from companion.bridge.links import LinkError, SerialLink, UdpLink, open_link
+from companion.bridge.links import DATAGRAM_MAX_BYTES, LinkError, SerialLink, UdpLink, open_link
 from companion.bridge.router import Router
 from mavlink_dialect.loader import new_codec
 from mavlink_dialect.signing import LinkSigning, SigningState, Verdict
@@ -86,6 +86,43 @@ def test_udpin_learns_its_peer_and_udpout_sends_to_its_address() -> None:
     peer.close()
 
 
+def test_queued_frames_leave_in_one_datagram_in_order_and_within_the_mtu() -> None:
+    peer = _udp_peer()
+    out = open_link(f"udpout:127.0.0.1:{_port(peer)}", "out")
+    frames = [bytes(VEH1.attitude_encode(k, 0, 0, 0, 0, 0, 0).pack(VEH1)) for k in range(3)]
+    assert all(out.queue(f) for f in frames)
+    assert _no_more(peer, 0.05)  # nothing leaves before the flush
+    assert out.flush()
+    data, _ = peer.recvfrom(65535)
+    assert data == b"".join(frames)
+    assert out.flush()  # nothing queued: nothing sent
+    assert _no_more(peer, 0.05)
+    # send() lets what was queued go first, then its frame, each datagram in order.
+    assert out.queue(frames[0])
+    assert out.send(frames[1])
+    assert [peer.recvfrom(65535)[0] for _ in range(2)] == [frames[0], frames[1]]
+    # A queue longer than one datagram holds is split on frame boundaries.
+    many = [bytes(VEH1.attitude_encode(k, 0, 0, 0, 0, 0, 0).pack(VEH1)) for k in range(100)]
+    for f in many:
+        assert out.queue(f)
+    assert out.flush()
+    got: list[bytes] = []
+    while sum(len(g) for g in got) < sum(len(f) for f in many):
+        got.append(peer.recvfrom(65535)[0])
+    assert all(len(g) <= DATAGRAM_MAX_BYTES for g in got)
+    assert len(got) == -(-sum(len(f) for f in many) // (DATAGRAM_MAX_BYTES // len(many[0]) * len(many[0])))
+    assert b"".join(got) == b"".join(many)
+    assert out.stats.tx_frames == 3 + 2 + 100
+    # No peer yet (udpin): a queued frame is dropped at once and counted.
+    lonely = open_link("udpin:127.0.0.1:0", "in")
+    assert not lonely.queue(frames[0])
+    assert lonely.flush()
+    assert lonely.stats.tx_dropped == 1
+    for x in (out, lonely):
+        x.close()
+    peer.close()
+
+
 def test_bad_specs_are_clear_errors() -> None:
     with pytest.raises(LinkError, match="unknown scheme"):
         open_link("tcp:127.0.0.1:5760", "x")
@@ -141,12 +178,15 @@ def _router_rig(
     for i, link in enumerate((c0, c1)):
         for f in _read_until(link, 1):
             router.from_cobot(i, f)  # type: ignore[arg-type]
+    router.flush()
     assert len(_recv_frames(gcs_sock, 2)) == 2
     return router, [c0, c1], g, [v1, v2], gcs_sock
 
 
 def _pump_gcs(router: Router, g: UdpLink, n: int) -> list[bool]:
-    return [router.from_gcs(f) for f in _read_until(g, n)]  # type: ignore[arg-type]
+    handled = [router.from_gcs(f) for f in _read_until(g, n)]  # type: ignore[arg-type]
+    router.flush()
+    return handled
 
 
 def test_router_forwards_by_target_through_udp() -> None:
@@ -177,6 +217,7 @@ def test_router_forwards_by_target_through_udp() -> None:
     v1.sendto(bytes(VEH1.timesync_encode(0, 123).pack(VEH1)), cobots[0].local_address)
     frames = _read_until(cobots[0], 3)
     assert all(router.from_cobot(0, f) for f in frames)  # type: ignore[arg-type]
+    router.flush()
     got = _recv_frames(gcs_sock, 1)
     assert [f.msgid for f in got] == [30]  # type: ignore[attr-defined]
     assert _no_more(gcs_sock)
@@ -196,6 +237,7 @@ def test_malformed_frames_are_counted_not_forwarded() -> None:
     frames = _read_until(cobots[0], 1)
     for f in frames:
         router.from_cobot(0, f)  # type: ignore[arg-type]
+    router.flush()
     assert len(_recv_frames(gcs_sock, 1)) == 1
     assert _no_more(gcs_sock)
     st = cobots[0].splitter.stats
@@ -228,6 +270,7 @@ def test_signed_gcs_link() -> None:
     v1.sendto(bytes(VEH1.attitude_encode(1, 0, 0, 0, 0, 0, 0).pack(VEH1)), cobots[0].local_address)
     for f in _read_until(cobots[0], 1):
         router.from_cobot(0, f)  # type: ignore[arg-type]
+    router.flush()
     got = _recv_frames(gcs_sock, 1)[0]
     assert got.signed
     assert got.raw[-13] == 2
