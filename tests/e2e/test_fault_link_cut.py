@@ -87,8 +87,10 @@ def test_a_cobot_link_cut_mid_roll_stops_the_pair_until_the_operator_asks(tmp_pa
         assert said.endswith("braking to rest on Cobot 1's IMU")
         rig.wait(lambda: rig.config() == PairConfig.DOCKED, 5, "DOCKED after the stop")
         rig.wait(lambda: rig.said(COMPANION, "zero torque to both", texts_before), 10, "at rest: zero torque")
+        # The first zero-torque commands go out on the loop's next IMU sample, after the text.
+        rig.wait(lambda: {e[1] for e in echoes if e[2] & ZERO_TORQUE} == {1, 2}, 5,
+                 "zero-torque commands to both Cobots copied to the GCS")  # fmt: skip
         zero = [e for e in echoes if e[2] & ZERO_TORQUE]
-        assert zero, "no zero-torque motor command copied to the GCS"
         t_zero = zero[0][0]
         assert {e[1] for e in zero if e[0] <= t_zero + 0.05} == {1, 2}  # to both Cobots
         assert all(e[3] == 0.0 for e in zero)
