@@ -4,10 +4,7 @@ gets through in either direction and every rejected frame is counted."""
 
 from __future__ import annotations
 
-import signal
-import socket
-import subprocess
-import sys
+import math
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -16,63 +13,20 @@ import pytest
 from companion.airframe import load_airframe
 from gcs.app import GcsOptions, open_gcs
 from gcs.link.signing import load_key
+from sitl_models.sitl_process import SitlProcess
 
 pytestmark = [pytest.mark.sitl]
-ROOT = Path(__file__).resolve().parents[2]
 KEY = bytes(range(1, 33))
-
-
-def _ports(n: int) -> list[int]:
-    socks = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(n)]
-    for s in socks:
-        s.bind(("127.0.0.1", 0))
-    out = [int(s.getsockname()[1]) for s in socks]
-    for s in socks:
-        s.close()
-    return out
+REFUSED = 500  # frames: ~4 s of vehicle time of both Cobots' GCS links (~125 a second), heartbeats at 1 Hz
 
 
 @pytest.fixture
 def sitl(tmp_path: Path) -> Iterator[int]:
-    """A signed SITL sending its GCS link to the port it yields."""
+    """A signed SITL (2x real time) sending its GCS link to the port it yields."""
     key = tmp_path / "key.hex"
     key.write_text(KEY.hex() + "\n")
-    gcs_port, *p = _ports(7)
-    proc = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "sitl_models.cli",
-            "--cobots",
-            "2",
-            "--speed",
-            "2",
-            "--duration",
-            "300",
-            "--key",
-            str(key),
-            "--gcs-remote-port",
-            str(gcs_port),
-            "--api-bind-ports",
-            f"{p[0]},{p[1]}",
-            "--gcs-bind-ports",
-            f"{p[2]},{p[3]}",
-            "--api-remote-ports",
-            f"{p[4]},{p[5]}",
-        ],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        start_new_session=True,
-        cwd=ROOT,
-    )
-    try:
-        assert proc.stdout is not None
-        assert '"ready"' in proc.stdout.readline()
-        yield gcs_port
-    finally:
-        proc.send_signal(signal.SIGTERM)
-        proc.communicate(timeout=30)
+    with SitlProcess(cobots=2, speed=2.0, extra_args=["--key", str(key)]) as proc:
+        yield proc.gcs_remote_port
 
 
 def test_key_file_formats(tmp_path: Path) -> None:
@@ -87,7 +41,7 @@ def test_key_file_formats(tmp_path: Path) -> None:
 
 def test_signed_link_works_with_the_key(sitl: int) -> None:
     with open_gcs(load_airframe(), GcsOptions(connect=f"udpin:127.0.0.1:{sitl}", signing_key=KEY)) as gcs:
-        assert gcs.wait_for_cobots((1, 2), timeout_s=15)
+        assert gcs.wait_for_cobots((1, 2), timeout_s=120)  # the cap bounds a hang only
         res = gcs.command("arm", 1)
         assert res.accepted, res
         assert gcs.decoder.counters.signature_rejected == 0
@@ -97,14 +51,14 @@ def test_signed_link_works_with_the_key(sitl: int) -> None:
 @pytest.mark.parametrize("key", [bytes(32), None], ids=["wrong key", "no key"])
 def test_without_the_key_nothing_gets_through(sitl: int, key: bytes | None) -> None:
     with open_gcs(load_airframe(), GcsOptions(connect=f"udpin:127.0.0.1:{sitl}", signing_key=key)) as gcs:
-        heard = gcs.wait_for_cobots((1, 2), timeout_s=3)
         c = gcs.decoder.counters
         if key is not None:  # we check their signatures: every frame refused, counted
-            assert not heard
-            assert c.signature_rejected > 10
+            # Seconds of both Cobots' telemetry (heartbeats among it) refused, on a condition.
+            assert gcs.wait_until(lambda _f: c.signature_rejected > REFUSED, math.inf, wall_timeout_s=120)
+            assert not gcs.fleet.cobots
             assert c.messages == 0
         else:  # we do not check, so we hear them; but they refuse our unsigned commands
-            assert heard
+            assert gcs.wait_for_cobots((1, 2), timeout_s=120)
             res = gcs.command("arm", 1)
             assert not res.accepted
             assert res.result_name == "NO_ACK"

@@ -25,6 +25,7 @@ from chromium import CHROMIUM, Chromium
 from gcs.synthetic import TrafficSource
 
 ROOT = Path(__file__).resolve().parents[2]
+LOAD_BACKSTOP_S = 240.0  # bounds a hang only: the wasm viewer's first load on a loaded 2-core machine
 pytestmark = [
     pytest.mark.slow,
     pytest.mark.skipif(
@@ -61,7 +62,7 @@ def test_web_viewer_renders_the_scene(tmp_path: Path) -> None:
             "--tlog",
             str(tmp_path / "web.tlog"),
             "--duration",
-            "150",
+            str(3 * LOAD_BACKSTOP_S),  # a backstop: the test stops it
         ],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
@@ -89,7 +90,7 @@ def test_web_viewer_renders_the_scene(tmp_path: Path) -> None:
             cdp.navigate(url)
             checks: dict[str, float] = {}
             png = b""
-            until = time.monotonic() + 90
+            until = time.monotonic() + LOAD_BACKSTOP_S
             while time.monotonic() < until:
                 source.run(250)  # keep the Cobots flying while the viewer loads
                 png, _ = cdp.screenshot()
