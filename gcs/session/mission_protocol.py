@@ -311,6 +311,25 @@ def download(
     return tuple(items)
 
 
+def _send_and_wait(
+    session: GcsSession,
+    sysid: int,
+    mission_type: int,
+    operation: str,
+    build: Callable[[], Any],
+    answer: Callable[[Any], bool],
+    what: str,
+    timeout_s: float,
+    retries: int,
+) -> None:
+    """One message and its answer: ``build()`` sent, again on each timeout, until ``answer``
+    takes a reply (a refusal raises, as in every transfer)."""
+    ex = _Exchange(session, sysid, mission_type, operation, timeout_s, retries)
+    with session.condition:
+        ex.send(build())
+        ex.wait(answer, build, what)
+
+
 def clear(
     session: GcsSession,
     sysid: int,
@@ -322,14 +341,11 @@ def clear(
 ) -> None:
     """MISSION_CLEAR_ALL of one type; raises on failure."""
     codec = session.codec
-    ex = _Exchange(session, sysid, mission_type, "clear", timeout_s, retries)
-
-    def clear_msg() -> Any:
-        return codec.mission_clear_all_encode(sysid, compid, mission_type)
-
-    with session.condition:
-        ex.send(clear_msg())
-        ex.wait(_is(_ACK, mission_type), clear_msg, "MISSION_ACK")
+    _send_and_wait(
+        session, sysid, mission_type, "clear",
+        lambda: codec.mission_clear_all_encode(sysid, compid, mission_type),
+        _is(_ACK, mission_type), "MISSION_ACK", timeout_s, retries,
+    )  # fmt: skip
 
 
 def set_current(
@@ -343,14 +359,11 @@ def set_current(
 ) -> None:
     """MISSION_SET_CURRENT ``seq``: done when MISSION_CURRENT reports it; raises on failure."""
     codec = session.codec
-    ex = _Exchange(session, sysid, MISSION, "set current", timeout_s, retries)
-
-    def set_msg() -> Any:
-        return codec.mission_set_current_encode(sysid, compid, seq)
 
     def current(m: Any) -> bool:
         return bool(m._header.msgId == mavlink.MAVLINK_MSG_ID_MISSION_CURRENT and m.seq == seq)
 
-    with session.condition:
-        ex.send(set_msg())
-        ex.wait(current, set_msg, f"MISSION_CURRENT {seq}")
+    _send_and_wait(
+        session, sysid, MISSION, "set current", lambda: codec.mission_set_current_encode(sysid, compid, seq),
+        current, f"MISSION_CURRENT {seq}", timeout_s, retries,
+    )  # fmt: skip
