@@ -245,19 +245,26 @@ def test_a_refusal_names_the_result_and_the_reason(gcs: tuple[GcsSession, Missio
     assert "vehicle is docked" in res.reason
 
 
+@pytest.mark.parametrize("mute", [False, True], ids=["silent", "dead link"])
 def test_a_silent_vehicle_times_out_and_is_told_the_upload_is_cancelled(
-    gcs: tuple[GcsSession, MissionPeer],
+    gcs: tuple[GcsSession, MissionPeer], mute: bool
 ) -> None:
+    """No answer to the mission messages; muted, nothing at all is heard (the vehicle's clock
+    stands: the wall's seconds count after vehicle_wait.STALL_S). Either way the upload ends
+    after its 4 sends and the vehicle is told it is cancelled."""
     session, peer = gcs
     peer.silent = True
+    peer.mute = mute
     with pytest.raises(protocol.MissionTimeoutError, match=r"no MISSION_REQUEST_INT 0 after 4 sends"):
         protocol.upload(session, 1, load_plan(EXAMPLE).mission, MISSION, **FAST)
     deadline = time.monotonic() + 2.0
     while time.monotonic() < deadline and not peer.of("MISSION_ACK"):
         time.sleep(0.01)
     assert peer.of("MISSION_ACK")[-1].type == mavlink.MAV_MISSION_OPERATION_CANCELLED
-    res = session.command("plan", "download", "1")
-    assert res.result == NO_ACK
+    assert len(peer.of("MISSION_COUNT")) == 4
+    if not mute:  # the console's download the same way (QGC's 1.5 s x 6)
+        res = session.command("plan", "download", "1")
+        assert res.result == NO_ACK
 
 
 def test_resends_wait_the_vehicles_seconds(gcs: tuple[GcsSession, MissionPeer]) -> None:
@@ -274,16 +281,6 @@ def test_resends_wait_the_vehicles_seconds(gcs: tuple[GcsSession, MissionPeer]) 
     print("MISSION_COUNT resent after (vehicle s)", [round(g, 2) for g in gaps])
     assert len(gaps) == 3
     assert all(1.7 <= g <= 8.0 for g in gaps), gaps  # 2 s, less one 0.2 s clock step, plus lag
-
-
-def test_a_dead_link_still_times_out(gcs: tuple[GcsSession, MissionPeer]) -> None:
-    """Nothing heard from the vehicle at all: its clock stands, the wall's seconds count after
-    vehicle_wait.STALL_S and the upload ends, cancelled, as on a silent link."""
-    session, peer = gcs
-    peer.mute = peer.silent = True
-    with pytest.raises(protocol.MissionTimeoutError, match=r"no MISSION_REQUEST_INT 0 after 4 sends"):
-        protocol.upload(session, 1, load_plan(EXAMPLE).mission, MISSION, **FAST)
-    assert len(peer.of("MISSION_COUNT")) == 4
 
 
 def test_a_request_for_an_item_that_does_not_exist_ends_the_upload(

@@ -221,12 +221,14 @@ MISSION_ITEMS = [
 ]
 
 
-async def _fly(port: int, gcs: GcsListener) -> dict[str, Any]:
+async def _fly(port: int, items: list[RawItem]) -> dict[str, Any]:
+    """Upload ``items`` with mission_raw, arm, fly AUTO.MISSION until landed and disarmed; the
+    progress and the mission downloaded after."""
     mav, system = await connect(port)
     try:
         raw_plugin, action = MissionRawAsync(system), ActionAsync(system)
         tel = TelemetryAsync(system)
-        await raw_plugin.upload_mission(MISSION_ITEMS)
+        await raw_plugin.upload_mission(items)
         await first(tel.subscribe_health(), lambda h: h.is_armable and h.is_home_position_ok)
         await action.arm()
         await raw_plugin.start_mission()
@@ -235,7 +237,7 @@ async def _fly(port: int, gcs: GcsListener) -> dict[str, Any]:
         await first(tel.subscribe_in_air(), lambda a: a is False, timeout_s=180.0)
         await first(tel.subscribe_armed(), lambda a: a is False, timeout_s=60.0)
         progress = await raw_plugin.mission_progress()
-        return {"progress": progress}
+        return {"progress": progress, "down": await raw_plugin.download_mission()}
     finally:
         mav.destroy()
 
@@ -245,7 +247,7 @@ def test_mavsdk_flies_a_mission_to_completion() -> None:
     gcs = GcsListener()
     try:
         with SitlProcess(cobots=1, speed=SPEED, api_remote_ports=[port], gcs_remote_port=gcs.port) as sitl:
-            r = asyncio.run(asyncio.wait_for(_fly(port, gcs), 240.0))
+            r = asyncio.run(asyncio.wait_for(_fly(port, MISSION_ITEMS), 240.0))
             stopped = sitl.stop()
     finally:
         gcs.close()
@@ -278,24 +280,6 @@ JUMP_ITEMS = [
 ]
 
 
-async def _fly_jump(port: int) -> dict[str, Any]:
-    mav, system = await connect(port)
-    try:
-        raw_plugin, action = MissionRawAsync(system), ActionAsync(system)
-        tel = TelemetryAsync(system)
-        await raw_plugin.upload_mission(JUMP_ITEMS)
-        await first(tel.subscribe_health(), lambda h: h.is_armable and h.is_home_position_ok)
-        await action.arm()
-        await raw_plugin.start_mission()
-        await first(tel.subscribe_flight_mode(), lambda m: m == FlightMode.MISSION)
-        await first(tel.subscribe_in_air(), bool, timeout_s=60.0)
-        await first(tel.subscribe_armed(), lambda a: a is False, timeout_s=180.0)
-        down = await raw_plugin.download_mission()
-        return {"down": down}
-    finally:
-        mav.destroy()
-
-
 def test_mavsdk_do_jump_flies_the_loop_again() -> None:
     """A DO_JUMP back to waypoint A once: A and B flown twice, then the landing; the jump item is
     never current nor reached, MISSION_CURRENT goes back from B to A, the jump item is sent again
@@ -304,7 +288,7 @@ def test_mavsdk_do_jump_flies_the_loop_again() -> None:
     gcs = GcsListener()
     try:
         with SitlProcess(cobots=1, speed=SPEED, api_remote_ports=[port], gcs_remote_port=gcs.port) as sitl:
-            r = asyncio.run(asyncio.wait_for(_fly_jump(port), 240.0))
+            r = asyncio.run(asyncio.wait_for(_fly(port, JUMP_ITEMS), 240.0))
             stopped = sitl.stop()
     finally:
         gcs.close()
