@@ -229,14 +229,7 @@ def parse_mission(text: str, source: str = "<mission>") -> Mission:
     head = doc.get("mission", {})
     if not isinstance(head, dict):
         raise MissionError(f"{source}: [mission] must be a table, got {head!r}")
-    steps_raw = doc.get("step", [])
-    if not isinstance(steps_raw, list) or not steps_raw:
-        raise MissionError(f"{source}: no [[step]] tables")
-    default_timeout = _seconds(
-        head.get("timeout_s", 60.0), f"{source}: [mission]", "timeout_s", zero_ok=False
-    )
-    folder = Path(source).parent
-    steps = tuple(_step(raw, i + 1, default_timeout, folder) for i, raw in enumerate(steps_raw))
+    steps = parse_steps(doc.get("step", []), source, head.get("timeout_s", 60.0))
     name = str(head.get("name", Path(source).stem))
     fence = None
     if "geofence" in doc:
@@ -248,6 +241,16 @@ def parse_mission(text: str, source: str = "<mission>") -> Mission:
     if terrain is not None and not isinstance(terrain, str):
         raise MissionError(f"{source}: [mission] terrain must be a name, got {terrain!r}")
     return Mission(name, steps, fence, terrain)
+
+
+def parse_steps(steps_raw: Any, source: str, default_timeout_s: Any = 60.0) -> tuple[Step, ...]:
+    """The ``[[step]]`` tables of a mission (TOML, or built as dicts by a command that runs
+    steps of its own: ``route_commands.go``), checked as a file's are."""
+    if not isinstance(steps_raw, list) or not steps_raw:
+        raise MissionError(f"{source}: no [[step]] tables")
+    default_timeout = _seconds(default_timeout_s, f"{source}: [mission]", "timeout_s", zero_ok=False)
+    folder = Path(source).parent
+    return tuple(_step(raw, i + 1, default_timeout, folder) for i, raw in enumerate(steps_raw))
 
 
 def load_mission(path: str | Path) -> Mission:

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 import weakref
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from companion.airframe import load_airframe
 from gcs.fleet.ground_map import GroundPoint
@@ -30,7 +30,7 @@ from .table import Param, register
 
 if TYPE_CHECKING:
     from gcs.fleet.fleet import Fleet
-    from gcs.planner.plan import Plan, PlannedSegment
+    from gcs.planner.plan import FlightParams, Plan, PlannedSegment
     from gcs.planner.replan import RouteWatch
 
 # The route in force per session (the console's): ``go`` carries it out, estimates replan it.
@@ -174,79 +174,45 @@ def route(
     return CommandResult("route", "planner", True, mavlink.MAV_RESULT_ACCEPTED, text)
 
 
-_FLY_RUN = """
-[mission]
-name = "go: fly run"
-timeout_s = 60
+def _step(
+    name: str, command: str | None, until: str, timeout_s: float, retry_s: float = 0.0, *args: float,
+    **kwargs: float,
+) -> dict[str, Any]:  # fmt: skip
+    """One ``[[step]]`` table of a mission file, as a dict (``mission_file.parse_steps``)."""
+    step: dict[str, Any] = {"name": name, "until": until, "timeout_s": timeout_s}
+    if command is not None:
+        step.update(command=command, args=list(args), kwargs=kwargs)
+    if retry_s:
+        step["retry_s"] = retry_s
+    return step
 
-[[step]]
-name = "undock: release the PEMs and lift Cobot {top} off"
-command = "undock"
-until = "config() == 'SINGLE_FLIGHT' and not docked({top}) and not docked({base})"
-timeout_s = 90
-retry_s = 1.0
 
-[[step]]
-name = "Cobot {top} heads for the run's end"
-command = "goto"
-args = [{top}, {n}, {e1}, {d}]
-kwargs = {{ speed_m_s = {v} }}
-until = "elapsed() > {head_s}"
-timeout_s = 10
-retry_s = 0.5
-
-[[step]]
-name = "arm Cobot {base}"
-command = "arm"
-args = [{base}]
-until = "armed({base})"
-timeout_s = 5
-retry_s = 0.5
-
-[[step]]
-name = "Cobot {base} takes off"
-command = "takeoff"
-args = [{base}]
-kwargs = {{ alt_m = {alt} }}
-until = "alt({base}) > {alt_ok}"
-timeout_s = 30
-
-[[step]]
-name = "Cobot {base} heads for the run's end"
-command = "goto"
-args = [{base}, {n}, {e}, {d}]
-kwargs = {{ speed_m_s = {v} }}
-until = "{arrived}"
-timeout_s = {fly_s}
-retry_s = 0.5
-
-[[step]]
-name = "Cobot {top} holds"
-command = "hold"
-args = [{top}]
-until = "mode({top}) == 'AUTO.LOITER'"
-timeout_s = 5
-
-[[step]]
-name = "the base lands at the run's end"
-command = "land"
-args = [{base}]
-until = "landed({base}) and disarmed({base})"
-timeout_s = 40
-
-[[step]]
-name = "Cobot {top} docks onto Cobot {base}"
-command = "dock"
-kwargs = {{ base = {base}, top = {top}, imu = {imu} }}
-until = "config() == 'DOCKED' and docked({top}) and docked({base})"
-timeout_s = 120
-retry_s = 1.0
-
-[[step]]
-name = "the pair rests {rest_s} s (the gyro bias at rest)"
-until = "elapsed() > {rest_s} and config() == 'DOCKED'"
-timeout_s = 5
-"""
+def _fly_run_steps(
+    top: int, base: int, imu: int, n: float, e: float, d: float, v: float, fly_s: float, fl: FlightParams
+) -> list[dict[str, Any]]:
+    """The fly run's steps, the demo's (gcs/missions/titan_demo.toml): undock, both Cobots fly at
+    ``v`` to the run's end (the top 1 m east of the base at n, e; at down d), the base lands, the
+    top docks onto it."""
+    arrived = (
+        f"dist({top}, {n}, {e + 1.0}) < 0.5 and dist({base}, {n}, {e}) < 0.5"
+        f" and speed({top}) < 0.3 and speed({base}) < 0.3"
+    )
+    single = f"config() == 'SINGLE_FLIGHT' and not docked({top}) and not docked({base})"
+    docked = f"config() == 'DOCKED' and docked({top}) and docked({base})"
+    up, down = f"alt({base}) > {fl.fly_alt_m - 0.5}", f"landed({base}) and disarmed({base})"
+    head, rest = f"elapsed() > {fl.head_start_s}", f"elapsed() > {fl.rest_s} and config() == 'DOCKED'"
+    to_end = "heads for the run's end"
+    return [
+        _step(f"undock: release the PEMs and lift Cobot {top} off", "undock", single, 90, 1.0),
+        _step(f"Cobot {top} {to_end}", "goto", head, 10, 0.5, top, n, e + 1.0, d, speed_m_s=v),
+        _step(f"arm Cobot {base}", "arm", f"armed({base})", 5, 0.5, base),
+        _step(f"Cobot {base} takes off", "takeoff", up, 30, 0.0, base, alt_m=fl.fly_alt_m),
+        _step(f"Cobot {base} {to_end}", "goto", arrived, fly_s, 0.5, base, n, e, d, speed_m_s=v),
+        _step(f"Cobot {top} holds", "hold", f"mode({top}) == 'AUTO.LOITER'", 5, 0.0, top),
+        _step("the base lands at the run's end", "land", down, 40, 0.0, base),
+        _step(f"Cobot {top} docks onto Cobot {base}", "dock", docked, 120, 1.0, base=base, top=top, imu=imu),
+        _step(f"the pair rests {fl.rest_s} s (the gyro bias at rest)", None, rest, 5),
+    ]
 
 
 def _fly_run(session: GcsSession, run: list[PlannedSegment], terrain: str, slope_deg: float) -> CommandResult:
@@ -256,7 +222,7 @@ def _fly_run(session: GcsSession, run: list[PlannedSegment], terrain: str, slope
     from gcs.planner.plan import FlightParams
     from sitl_models.api import terrain_by_name
 
-    from .mission_file import parse_mission, run_mission
+    from .mission_file import Mission, parse_steps, run_mission
 
     with session.locked():
         comp = session.fleet.companion
@@ -270,16 +236,9 @@ def _fly_run(session: GcsSession, run: list[PlannedSegment], terrain: str, slope
     d = -(ground.height_m(n, e) + fl.fly_alt_m)
     distance = sum(s.distance_m for s in run)
     speed = sum(s.speed_m_s * s.distance_m for s in run) / max(distance, 1e-9)  # as planned
-    arrived = (
-        f"dist({top}, {n}, {e + 1.0}) < 0.5 and dist({base}, {n}, {e}) < 0.5"
-        f" and speed({top}) < 0.3 and speed({base}) < 0.3"
-    )
-    text = _FLY_RUN.format(
-        arrived=arrived,
-        top=top, base=base, imu=imu, n=n, e=e, e1=e + 1.0, d=d, alt=fl.fly_alt_m, alt_ok=fl.fly_alt_m - 0.5,
-        fly_s=60.0 + 3.0 * distance, v=round(speed, 3), head_s=fl.head_start_s, rest_s=fl.rest_s,
-    )  # fmt: skip
-    result = run_mission(session, parse_mission(text, "go"))
+    fly_s = 60.0 + 3.0 * distance
+    steps = parse_steps(_fly_run_steps(top, base, imu, n, e, d, round(speed, 3), fly_s, fl), "go")
+    result = run_mission(session, Mission("go: fly run", steps))
     failed = [r for r in result.steps if not r.ok]
     if failed or not result.ok:
         why = failed[0].line() if failed else "stopped before its end"
