@@ -25,6 +25,7 @@ from typing import IO, Any
 from companion.pair.state import PairConfig
 from gcs.fleet.statustext import TextJoiner
 from mavlink_dialect import loader
+from mavlink_dialect.command_retry import CommandRetry
 from mavlink_dialect.generated import shapeshifter as d
 from sitl_models.netem import Direction, NetemProxy, NetemSettings
 
@@ -283,28 +284,29 @@ class PairRig:
     def command_acked(
         self, sysid: int, cmd: int, *params: float, sim_s: float = 5.0, resend_s: float = 1.0
     ) -> int:
-        """Send a command and wait (vehicle time) for its ack, sent again with the confirmation
-        counted up every ``resend_s`` without one (MAVLink's command protocol, as a GCS does: a
-        dropped datagram costs a resend); the result."""
+        """Send a command and wait (vehicle time) for its final ack, sent again with the
+        confirmation counted up every ``resend_s`` without one: MAVLink's command protocol as a
+        GCS runs it (``mavlink_dialect.command_retry``, on the vehicle's clock; a dropped
+        datagram costs a resend); the result."""
         self.last.pop((sysid, "COMMAND_ACK"), None)
         compid = sysid if sysid == COMPANION else 1
-        sent_at, confirmation = self.t_vehicle_s, 0
-        self.command(sysid, compid, cmd, *params)
+        retry = CommandRetry(timeout_s=resend_s, retries=255)
+        seen: Any = None  # the ack folded in last (an IN_PROGRESS one stays in self.last)
 
         def acked_or_resent() -> bool:
-            nonlocal sent_at, confirmation
-            if self.ack(sysid, cmd) is not None:
-                return True
-            if self.t_vehicle_s - sent_at >= resend_s and confirmation < 255:
-                confirmation += 1
-                sent_at = self.t_vehicle_s
-                self.command(sysid, compid, cmd, *params, confirmation=confirmation)
+            nonlocal seen
+            m = self.last.get((sysid, "COMMAND_ACK"))
+            if m is not None and m is not seen and m.command == cmd:
+                seen = m
+                if retry.on_ack(int(m.result), self.t_vehicle_s):
+                    return True
+            if retry.due(self.t_vehicle_s):
+                self.command(sysid, compid, cmd, *params, confirmation=retry.confirmation)
             return False
 
         self.wait(acked_or_resent, sim_s, f"the ack of command {cmd}")
-        result = self.ack(sysid, cmd)
-        assert result is not None
-        return result
+        assert retry.result is not None
+        return retry.result
 
     def config(self) -> int | None:
         m = self.last.get((COMPANION, "SHAPESHIFTER_CONFIGURATION"))
