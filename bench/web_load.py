@@ -4,10 +4,12 @@
     python bench/web_load.py run.rrd --backstop-s 300
 
 Serves FILE.rrd with ``rerun --serve-web`` on loopback (as ``docs/operator_guide.md`` says), opens
-the page in Debian's headless Chromium (``tests/gcs/chromium.py`` drives it through the DevTools
-protocol) and screenshots it every 0.5 s until the operator's view is there: text in the three
-status panels (Cobot 1, Cobot 2, the pair) and the map filled by the terrain (the view follows the
-active vehicle, so the ground covers it). Bounded by ``--backstop-s`` (default 240 s).
+the page in Debian's headless Chromium and screenshots it every 0.5 s until the operator's view is
+there: text in the three status panels (Cobot 1, Cobot 2, the pair) and the map filled by the
+terrain (the view follows the active vehicle, so the ground covers it). The browser is
+``gcs/viz/browser.py``'s (DevTools protocol), the serving and the pixel checks
+``gcs/viz/web_checks.py``'s, as in tests/gcs/test_gcs_web_recording.py. Bounded by
+``--backstop-s`` (default 240 s).
 
 Prints one JSON object last: ``rrd_mb``, ``loaded_s`` (navigation to the first screenshot that
 passes; null if the backstop came first), ``checks`` (the pixel figures of that screenshot),
@@ -28,10 +30,9 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "tests" / "gcs"))
 
-from chromium import CHROMIUM, Chromium  # type: ignore[import-not-found]  # noqa: E402
-from test_gcs_web_recording import _serve, overview_checks  # type: ignore[import-not-found]  # noqa: E402
+from gcs.viz.browser import CHROMIUM, Chromium  # noqa: E402
+from gcs.viz.web_checks import overview_checks, serve_rrd  # noqa: E402
 
 
 def _operator_view(c: dict[str, float]) -> bool:
@@ -52,7 +53,7 @@ def main() -> int:
         print(f"web_load: {args.rrd}: no such file", file=sys.stderr)
         return 2
     shot = args.screenshot or Path(tempfile.gettempdir()) / "web_load.png"
-    viewer, page, _grpc = _serve(args.rrd)
+    viewer, page, _grpc = serve_rrd(args.rrd)
     loaded_s: float | None = None
     checks: dict[str, float] = {}
     try:

@@ -1,5 +1,5 @@
 """End to end: ``shapeshifter gcs --serve-web`` with live UDP traffic, the web viewer opened in
-headless Chromium (``chromium.py``: websocket-client on the DevTools protocol), a screenshot, and
+headless Chromium (``gcs/viz/browser.py``: websocket-client on the DevTools protocol), a screenshot, and
 the 3D scene checked (Titan's ground, and the followed Cobot's shell drawn in its colour). Skips
 where Chromium is missing.
 """
@@ -20,9 +20,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from chromium import CHROMIUM, Chromium
 
 from gcs.synthetic import TrafficSource
+from gcs.viz.browser import CHROMIUM, Chromium
 
 ROOT = Path(__file__).resolve().parents[2]
 LOAD_BACKSTOP_S = 240.0  # bounds a hang only: the wasm viewer's first load on a loaded 2-core machine

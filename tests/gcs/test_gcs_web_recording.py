@@ -13,26 +13,21 @@ from __future__ import annotations
 
 import io
 import os
-import re
 import signal
-import subprocess
-import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 import pytest
-from chromium import CHROMIUM, Chromium, DevTools, Image
 from mission_view import RECORDING_ID, record_mission
 
 from gcs.app import APPLICATION_ID
-from gcs.fleet.events import Level
 from gcs.viz import series_style
 from gcs.viz.blueprint import TABS, build_blueprint
-from gcs.viz.event_log import LEVEL_COLOURS
+from gcs.viz.browser import CHROMIUM, Chromium, DevTools, Image
+from gcs.viz.web_checks import RIGHT, near, overview_checks, region, serve_rrd
 
-RERUN = Path(sys.executable).parent / "rerun"
 pytestmark = [
     pytest.mark.slow,
     pytest.mark.skipif(
@@ -41,47 +36,6 @@ pytestmark = [
 ]
 LOAD_BACKSTOP_S = 240.0  # the first load (wasm viewer and the recording) on a loaded 2-core machine
 TAB_BACKSTOP_S = 120.0
-
-
-def _near(img: Image, rgb: tuple[int, int, int], tol: int = 30) -> int:
-    """How many pixels are within ``tol`` of ``rgb`` on every channel."""
-    return int((np.abs(img - np.asarray(rgb)).max(axis=-1) <= tol).sum())
-
-
-def _region(img: Image, x0: float, x1: float, y0: float, y1: float) -> Image:
-    h, w, _ = img.shape
-    return img[int(y0 * h) : int(y1 * h), int(x0 * w) : int(x1 * w)]
-
-
-# Where the blueprint puts things (fractions of the page; build_blueprint: left 3/5, right 2/5).
-STATUS = (0.0, 0.6, 0.07, 0.25)
-MAP = (0.01, 0.29, 0.33, 0.7)
-EVENTS = (0.0, 0.6, 0.78, 0.95)
-RIGHT = (0.61, 1.0, 0.1, 0.95)
-
-
-def overview_checks(img: Image) -> dict[str, float]:
-    """The status panels (three with dark text), the map (terrain with relief, a grid, filling
-    the view: its camera follows ``world/focus`` from 70 m up, not the whole 300 m terrain) and
-    the warnings in their levels' colours."""
-    out: dict[str, float] = {}
-    status = _region(img, *STATUS)
-    w = status.shape[1]
-    for i, name in enumerate(("cobot1", "cobot2", "pair")):
-        panel = status[:, i * w // 3 : (i + 1) * w // 3]
-        out[f"status_{name}_text_px"] = float((panel.max(axis=-1) < 80).sum())
-    m = _region(img, *MAP)
-    r, g, b = m[..., 0], m[..., 1], m[..., 2]
-    ground = (r > g + 25) & (g > b + 15) & (r > 90)
-    out["map_ground"] = float(ground.mean())
-    out["map_relief_std"] = float(r[ground].std()) if ground.any() else 0.0
-    out["map_grid_px"] = float(((r > 200) & (g > 170) & (b > 140)).sum())
-    ev = _region(img, *EVENTS)
-    for level in (Level.WARN, Level.ERROR, Level.CRITICAL):
-        colour = LEVEL_COLOURS[level]
-        assert colour is not None
-        out[f"event_{level.value}_px"] = float(_near(ev, colour, 45))
-    return out
 
 
 def overview_ok(c: dict[str, float]) -> bool:
@@ -128,8 +82,8 @@ TAB_COLOURS: dict[str, list[tuple[int, int, int]]] = {
 
 
 def tab_checks(img: Image, tab: str) -> dict[str, float]:
-    right = _region(img, *RIGHT)
-    return {str(c): float(_near(right, c, 40)) for c in TAB_COLOURS[tab]}
+    right = region(img, *RIGHT)
+    return {str(c): float(near(right, c, 40)) for c in TAB_COLOURS[tab]}
 
 
 def _wait(cdp: DevTools, ok: Callable[[Image], bool], backstop_s: float) -> tuple[bytes, Image]:
@@ -150,35 +104,6 @@ def _docs_copy(png: bytes, path: Path, width: int = 960) -> None:
     im.quantize(colors=256, method=PILImage.Quantize.FASTOCTREE).save(path, optimize=True)
 
 
-SERVE = ("nice", "-n", "10", str(RERUN), "--serve-web", "--bind", "127.0.0.1", "--port", "0")
-SERVE_WEB = ("--web-viewer-port", "0")
-
-
-def _serve(rrd: Path) -> tuple[subprocess.Popen[str], str, str]:
-    """``rerun --serve-web FILE.rrd`` on loopback: the page's URL and the gRPC proxy's."""
-    viewer = subprocess.Popen(
-        [*SERVE, *SERVE_WEB, str(rrd)],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-        start_new_session=True,
-    )
-    assert viewer.stdout is not None
-    page = grpc = None
-    until = time.monotonic() + 60
-    while (page is None or grpc is None) and time.monotonic() < until:
-        line = viewer.stdout.readline()
-        if not line:
-            break
-        m = re.search(r"connect at (http://127\.0\.0\.1:\d+\?url=\S+)", line)
-        page = m.group(1) if m else page
-        m = re.search(r"Connect by running `rerun --connect (\S+)`", line)
-        grpc = m.group(1) if m else grpc
-    assert page is not None, "rerun printed no web viewer URL"
-    assert grpc is not None, "rerun printed no gRPC URL"
-    return viewer, page.replace("localhost", "127.0.0.1"), grpc
-
-
 def _show_tab(grpc_url: str, tab: str) -> None:
     """The blueprint with ``tab`` active, sent to the viewer for the recording's application and
     recording id (a new id would make the viewer show a new, empty recording)."""
@@ -197,7 +122,7 @@ def _show_tab(grpc_url: str, tab: str) -> None:
 def test_every_tab_of_a_recording_in_the_web_viewer(tmp_path: Path) -> None:
     rrd = record_mission(tmp_path / "mission.rrd").rrd
     docs = os.environ.get("SHAPESHIFTER_DOCS_SHOTS")
-    viewer, page, grpc = _serve(rrd)
+    viewer, page, grpc = serve_rrd(rrd)
     try:
         with Chromium(tmp_path / "chromium") as cdp:
             cdp.navigate(page)
@@ -211,7 +136,7 @@ def test_every_tab_of_a_recording_in_the_web_viewer(tmp_path: Path) -> None:
             for tab in TABS:
 
                 def changed(im: Image, before: Image = previous) -> float:
-                    diff = np.abs(_region(im, *RIGHT) - _region(before, *RIGHT)).max(axis=-1) > 40
+                    diff = np.abs(region(im, *RIGHT) - region(before, *RIGHT)).max(axis=-1) > 40
                     return float(diff.mean())
 
                 def shown(im: Image, tab: str = tab) -> bool:

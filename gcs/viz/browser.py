@@ -1,6 +1,8 @@
-"""Headless Chromium for the web viewer tests: started niced in its own process group, driven over
-the Chrome DevTools Protocol with ``websocket-client`` (a maintained client, instead of a
-hand-written websocket), screenshots as numpy images."""
+"""Headless Chromium for looking at rerun's web viewer: started niced in its own process group,
+driven over the Chrome DevTools Protocol with ``websocket-client`` (a maintained client, instead
+of a hand-written websocket), screenshots as numpy images. Used by the web viewer tests
+(tests/gcs/test_gcs_web*.py) and ``bench/web_load.py``; ``websocket-client`` and Pillow come with
+the ``dev`` extra (Debian's ``chromium`` package is the browser)."""
 
 from __future__ import annotations
 
@@ -17,7 +19,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import websocket
 from numpy.typing import NDArray
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
@@ -44,6 +45,8 @@ class DevTools:
     """The DevTools protocol on one page's websocket; ``timeout_s`` bounds each reply."""
 
     def __init__(self, ws_url: str, timeout_s: float = 120.0) -> None:
+        import websocket  # the dev extra's (module doc)
+
         self.ws = websocket.create_connection(ws_url, timeout=timeout_s, suppress_origin=True)
         self.next_id = 0
         self.events: list[str] = []
@@ -66,7 +69,8 @@ class DevTools:
         """Until the page sends event ``method`` (e.g. ``Page.loadEventFired``)."""
         until = time.monotonic() + backstop_s
         while method not in self.events:
-            assert time.monotonic() < until, f"no {method} within {backstop_s:.0f} s"
+            if time.monotonic() >= until:
+                raise TimeoutError(f"no {method} within {backstop_s:.0f} s")
             msg = json.loads(self.ws.recv())
             if "method" in msg:
                 self.events.append(msg["method"])
@@ -94,7 +98,8 @@ class Chromium:
     process group is killed on exit."""
 
     def __init__(self, profile_dir: Path, startup_s: float = 60.0) -> None:
-        assert CHROMIUM is not None
+        if CHROMIUM is None:
+            raise FileNotFoundError("Chromium not installed (Debian: apt-get install -y chromium)")
         self.profile = profile_dir
         self.startup_s = startup_s
         self.proc: subprocess.Popen[bytes] | None = None
@@ -111,8 +116,10 @@ class Chromium:
         active = self.profile / "DevToolsActivePort"
         until = time.monotonic() + self.startup_s
         while not (active.exists() and active.read_text().strip()):
-            assert self.proc.poll() is None, "Chromium exited"
-            assert time.monotonic() < until, "Chromium did not open its DevTools port"
+            if self.proc.poll() is not None:
+                raise RuntimeError("Chromium exited")
+            if time.monotonic() >= until:
+                raise TimeoutError("Chromium did not open its DevTools port")
             time.sleep(0.1)  # polling the file Chromium writes: there is no event to wait on
         port = int(active.read_text().split()[0])
         with urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list", timeout=30) as resp:
