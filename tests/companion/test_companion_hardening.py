@@ -13,65 +13,17 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
 from typing import Any
 
 import pytest
-from test_companion_app import CFG, Rig, _docked_rig, _gcs_command, state, texts
+from docked_wheel import Wheel, docked_rig  # noqa: F401 (the rig fixture)
+from test_companion_app import CFG, Rig, _gcs_command, state
 
-from companion.mainloop import VehicleClock
 from companion.pair.state import PairConfig
 from mavlink_dialect import loader
 from mavlink_dialect.generated import shapeshifter as d
 
-J_CONTACT = CFG.pair_inertia_kg_m2()[1] + CFG.pair_mass_kg() * CFG.pair.cylinder_radius_m**2
 ZERO_TORQUE = d.SHAPESHIFTER_MOTOR_FLAG_ZERO_TORQUE
-
-
-@pytest.fixture
-def rig() -> Iterator[Rig]:
-    r = Rig(VehicleClock())
-    _docked_rig(r)
-    for p in (*r.v, r.gcs):
-        p.drain()
-        p.inbox.clear()
-    yield r
-    r.close()
-
-
-class Run:
-    """Steps the rig at 250 Hz: IMU of the live Cobots, status at 10 Hz, the GCS's setpoint
-    stream at 10 Hz (None: quiet), the pair as a wheel driven by the commanded torque."""
-
-    def __init__(self, rig: Rig) -> None:
-        self.rig = rig
-        self.k = 0
-        self.said: list[str] = []
-        self.gcs: list[Any] = []
-
-    def step(self, n: int, setpoint: float | None = None, live: tuple[int, ...] = (0, 1)) -> None:
-        r = self.rig
-        for _ in range(n):
-            r.t_us += 4000
-            if self.k % 25 == 0:
-                for i in live:
-                    r.status(i)
-                if setpoint is not None:
-                    r.gcs.send("shapeshifter_roll_setpoint", 191, 191, 0, 0.0, setpoint, 0.0)
-            self.k += 1
-            for i in live:
-                r.imu(i)
-            r.pump(1)
-            for v in r.v:
-                v.drain()
-            got = r.gcs.drain()
-            self.gcs += got
-            self.said += texts(got)
-            tau = r.motor_torque_y() or 0.0
-            r.omega_y += 0.004 * (tau - 0.01 * r.omega_y) / J_CONTACT
-
-    def acks(self) -> list[int]:
-        return [m.result for m in self.gcs if m.get_type() == "COMMAND_ACK"]
 
 
 def _last_commands(rig: Rig) -> list[Any]:
@@ -79,7 +31,7 @@ def _last_commands(rig: Rig) -> list[Any]:
 
 
 def test_nan_and_inf_roll_inputs_are_refused_and_the_roll_goes_on(rig: Rig) -> None:
-    run = Run(rig)
+    run = Wheel(rig)
     pair = rig.companion.pair
     # From DOCKED a NaN setpoint starts nothing.
     rig.gcs.send("shapeshifter_roll_setpoint", 191, 191, 0, 0.0, math.nan, 0.0)
@@ -108,7 +60,7 @@ def test_nan_and_inf_roll_inputs_are_refused_and_the_roll_goes_on(rig: Rig) -> N
 
 @pytest.mark.parametrize("value", [9.0, -1.0, 2.5, -0.5, 3.7, math.nan, math.inf, 1e9])
 def test_set_configuration_with_an_unknown_value_is_denied(rig: Rig, value: float) -> None:
-    run = Run(rig)
+    run = Wheel(rig)
     _gcs_command(rig, loader.CMD_SET_CONFIGURATION, value)
     rig.gcs.send("command_int", 191, 191, 0, loader.CMD_SET_CONFIGURATION, 0, 0, value, 0, 0, 0, 0, 0, 0)
     run.step(5)
@@ -121,7 +73,7 @@ def test_set_configuration_with_an_unknown_value_is_denied(rig: Rig, value: floa
 
 
 def test_set_configuration_with_a_sysid_that_is_not_one_is_denied(rig: Rig) -> None:
-    run = Run(rig)
+    run = Wheel(rig)
     _gcs_command(rig, loader.CMD_SET_CONFIGURATION, PairConfig.ROLLING, 0, 0, 1.5)
     _gcs_command(rig, loader.CMD_SET_CONFIGURATION, PairConfig.ROLLING, 0, 0, math.nan)
     run.step(5)
@@ -132,7 +84,7 @@ def test_set_configuration_with_a_sysid_that_is_not_one_is_denied(rig: Rig) -> N
 
 
 def test_a_link_that_drops_mid_roll_stops_both_and_stays_stopped_when_it_returns(rig: Rig) -> None:
-    run = Run(rig)
+    run = Wheel(rig)
     pair = rig.companion.pair
     run.step(100, setpoint=1.0)
     assert state(rig) == PairConfig.ROLLING
@@ -140,7 +92,7 @@ def test_a_link_that_drops_mid_roll_stops_both_and_stays_stopped_when_it_returns
     # Cobot 2 falls silent for 0.4 s; the GCS keeps streaming. The pair is braked on the rate
     # ramp with the PI on Cobot 1's IMU (the commands still reach both).
     omega_at_fault, rolled_at_fault = rig.omega_y, pair.roll.distance_m
-    run.step(100, setpoint=1.0, live=(0,))
+    run.step(100, setpoint=1.0, imu=(0,), links=(0,))
     assert state(rig) == PairConfig.DOCKED
     assert pair.safety_stop
     assert any(
@@ -181,7 +133,7 @@ def test_a_link_that_drops_mid_roll_stops_both_and_stays_stopped_when_it_returns
 
 
 def test_a_gcs_that_disappears_stops_a_roll_by_rate_and_it_stays_stopped(rig: Rig) -> None:
-    run = Run(rig)
+    run = Wheel(rig)
     pair = rig.companion.pair
     run.step(150, setpoint=1.0)
     assert state(rig) == PairConfig.ROLLING
@@ -212,7 +164,7 @@ def test_a_gcs_that_disappears_stops_a_roll_by_rate_and_it_stays_stopped(rig: Ri
 
 
 def test_zero_setpoints_neither_start_a_roll_nor_delay_the_operators_stop(rig: Rig) -> None:
-    run = Run(rig)
+    run = Wheel(rig)
     pair = rig.companion.pair
     run.step(100, setpoint=0.0)
     assert state(rig) == PairConfig.DOCKED

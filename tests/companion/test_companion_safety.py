@@ -10,19 +10,15 @@
 from __future__ import annotations
 
 import random
-from collections.abc import Iterator
 
 import pytest
-from test_companion_app import CFG, Rig, _docked_rig, state, texts
+from docked_wheel import L_M, Wheel, docked_rig  # noqa: F401 (the rig fixture)
+from test_companion_app import Rig, state
 
 from companion.control.safety import PairWatch, WatchdogLimits
-from companion.mainloop import VehicleClock
 from companion.pair.safety_stop import Phase
 from companion.pair.state import PairConfig
 from mavlink_dialect.generated import shapeshifter as d
-
-J_CONTACT = CFG.pair_inertia_kg_m2()[1] + CFG.pair_mass_kg() * CFG.pair.cylinder_radius_m**2
-L_M = CFG.pair.cylinder_radius_m
 
 
 def _feed(w: PairWatch, k: int, now_s: float, who: tuple[int, ...] = (0, 1)) -> None:
@@ -97,62 +93,14 @@ def test_silence_on_the_companion_clock_is_the_backstop() -> None:
 # ----------------------------------------------------------------------------- through UDP
 
 
-@pytest.fixture
-def rig() -> Iterator[Rig]:
-    r = Rig(VehicleClock())
-    _docked_rig(r)
-    for p in (*r.v, r.gcs):
-        p.drain()
-        p.inbox.clear()
-    yield r
-    r.close()
-
-
-class Wheel:
-    """Steps the rig at 250 Hz: the pair as a wheel J w' = tau + tau_slope - b w."""
-
-    def __init__(self, rig: Rig, slope_torque_Nm: float = 0.0) -> None:
-        self.rig = rig
-        self.slope_torque_Nm = slope_torque_Nm
-        self.k = 0
-        self.travelled_m = 0.0
-        self.said: list[str] = []
-
-    def step(
-        self,
-        n: int,
-        setpoint: float | None = 1.0,
-        imu: tuple[int, ...] = (0, 1),
-        links: tuple[int, ...] = (0, 1),
-    ) -> None:
-        r = self.rig
-        for _ in range(n):
-            r.t_us += 4000
-            if self.k % 25 == 0:
-                for i in links:
-                    r.status(i)
-                if setpoint is not None:
-                    r.gcs.send("shapeshifter_roll_setpoint", 191, 191, 0, 0.0, setpoint, 0.0)
-            self.k += 1
-            for i in imu:
-                r.imu(i)
-            r.pump(1)
-            for v in r.v:
-                v.drain()
-            self.said += texts(r.gcs.drain())
-            tau = r.motor_torque_y() or 0.0
-            r.omega_y += 0.004 * (tau + self.slope_torque_Nm - 0.01 * r.omega_y) / J_CONTACT
-            self.travelled_m += r.omega_y * L_M * 0.004
-
-
 def test_the_leading_imu_lost_mid_roll_brakes_on_the_other_cobots(rig: Rig) -> None:
     wheel = Wheel(rig)
-    wheel.step(250)
+    wheel.step(250, setpoint=1.0)
     assert state(rig) == PairConfig.ROLLING
     omega0 = rig.omega_y
     assert omega0 == pytest.approx(1.0, abs=0.05)
     at_loss = wheel.travelled_m
-    wheel.step(400, imu=(1,))  # Cobot 1 (leading IMU) goes on with its link, without its IMU
+    wheel.step(400, setpoint=1.0, imu=(1,))  # Cobot 1 (leading IMU) goes on with its link, without its IMU
     pair = rig.companion.pair
     assert state(rig) == PairConfig.DOCKED
     assert pair.safety_stop
@@ -172,7 +120,7 @@ def test_on_a_slope_the_pair_rolling_away_without_torque_is_braked_again_and_hel
     """A slope of 3 deg pulls with m g l sin(3 deg) = 0.023 N m; the rig's wheel has no rolling
     resistance, so with zero torque it rolls away: braked again, it is held at rest."""
     wheel = Wheel(rig, slope_torque_Nm=-0.0226)
-    wheel.step(250)
+    wheel.step(250, setpoint=1.0)
     assert state(rig) == PairConfig.ROLLING
     at_loss = wheel.travelled_m
     wheel.step(250, setpoint=None, imu=(0,), links=(0,))  # Cobot 2's link falls silent
