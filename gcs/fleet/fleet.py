@@ -45,6 +45,9 @@ _MODE_COMMANDS = {
     mavlink.MAV_CMD_COMPONENT_ARM_DISARM,
     mavlink.MAV_CMD_DO_REPOSITION,  # with MAV_DO_REPOSITION_FLAGS_CHANGE_MODE: PX4 goes to AUTO.LOITER
 }
+# Vehicle time (the Cobot's own clock) within which a mode change counts as the GCS's command's
+# doing, or as the companion's hand-back after a pair procedure: in a SITL faster than real time a
+# wall-clock window would take in whole later phases of a flight.
 _COMMANDED_WINDOW_S = 5.0
 _PROCEDURES = (mavlink.SHAPESHIFTER_CONFIG_DOCKING, mavlink.SHAPESHIFTER_CONFIG_UNDOCKING)
 # A vehicle time past this is not a clock (PX4 counts from boot; even Unix time stays below it):
@@ -72,8 +75,8 @@ class Fleet:
         self.roll_setpoint_P_rad_s: tuple[float, float, float] = (0.0, 0.0, 0.0)
         self.messages_seen = 0
         self._texts = TextJoiner()
-        self._last_command_wall: dict[int, float] = {}
-        self._pair_procedure_wall_s = -math.inf  # last heard DOCKING or UNDOCKING
+        self._mode_command_at: dict[int, float] = {}  # sysid -> its vehicle time at the last mode command
+        self._pair_procedure_at: dict[int, float] = {}  # sysid -> its vehicle time at DOCKING/UNDOCKING
         self.goals = GoalWatch()  # where each Cobot was sent: "arrived" and progress events
         self.missions = MissionTracks(gcs_sysid)  # plans, progress, the mission protocol's inbox
         self.alarms = AlarmMonitor()  # the GCS's own alarms, checked by check_alarms
@@ -105,7 +108,7 @@ class Fleet:
         link.packet(msg._header.seq, t_wall_s)
         mid = msg._header.msgId
         if sysid == self.gcs_sysid:
-            self._outgoing(msg, mid, t_wall_s)
+            self._outgoing(msg, mid)
             return None
         if mid in MISSION_MSGIDS:  # from the vehicle, or from a companion answering in its name
             for note in self.missions.incoming(msg, mid, sysid, compid, t_wall_s):
@@ -113,7 +116,7 @@ class Fleet:
             return self.cobots.get(sysid)
         comp = self.companion
         if mid == mavlink.MAVLINK_MSG_ID_SHAPESHIFTER_CONFIGURATION:
-            self._configuration(msg, sysid, compid, t_wall_s)
+            self._configuration(msg, sysid, compid)
             return None
         if compid != AUTOPILOT_COMPID or (comp is not None and key == (comp.sysid, comp.compid)):
             if mid == mavlink.MAVLINK_MSG_ID_HEARTBEAT and msg.type == MAV_TYPE_ONBOARD_CONTROLLER:
@@ -200,11 +203,11 @@ class Fleet:
 
     # -- outgoing (the GCS's own messages, recorded in the tlog too) -------------------------
 
-    def _outgoing(self, msg: Any, mid: int, t_wall_s: float) -> None:
+    def _outgoing(self, msg: Any, mid: int) -> None:
         if mid == mavlink.MAVLINK_MSG_ID_COMMAND_LONG:
             self.goals.command(msg, mid, self.origin)
             if msg.command in _MODE_COMMANDS:
-                self._last_command_wall[msg.target_system] = t_wall_s
+                self._mode_command(msg.target_system)
             if msg.confirmation == 0:
                 p = [msg.param1, msg.param2, msg.param3, msg.param4, msg.param5, msg.param6, msg.param7]
                 shown = ", ".join("nan" if math.isnan(x) else f"{x:g}" for x in p)
@@ -218,7 +221,7 @@ class Fleet:
         elif mid == mavlink.MAVLINK_MSG_ID_COMMAND_INT:  # no confirmation counter: every send
             self.goals.command(msg, mid, self.origin)
             if msg.command in _MODE_COMMANDS:
-                self._last_command_wall[msg.target_system] = t_wall_s
+                self._mode_command(msg.target_system)
             p = [msg.param1, msg.param2, msg.param3, msg.param4]
             shown = ", ".join("nan" if math.isnan(x) else f"{x:g}" for x in p)
             self._event(
@@ -255,7 +258,7 @@ class Fleet:
             t.mode = px4_modes.mode_name(msg.custom_mode)
             if not first:
                 commanded = (
-                    self.t_wall_s - self._last_command_wall.get(t.sysid, -math.inf) < _COMMANDED_WINDOW_S
+                    t.t_vehicle_s - self._mode_command_at.get(t.sysid, -math.inf) < _COMMANDED_WINDOW_S
                 )
                 if t.mode in _FAILSAFE_MODES and not commanded and self._handed_back(t):
                     self._event(t.sysid, Kind.MODE, Level.INFO, f"mode {old} -> {t.mode} (by the companion)")
@@ -271,11 +274,17 @@ class Fleet:
     def _handed_back(self, t: CobotTrack) -> bool:
         """A switch to AUTO.LOITER that the companion made: it hands the top Cobot back in Hold at
         the end of an undocking or an aborted docking (while DOCKING/UNDOCKING, or the HEARTBEAT
-        that shows it up to _COMMANDED_WINDOW_S after)."""
+        that shows it up to _COMMANDED_WINDOW_S of the Cobot's vehicle time after)."""
         c = self.companion
         if c is None or t.mode != "AUTO.LOITER" or t.sysid not in (c.top_sysid, c.base_sysid):
             return False
-        return self.t_wall_s - self._pair_procedure_wall_s < _COMMANDED_WINDOW_S
+        return t.t_vehicle_s - self._pair_procedure_at.get(t.sysid, -math.inf) < _COMMANDED_WINDOW_S
+
+    def _mode_command(self, sysid: int) -> None:
+        """The GCS sent ``sysid`` a command that changes its mode (0: every Cobot)."""
+        for s in self.cobots if sysid == 0 else (sysid,):
+            track = self.cobots.get(s)
+            self._mode_command_at[s] = track.t_vehicle_s if track is not None else 0.0
 
     def _extended_sys_state(self, msg: Any, t: CobotTrack) -> None:
         if msg.landed_state != t.landed_state:
@@ -346,7 +355,7 @@ class Fleet:
 
     # -- companion ---------------------------------------------------------------------------
 
-    def _configuration(self, msg: Any, sysid: int, compid: int, t_wall_s: float) -> None:
+    def _configuration(self, msg: Any, sysid: int, compid: int) -> None:
         comp = self._companion(sysid, compid)
         if msg.time_usec < 1e15:
             comp.t_vehicle_s = msg.time_usec * 1e-6
@@ -373,7 +382,9 @@ class Fleet:
         comp.seen_configuration = True
         comp.configuration = msg.configuration
         if msg.configuration in _PROCEDURES:
-            self._pair_procedure_wall_s = t_wall_s
+            for s in (msg.top_sysid, msg.base_sysid):
+                if s in self.cobots:
+                    self._pair_procedure_at[s] = self.cobots[s].t_vehicle_s
         comp.imu_sysid = msg.imu_sysid
         comp.base_sysid = msg.base_sysid
         comp.top_sysid = msg.top_sysid

@@ -150,7 +150,37 @@ def test_the_companions_hand_back_after_undocking_is_not_a_failsafe() -> None:
     assert modes[-1] == "mode OFFBOARD -> AUTO.LOITER (by the companion)"
 
     feed.heartbeat(OFFBOARD)
-    feed.t_s = 20.0  # long after: nobody asked for Hold
+    feed.t_s = 20.0  # long after, on the Cobot's clock: nobody asked for Hold
+    feed.position(0.0, 0.0, -3.0)
     feed.heartbeat(LOITER)
     failsafes = [e.text for e in feed.events if e.kind is Kind.FAILSAFE]
     assert failsafes == ["mode OFFBOARD -> AUTO.LOITER (not commanded)"]
+
+
+def test_mode_windows_are_on_the_cobots_clock_not_the_wall() -> None:
+    """A SITL in lockstep flies many seconds of vehicle time in one of wall time: the operator's
+    Hold sent before a whole undocking does not make the companion's hand-back at its end
+    "commanded" (a plain mode change), and the hand-back is told by the Cobot's clock too."""
+    feed = Feed()
+    feed(COMP, COMP.heartbeat_encode(mavlink.MAV_TYPE_ONBOARD_CONTROLLER, mavlink.MAV_AUTOPILOT_INVALID,
+                                     0, 0, 4))  # fmt: skip
+
+    def at(t_vehicle_s: float) -> None:  # the Cobot's clock; the wall stays within one second
+        feed(COBOT, COBOT.local_position_ned_encode(round(t_vehicle_s * 1000), 0.0, 0.0, -3.0, 0, 0, 0))
+        feed.t_s += 0.02
+
+    at(1.0)
+    feed(GCS, GCS.command_long_encode(1, 1, mavlink.MAV_CMD_DO_SET_MODE, 0, 1, 4, 3, 0, 0, 0, 0))  # Hold
+    feed.heartbeat(LOITER)
+    at(2.0)
+    feed.heartbeat(OFFBOARD)  # the companion takes the top over
+    for t in (3.0, 10.0, 20.0, 29.6):
+        at(t)
+        _configuration(feed, mavlink.SHAPESHIFTER_CONFIG_UNDOCKING)
+    at(30.0)
+    _configuration(feed, mavlink.SHAPESHIFTER_CONFIG_SINGLE_FLIGHT)
+    feed.heartbeat(LOITER)
+    assert feed.t_s < 1.0
+    modes = [e.text for e in feed.events if e.kind is Kind.MODE]
+    assert modes[-1] == "mode OFFBOARD -> AUTO.LOITER (by the companion)", modes
+    assert not [e for e in feed.events if e.kind is Kind.FAILSAFE]
