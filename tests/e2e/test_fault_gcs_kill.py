@@ -16,7 +16,6 @@ SITL's own GCS link to know when Cobot 1 is up, then SIGKILLs the GCS. Promised:
 
 from __future__ import annotations
 
-import os
 import re
 import signal
 import socket
@@ -30,7 +29,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from pair_rig import ROOT, free_ports
+from chain import ROOT, Chain, free_ports
 
 from gcs.recording.tlog import read_tlog, wall_time_us
 from gcs.viz.readback import read_recording
@@ -91,27 +90,20 @@ def test_a_gcs_killed_while_recording_leaves_a_tlog_complete_to_100_ms_that_repl
     watch.settimeout(0.1)
     (tmp_path / "hover.toml").write_text(MISSION)
     tlog, rrd, replayed = tmp_path / "hover.tlog", tmp_path / "live.rrd", tmp_path / "replayed.rrd"
-    logs = {n: open(tmp_path / f"{n}.err", "wb") for n in ("sitl", "companion", "gcs")}  # noqa: SIM115
-    py = sys.executable
     cpu_wait: list[tuple[int, int]] = []  # (wall_time_us, ns the GCS had waited for a CPU)
     sampling = threading.Event()
     sampling.set()
-    companion = subprocess.Popen(
-        [py, "-m", "shapeshifter.cli", "companion", "--cobot0", f"udpin:127.0.0.1:{c0}",
-         "--cobot1", f"udpin:127.0.0.1:{c1}", "--gcs", f"udpout:127.0.0.1:{gcs_port}"],
-        cwd=ROOT, stdout=subprocess.DEVNULL, stderr=logs["companion"], start_new_session=True,
-    )  # fmt: skip
-    gcs = subprocess.Popen(
-        [py, "-m", "shapeshifter.cli", "gcs", "--connect", f"udpin:127.0.0.1:{gcs_port}", "--tlog", str(tlog),
-         "--save", str(rrd), "--mission", str(tmp_path / "hover.toml"), "--wait-cobots", "60"],
-        cwd=ROOT, stdout=subprocess.DEVNULL, stderr=logs["gcs"], start_new_session=True,
-    )  # fmt: skip
-    sitl = subprocess.Popen(
-        [py, "-m", "sitl_models.cli", "--api-remote-ports", f"{c0},{c1}", "--api-bind-ports", "0,0",
-         "--gcs-remote-port", str(watch.getsockname()[1]), "--gcs-bind-ports", "0,0", "--duration", "600"],
-        cwd=ROOT, stdout=subprocess.DEVNULL, stderr=logs["sitl"], start_new_session=True,
-    )  # fmt: skip
+    chain = Chain(tmp_path)
     try:
+        chain.companion((c0, c1), gcs_port, lockstep=False)
+        gcs = chain.spawn(
+            [sys.executable, "-m", "shapeshifter.cli", "gcs", "--connect", f"udpin:127.0.0.1:{gcs_port}",
+             "--tlog", str(tlog), "--save", str(rrd), "--mission", str(tmp_path / "hover.toml"),
+             "--wait-cobots", "60"],
+            "gcs",
+        )  # fmt: skip
+        watch_port = watch.getsockname()[1]
+        chain.sitl(api_remote_ports=[c0, c1], lockstep=False, speed=1.0, gcs_remote_port=watch_port)
         # Watch the SITL's own GCS link: Cobot 1 up, then 2 s more of recording; meanwhile, how
         # long the GCS has waited for a CPU, every 5 ms, stamped on the tlog's clock.
         sampler = threading.Thread(target=_sample_cpu_wait, args=(gcs.pid, cpu_wait, sampling), daemon=True)
@@ -122,7 +114,7 @@ def test_a_gcs_killed_while_recording_leaves_a_tlog_complete_to_100_ms_that_repl
         end = time.monotonic() + 300
         while up_at is None or t_vehicle < up_at + 2.0:
             assert time.monotonic() < end, "Cobot 1 never got up"
-            assert gcs.poll() is None, (tmp_path / "gcs.err").read_text()
+            assert gcs.running(), chain.log("gcs")
             try:
                 data = watch.recv(65535)
             except TimeoutError:
@@ -135,28 +127,17 @@ def test_a_gcs_killed_while_recording_leaves_a_tlog_complete_to_100_ms_that_repl
         # Stop it, then kill it: it writes nothing after ``stopped_us``; ``kill_us`` is when it
         # was last known to run.
         kill_us = wall_time_us()  # the tlog's clock
-        os.killpg(gcs.pid, signal.SIGSTOP)
+        gcs.signal_group(signal.SIGSTOP)
         stopped_us = wall_time_us()
         sampling.clear()
         sampler.join()
         cpu_wait.append((stopped_us, _cpu_wait_ns(gcs.pid)))
-        os.killpg(gcs.pid, signal.SIGKILL)
-        gcs.wait(10)
+        gcs.signal_group(signal.SIGKILL)
+        assert gcs.wait_exit(10) == -signal.SIGKILL
     finally:
-        for p in (gcs, sitl, companion):
-            if p.poll() is None:
-                p.send_signal(signal.SIGTERM)
-        for p in (gcs, sitl, companion):
-            try:
-                p.wait(15)
-            except subprocess.TimeoutExpired:
-                os.killpg(p.pid, signal.SIGKILL)
-                p.wait(5)
         sampling.clear()
+        chain.close()
         watch.close()
-        for f in logs.values():
-            f.close()
-    assert gcs.returncode == -signal.SIGKILL
 
     records = list(read_tlog(tlog))
     last_us = records[-1].t_us
@@ -176,7 +157,7 @@ def test_a_gcs_killed_while_recording_leaves_a_tlog_complete_to_100_ms_that_repl
 
     # Replay rebuilds the recording.
     proc = subprocess.run(
-        [py, "-m", "shapeshifter.cli", "replay", str(tlog), "--save", str(replayed)],
+        [sys.executable, "-m", "shapeshifter.cli", "replay", str(tlog), "--save", str(replayed)],
         capture_output=True, text=True, timeout=300, cwd=ROOT, check=False,
     )  # fmt: skip
     assert proc.returncode == 0, proc.stdout + proc.stderr

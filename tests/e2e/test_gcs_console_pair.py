@@ -25,17 +25,14 @@ import pty
 import re
 import select
 import signal
-import socket
-import subprocess
 import sys
 import time
 from collections.abc import Iterator
-from pathlib import Path
 
 import pytest
+from chain import ROOT, Chain, free_ports
 
 pytestmark = [pytest.mark.sitl, pytest.mark.slow, pytest.mark.timeout(600)]
-ROOT = Path(__file__).resolve().parents[2]
 
 DOCK = """
 [mission]
@@ -74,16 +71,6 @@ retry_s = 1.0
 until = "mode(1) == 'AUTO.LOITER'"
 timeout_s = 10
 """
-
-
-def _ports(n: int) -> list[int]:
-    socks = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(n)]
-    for s in socks:
-        s.bind(("127.0.0.1", 0))
-    ports = [int(s.getsockname()[1]) for s in socks]
-    for s in socks:
-        s.close()
-    return ports
 
 
 class Terminal:
@@ -133,44 +120,30 @@ def console(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Terminal]:
     d = tmp_path_factory.mktemp("console_pair")
     (d / "dock.toml").write_text(DOCK)
     (d / "undock.toml").write_text(UNDOCK)
-    gcs_port, c0, c1, b0, b1 = _ports(5)
-    py = sys.executable
-    sitl = subprocess.Popen(
-        [py, "-m", "sitl_models.cli", "--cobots", "2", "--lockstep", "--no-gcs-link", "--duration", "900",
-         "--api-remote-ports", f"{c0},{c1}", "--api-bind-ports", f"{b0},{b1}"],
-        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True, cwd=ROOT,
-    )  # fmt: skip
-    companion = subprocess.Popen(
-        [py, "-m", "shapeshifter.cli", "companion", "--cobot0", f"udpin:127.0.0.1:{c0}",
-         "--cobot1", f"udpin:127.0.0.1:{c1}", "--gcs", f"udpout:127.0.0.1:{gcs_port}", "--lockstep"],
-        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True, cwd=ROOT,
-    )  # fmt: skip
-    env = {**os.environ, "SHAPESHIFTER_GCS_HISTORY": str(d / "history"), "PYTHONUNBUFFERED": "1"}
-    term = Terminal(
-        [py, "-m", "shapeshifter.cli", "gcs", "--connect", f"udpin:127.0.0.1:{gcs_port}", "--tlog",
-         str(d / "console.tlog"), "--save", str(d / "console.rrd")],
-        env,
-    )  # fmt: skip
-    term.dock_file = d / "dock.toml"  # type: ignore[attr-defined]
-    try:
-        term.read_until(r"gcs> ")
-        at = term.type("wait \"heard(1) and heard(2) and config() == 'SINGLE_FLIGHT' and alt(1) > -1\" 60")
-        term.read_until(r"wait: met", at)
-        yield term
-    finally:
-        (d / "transcript.txt").write_text(term.out)  # what the operator saw, for a failure's reader
-        with contextlib.suppress(ProcessLookupError):
-            os.kill(term.pid, signal.SIGKILL)
-        with contextlib.suppress(ChildProcessError):
-            os.waitpid(term.pid, 0)
-        for p in (companion, sitl):
+    gcs_port, c0, c1 = free_ports(3)
+    with Chain(d) as processes:
+        processes.companion((c0, c1), gcs_port)
+        processes.sitl(api_remote_ports=[c0, c1])
+        env = {**os.environ, "SHAPESHIFTER_GCS_HISTORY": str(d / "history"), "PYTHONUNBUFFERED": "1"}
+        term = Terminal(
+            [sys.executable, "-m", "shapeshifter.cli", "gcs", "--connect", f"udpin:127.0.0.1:{gcs_port}",
+             "--tlog", str(d / "console.tlog"), "--save", str(d / "console.rrd")],
+            env,
+        )  # fmt: skip
+        term.dock_file = d / "dock.toml"  # type: ignore[attr-defined]
+        try:
+            term.read_until(r"gcs> ")
+            at = term.type(
+                "wait \"heard(1) and heard(2) and config() == 'SINGLE_FLIGHT' and alt(1) > -1\" 60"
+            )
+            term.read_until(r"wait: met", at)
+            yield term
+        finally:
+            (d / "transcript.txt").write_text(term.out)  # what the operator saw, for a failure's reader
             with contextlib.suppress(ProcessLookupError):
-                os.killpg(p.pid, signal.SIGTERM)
-            try:
-                p.wait(timeout=30)
-            except subprocess.TimeoutExpired:
-                os.killpg(p.pid, signal.SIGKILL)
-                p.wait()
+                os.kill(term.pid, signal.SIGKILL)
+            with contextlib.suppress(ChildProcessError):
+                os.waitpid(term.pid, 0)
 
 
 def test_refused_locally_before_anything_is_sent(console: Terminal) -> None:

@@ -7,8 +7,6 @@ docked, the pair's body rate in P following the setpoint, the rolled distance, t
 from __future__ import annotations
 
 import json
-import signal
-import socket
 import subprocess
 import sys
 from pathlib import Path
@@ -16,11 +14,11 @@ from typing import Any
 
 import numpy as np
 import pytest
+from chain import ROOT, Chain, free_ports
 
 from gcs.viz.readback import read_recording
 
 pytestmark = [pytest.mark.sitl, pytest.mark.slow]
-ROOT = Path(__file__).resolve().parents[2]
 
 MISSION = """
 [mission]
@@ -77,20 +75,10 @@ until = "landed(1) and disarmed(1)"
 """
 
 
-def _ports(n: int) -> list[int]:
-    socks = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(n)]
-    for s in socks:
-        s.bind(("127.0.0.1", 0))
-    ports = [int(s.getsockname()[1]) for s in socks]
-    for s in socks:
-        s.close()
-    return ports
-
-
 @pytest.fixture(scope="module")
 def run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str, dict[str, Any], dict[str, Any]]:
     d = tmp_path_factory.mktemp("gcs_pair")
-    gcs_port, c0, c1, b0, b1 = _ports(5)
+    gcs_port, c0, c1 = free_ports(3)
     (d / "pair.toml").write_text(MISSION)
     key = d / "link.key"
     assert (
@@ -98,84 +86,17 @@ def run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str, dict[str, 
         == 0
     )
     signed = ["--key", str(key)]
-    py = sys.executable
-    sitl = subprocess.Popen(
-        [
-            py,
-            "-m",
-            "sitl_models.cli",
-            "--cobots",
-            "2",
-            "--lockstep",
-            "--no-gcs-link",
-            "--duration",
-            "600",
-            "--api-remote-ports",
-            f"{c0},{c1}",
-            "--api-bind-ports",
-            f"{b0},{b1}",
-            *signed,
-        ],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        start_new_session=True,
-        cwd=ROOT,
-    )
-    companion = subprocess.Popen(
-        [
-            py,
-            "-m",
-            "shapeshifter.cli",
-            "companion",
-            "--cobot0",
-            f"udpin:127.0.0.1:{c0}",
-            "--cobot1",
-            f"udpin:127.0.0.1:{c1}",
-            "--gcs",
-            f"udpout:127.0.0.1:{gcs_port}",
-            "--lockstep",
-            "--stats",
-            str(d / "companion.json"),
-            *signed,
-        ],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-        start_new_session=True,
-        cwd=ROOT,
-    )
-    try:
+    with Chain(d) as chain:
+        chain.companion((c0, c1), gcs_port, args=["--stats", str(d / "companion.json"), *signed])
+        sitl = chain.sitl(api_remote_ports=[c0, c1], args=signed)
         gcs = subprocess.run(
-            [
-                py,
-                "-m",
-                "shapeshifter.cli",
-                "gcs",
-                "--connect",
-                f"udpin:127.0.0.1:{gcs_port}",
-                "--save",
-                str(d / "pair.rrd"),
-                "--tlog",
-                str(d / "pair.tlog"),
-                "--mission",
-                str(d / "pair.toml"),
-                "--wait-cobots",
-                "30",
-                *signed,
-            ],
-            capture_output=True,
-            text=True,
-            timeout=400,
-            cwd=ROOT,
-            check=False,
-        )
-    finally:
-        outs = []
-        for p in (companion, sitl):
-            p.send_signal(signal.SIGTERM)
-            outs.append(p.communicate(timeout=30)[0])
+            [sys.executable, "-m", "shapeshifter.cli", "gcs", "--connect", f"udpin:127.0.0.1:{gcs_port}",
+             "--save", str(d / "pair.rrd"), "--tlog", str(d / "pair.tlog"), "--mission", str(d / "pair.toml"),
+             "--wait-cobots", "30", *signed],
+            capture_output=True, text=True, timeout=400, cwd=ROOT, check=False,
+        )  # fmt: skip
     assert gcs.returncode == 0, gcs.stdout + gcs.stderr
-    stopped = json.loads(outs[1].strip().splitlines()[-1])
-    return d / "pair.rrd", gcs.stdout, json.loads((d / "companion.json").read_text()), stopped
+    return d / "pair.rrd", gcs.stdout, json.loads((d / "companion.json").read_text()), sitl.stopped
 
 
 def test_the_mission_completed(run: tuple[Path, str, dict[str, Any], dict[str, Any]]) -> None:

@@ -8,14 +8,12 @@ from __future__ import annotations
 
 import contextlib
 import math
-import signal
-import subprocess
-import sys
 import time
 from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+from chain import ROOT, Chain, free_ports
 
 from companion.airframe import load_airframe
 from gcs.app import GcsOptions, open_gcs
@@ -27,10 +25,8 @@ from gcs.session import mission_protocol as protocol
 from gcs.session.session import GcsSession
 from sitl_models.netem.proxy import NetemProxy
 from sitl_models.netem.settings import NetemSettings
-from sitl_models.sitl_process import free_udp_port
 
 pytestmark = [pytest.mark.sitl, pytest.mark.slow]
-ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "gcs" / "missions" / "home_base_square.plan"
 CFG = load_airframe("titan")
 
@@ -42,41 +38,26 @@ def _chain(
     """SITL + companion (lockstep, or both in real time) + a GCS session; with ``netem`` a
     fault-injection proxy on the companion's GCS link (both directions); ``speed`` the SITL's
     (0: lockstep as fast as the companion answers)."""
-    step = ["--lockstep"] if lockstep else []
-    gcs_port, c0, c1, b0, b1 = (free_udp_port() for _ in range(5))
+    gcs_port, c0, c1 = free_ports(3)
     proxy = NetemProxy(("127.0.0.1", gcs_port), netem).start() if netem is not None else None
     companion_gcs = proxy.address[1] if proxy is not None else gcs_port
-    py = sys.executable
-    with open(d / "sitl.err", "wb") as sitl_err, open(d / "companion.err", "wb") as comp_err:
-        sitl = subprocess.Popen(
-            [py, "-m", "sitl_models.cli", "--cobots", "2", *step, "--speed", str(speed), "--no-gcs-link",
-             "--duration", "600",
-             "--api-remote-ports", f"{c0},{c1}", "--api-bind-ports", f"{b0},{b1}"],
-            stdout=subprocess.DEVNULL, stderr=sitl_err, start_new_session=True, cwd=ROOT,
-        )  # fmt: skip
-        companion = subprocess.Popen(
-            [py, "-m", "shapeshifter.cli", "companion", "--cobot0", f"udpin:127.0.0.1:{c0}",
-             "--cobot1", f"udpin:127.0.0.1:{c1}", "--gcs", f"udpout:127.0.0.1:{companion_gcs}", *step],
-            stdout=subprocess.DEVNULL, stderr=comp_err, start_new_session=True, cwd=ROOT,
-        )  # fmt: skip
-    session = open_gcs(CFG, GcsOptions(connect=f"udpin:127.0.0.1:{gcs_port}", save_rrd=d / "plan.rrd"))
-    try:
-        assert session.wait_for_cobots((1, 2), timeout_s=90.0), (d / "sitl.err").read_text()
-        # Running, not only started: a SITL whose compiled kernels are not cached yet (a fresh
-        # checkout) sends its first heartbeats, then compiles before its first lockstep tick.
-        assert session.wait_until(lambda f: f.t_vehicle_s > 2.0, math.inf, wall_timeout_s=600.0)
-        yield session, proxy
-    finally:
-        session.close()
-        for p in (companion, sitl):
-            p.send_signal(signal.SIGTERM)
+    with Chain(d) as chain:
+        try:
+            chain.companion((c0, c1), companion_gcs, lockstep=lockstep)
+            sitl = chain.sitl(api_remote_ports=[c0, c1], lockstep=lockstep, speed=speed)
+            options = GcsOptions(connect=f"udpin:127.0.0.1:{gcs_port}", save_rrd=d / "plan.rrd")
+            session = open_gcs(CFG, options)
             try:
-                p.wait(30)
-            except subprocess.TimeoutExpired:
-                p.kill()
-                p.wait(10)
-        if proxy is not None:
-            proxy.stop()
+                assert session.wait_for_cobots((1, 2), timeout_s=90.0), "".join(sitl.stderr_lines)[-2000:]
+                # Running, not only started: a SITL whose compiled kernels are not cached yet (a
+                # fresh checkout) sends its first heartbeats, then compiles before its first tick.
+                assert session.wait_until(lambda f: f.t_vehicle_s > 2.0, math.inf, wall_timeout_s=600.0)
+                yield session, proxy
+            finally:
+                session.close()
+        finally:
+            if proxy is not None:
+                proxy.stop()
 
 
 @pytest.fixture(scope="module")
