@@ -252,8 +252,8 @@ SOTRA_MIXED_GROUND = CrrField(
 )
 
 # The planned demo's crossing (TRUE field, for the SITL only): the same flank, firm at 0.02, with one
-# soft patch of 0.25 (13-37 m north of the Home-base) that a short route meets within minutes.
-SOTRA_CROSSING_GROUND = CrrField(0.02, (CrrPatch(25.0, 0.0, 12.0, 0.25),))
+# soft patch of 0.25 (10-40 m north of the Home-base) that a short route meets within minutes.
+SOTRA_CROSSING_GROUND = CrrField(0.02, (CrrPatch(25.0, 0.0, 15.0, 0.25),))
 
 TERRAIN_NAMES = ("flat", "slope", "sotra", "sotra-flank", "sotra-mixed", "sotra-crossing")
 

@@ -12,12 +12,12 @@ A time budget is met by pricing time: each segment and mode minimises (P(v) + la
 raised by bisection until the plan's time fits ``max_time_s``: the least-energy plan at that
 time among the plans the price reaches.
 
-Transitions (docs/planner.md derives them from the companion's ``DockingParams``): undocking spins
-both Cobots up (``prestream_s``), climbs ``lift_height_m`` at ``descent_rate_m_s`` and settles
-(``align_settle_s``), both at hover power plus the climb's m g h / eta; docking lands the base from
-``approach_height_m`` (both hover), the top settles and descends the same height (one hovers).
-A dynamic program over segments x {roll, fly} adds them, so a short switch is taken only where it
-saves more than the two transitions cost.
+Transitions (``transition_costs``, docs/planner.md): a roll run pays its start and stop ramps
+(``ramp_costs``: the companion's ramp acceleration, the feedforward J_c a on the rolling torque),
+a fly run what ``go`` does around the flight, step by step (the upright roll, the top's lift-off
+and climbs, the base's take-off and landing, the docking's descents and waits; vertical moves at
+the vehicles' PX4 limits with the drag against them). A dynamic program over segments x {roll,
+fly} adds them per boundary, so a short switch is taken only where it saves more than they cost.
 """
 
 from __future__ import annotations
@@ -92,6 +92,7 @@ class FlightParams:
     land_speed_m_s: float = 0.7  # MPC_LAND_SPEED
     land_trigger_s: float = 0.3  # the land detector's hold (LNDMC_TRIG_TIME)
     disarm_land_s: float = 2.0  # COM_DISARM_LAND
+    dock_pose_s: float = 1.5  # the base turns into its dock pose (the SITL's dock_pose_duration_s)
     climb_speed_m_s: float = 3.0  # MPC_Z_VEL_MAX_UP
     descent_speed_m_s: float = 1.5  # MPC_Z_VEL_MAX_DN
     acc_up_m_s2: float = 2.0  # MPC_ACC_UP_MAX
@@ -205,10 +206,12 @@ def transition_costs(
     climbs to ``fly_alt_m`` while the base, ``head_start_s`` later, idles ``spoolup_s`` and takes
     off to ``fly_alt_m`` - 0.5 m; the top hovers meanwhile. Dock (both at the run's end): each
     Cobot's speed-up and slow-down along the run (v / a_hor, at hover power), the base lands
-    (``land_speed``, the land detector, ``disarm_land_s``: the top hovers), the top descends to
+    (``land_speed``, the land detector, ``disarm_land_s``: the top hovers), the base turns into its
+    dock pose while the top's offboard stream starts, the top descends to
     ``approach_height_m`` above the pair's top, settles ``align_settle_s`` and descends the rest
-    at ``descent_rate_m_s``, then the pair rests ``rest_s``. Not priced: the companion's wait for
-    the top to centre within 1.5 cm over the base (docs/planner.md: measured 10-16 s of hover).
+    at ``descent_rate_m_s``, then the pair rests ``rest_s``. Not priced: the docking's wait until
+    the top holds within 6 cm of its approach point and 1.5 cm of the base's axis (docs/planner.md:
+    measured 11-14 s of hover).
     """
     p = docking or DockingParams()
     fl = flight or FlightParams()
@@ -251,10 +254,10 @@ def transition_costs(
         fl.acc_up_m_s2,
     )
     t_final = p.approach_height_m / p.descent_rate_m_s
-    e_dock = (
-        FLYING_COBOTS * p_h * t_speed + e_land + p_h * t_landed + e_desc + p_h * (p.align_settle_s + t_final)
-    )
-    t_dock = t_speed + t_landed + t_desc + p.align_settle_s + t_final + fl.rest_s
+    t_prepare = fl.dock_pose_s + p.prestream_s  # the base into its dock pose, the top into Offboard
+    t_top = t_landed + t_prepare + p.align_settle_s + t_final  # the top hovering
+    e_dock = FLYING_COBOTS * p_h * t_speed + e_land + e_desc + p_h * t_top
+    t_dock = t_speed + t_landed + t_prepare + t_desc + p.align_settle_s + t_final + fl.rest_s
     return undock, Transition("dock", e_dock, t_dock)
 
 

@@ -6,8 +6,11 @@ north on the operator's ground map, and ``go run=I`` carries out each run as a p
 Checked from ``mission_report.json``: the plan rolls, flies over the soft patch and rolls again,
 each run is measured, the pair ends docked at the goal, and the plan costs less than rolling or
 flying the whole leg (the planner's totals). Issue 15's goal, each run's measured energy (both
-Cobots, the SITL's power model) within 15 % of the planner's, is not met yet: a strict xfail
-(measured +50 % to +120 %, docs/planner.md), so that meeting it shows.
+Cobots, the SITL's power model) within 15 % of the planner's: met by the roll runs (+6 %, +6 %);
+the fly run measures +16 % to +21 %, all of it the top hovering through the docking's wait that
+the plan does not price (checked: the excess is P_h times the time beyond the plan), so its 15 %
+is an xfail that says so (docs/planner.md). The recording holds the plan's cumulative energy
+beside the measured one.
 """
 
 from __future__ import annotations
@@ -21,9 +24,15 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 
+from companion.airframe import load_airframe
 from gcs.demo.mission import go_run, load_demo_mission, phases
+from gcs.planner.plan import hover_power_W
+from gcs.viz import entities as ent
+from gcs.viz.readback import read_recording
+from sitl_models.api import build_model
 
 ROOT = Path(__file__).resolve().parents[2]
 MISSION = ROOT / "gcs" / "missions" / "titan_crossing.toml"
@@ -46,6 +55,7 @@ class Crossing:
     output: str
     report: dict[str, Any]
     markdown: str
+    out: Path
 
 
 @pytest.fixture(scope="module")
@@ -73,7 +83,7 @@ def crossing(tmp_path_factory: pytest.TempPathFactory) -> Crossing:
             f"(planned {r['planned_s']:.0f} s)"
         )
     return Crossing(proc.returncode, proc.stdout[-3000:] + proc.stderr[-2000:], report,
-                    (out / "mission_report.md").read_text())  # fmt: skip
+                    (out / "mission_report.md").read_text(), out)  # fmt: skip
 
 
 @pytest.mark.slow
@@ -105,14 +115,71 @@ def test_crossing_demo_rolls_flies_the_patch_and_docks_again(crossing: Crossing)
 @pytest.mark.slow
 @pytest.mark.sitl
 @pytest.mark.timeout(900)
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 15's goal not met: measured +50..+120 % per run (slow rolls and the SITL's "
-    "dock/undock cost more than the planner prices them; docs/planner.md)",
-)
-def test_crossing_demo_meets_the_planned_energy_within_15_percent(crossing: Crossing) -> None:
-    route = crossing.report["route"]
-    for r in route["runs"]:
+def test_crossing_demo_rolls_within_15_percent_of_the_plan(crossing: Crossing) -> None:
+    """Issue 15's goal for the roll runs: each within 15 % of the planner's price (its steady
+    rolling, start and stop ramps). Measured +6 % and +6 % (10 m each at 0.18 m/s)."""
+    rolls = [r for r in crossing.report["route"]["runs"] if r["mode"] == "roll"]
+    assert len(rolls) == 2
+    for r in rolls:
         assert r["error_fraction"] is not None, r
         assert abs(r["error_fraction"]) <= 0.15, r
-    assert route["all_within_tolerance"]
+        assert r["within_tolerance"], r
+
+
+@pytest.mark.slow
+@pytest.mark.sitl
+@pytest.mark.timeout(900)
+def test_crossing_demo_flight_costs_the_plan_plus_the_tops_hover_over_its_unpriced_time(
+    crossing: Crossing,
+) -> None:
+    """The fly run's energy beyond the plan is the top hovering through the time the plan does
+    not price (the docking's wait until the top holds over the base): measured - planned within
+    5 % of the planned energy of P_h (measured time - planned time). Measured 388 J against 335 J
+    planned, 84.5 s against 66.5 s: 53 J beyond, 47 J of it that hover."""
+    p_h = hover_power_W(build_model(load_airframe("titan")))
+    flights = [r for r in crossing.report["route"]["runs"] if r["mode"] == "fly"]
+    assert len(flights) == 1
+    for r in flights:
+        assert r["measured_J"] is not None, r
+        late_s = r["vehicle_s"] - r["planned_s"]
+        assert late_s > 0.0, r  # the plan does not price the docking's wait
+        beyond_J = r["measured_J"] - r["planned_J"]
+        assert abs(beyond_J - p_h * late_s) <= 0.05 * r["planned_J"], (r, p_h * late_s)
+
+
+@pytest.mark.slow
+@pytest.mark.sitl
+@pytest.mark.timeout(900)
+@pytest.mark.xfail(
+    strict=False,
+    reason="issue 15's goal not met for the fly run: measured +16 % and +21 % in two runs (388 J "
+    "against 335 J; 84.5 s against 66.5 s). Not priced: the docking's wait until the top holds "
+    "within 6 cm of its approach point (11-14 s of hover, 30-37 J) and the GCS's reaction between "
+    "the run's steps (docs/planner.md); not strict: a run near 15 % may pass",
+)
+def test_crossing_demo_flies_within_15_percent_of_the_plan(crossing: Crossing) -> None:
+    flights = [r for r in crossing.report["route"]["runs"] if r["mode"] == "fly"]
+    assert len(flights) == 1
+    for r in flights:
+        assert r["error_fraction"] is not None, r
+        assert abs(r["error_fraction"]) <= 0.15, r
+
+
+@pytest.mark.slow
+@pytest.mark.sitl
+@pytest.mark.timeout(900)
+def test_crossing_recording_sets_the_plans_energy_beside_the_measured(crossing: Crossing) -> None:
+    """mission.rrd read back: the plan's cumulative energy run by run beside both Cobots' energy
+    drawn since the first run, ending where the report's totals do."""
+    rec = read_recording(crossing.out / "mission.rrd")
+    planned = rec.series("/" + ent.ROUTE_PLANNED_J, "Scalars:scalars").array()[:, 0]
+    measured = rec.series("/" + ent.ROUTE_MEASURED_J, "Scalars:scalars")
+    route = crossing.report["route"]
+    assert planned[0] == pytest.approx(0.0)
+    assert planned.max() == pytest.approx(route["planned_J"], rel=1e-6)
+    values = measured.array()[:, 0]
+    assert len(values) > 100  # ENERGY_STATUS of both Cobots through the runs
+    assert np.all(np.diff(values) >= -1e-6)  # energy drawn only grows
+    assert values[-1] == pytest.approx(route["measured_J"], rel=0.1)  # the phases' sum, to a sample
+    strips = rec.series("/" + ent.ROUTE, "LineStrips3D:strips").values[-1]
+    assert len(strips) >= len(route["modes"])  # the route drawn on the terrain, a strip a segment

@@ -96,8 +96,8 @@ def test_route_and_go_roll_the_leg_and_replan_on_the_learnt_ground(
 
 
 def test_go_flies_a_leg_planned_over_soft_ground_and_docks_at_its_end(tmp_path: Path) -> None:
-    """Assumed C_rr 0.3 for 20 m: the plan flies it (rolling would cost ~8 J/m more than the 54 J
-    of undocking); ``go`` undocks, flies both Cobots there, lands the base on the goal and docks."""
+    """Assumed C_rr 0.3 for 20 m: the plan flies it (269 J with the undock and the dock at the goal,
+    rolling 326 J); ``go`` undocks, flies both Cobots there, lands the base on the goal and docks."""
     cfg = load_airframe("titan")
     session = open_gcs(cfg, GcsOptions(connect="udpin:127.0.0.1:0", terrain=TERRAIN, cobots=SYSIDS))
     children = ChildProcesses(log_dir=tmp_path / "logs", cwd=ROOT)

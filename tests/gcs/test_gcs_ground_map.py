@@ -173,7 +173,7 @@ def test_the_recording_sets_the_plans_energy_beside_what_both_cobots_drew(tmp_pa
     from gcs.planner.route import split_route
     from sitl_models.api import CrrField, CrrPatch, build_model, terrain_by_name
 
-    ground = CrrField(0.02, (CrrPatch(25.0, 0.0, 12.0, 0.25),))
+    ground = CrrField(0.02, (CrrPatch(25.0, 0.0, 15.0, 0.25),))  # the crossing's patch
     plan = plan_route(build_model(CFG), split_route(terrain_by_name("flat"), ground, (0.5, 0.0), (50.0, 0.0)))
     lines = run_timelines(plan)
     assert [len(line) for line in lines] == [4, 4, 4]  # start, segment, stop / undock, segment, dock

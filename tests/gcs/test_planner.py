@@ -214,6 +214,7 @@ def test_mirrors_stay_equal() -> None:
     assert RollRamp().accel_rad_s2 == RollLimits().accel_rad_s2
     import inspect
 
+    from sitl_models.physics.pack import StepOptions
     from sitl_models.vehicle.fc.land_detector import land_detect
     from sitl_models.vehicle.vehicle_params import default_specs
 
@@ -232,4 +233,5 @@ def test_mirrors_stay_equal() -> None:
     ]:
         assert px4[name] == ours, name
     assert inspect.signature(land_detect).parameters["trigger_s"].default == fl.land_trigger_s
+    assert StepOptions().dock_pose_duration_s == fl.dock_pose_s
     assert api.TERRAIN_NAMES == terrain.TERRAIN_NAMES
