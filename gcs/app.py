@@ -33,6 +33,7 @@ from gcs.viz.viewer import ViewerProcess, open_recording, serve_web, spawn_nativ
 from .viz.batching import Batching, batching_for
 from .viz.blueprint import build_blueprint
 from .viz.geometry import HeightFn, flat_terrain
+from .viz.layout import RecordingLayout
 from .viz.recorder import TelemetryRecorder
 
 VIEWERS = ("none", "spawn", "web")
@@ -108,14 +109,9 @@ def new_recorder(
         batching=batching,
         save_path=options.save_rrd,
     )
-    known = set(options.cobots)
-
-    def resend_blueprint(sysid: int) -> None:
-        if sysid not in known:
-            known.add(sysid)
-            rec.send_blueprint(build_blueprint(known), make_active=True, make_default=True)
-
-    recorder.on_new_cobot.append(resend_blueprint)
+    layout = RecordingLayout(rec, fleet, options.cobots)  # active once (viz/layout.py)
+    recorder.on_new_cobot.append(layout.add_cobot)
+    recorder.on_close.append(layout.finish)
     recorder.log_static()
     return recorder
 

@@ -21,24 +21,33 @@ _GRID = rrb.LineGrid3D(visible=True, spacing=10.0, stroke_width=1.0, color=(255,
 MAP_HEIGHT_M = 70.0  # the map's eye above its target: ~100 m across in a square view
 
 
-def _plot(name: str, contents: Iterable[str]) -> rrb.TimeSeriesView:
+LEGEND_CORNER = "LeftTop"  # where a rising or zero-centred curve rarely is
+
+
+def _plot(name: str, contents: Iterable[str], legend: bool = True) -> rrb.TimeSeriesView:
+    """A time series view; ``legend=False`` for a plot of one series, whose title names it with
+    its unit (a legend in the plot would only cover its data). With several series the legend
+    sits in the top left corner, which the rising curves (energy, packets lost, distance) and
+    those around zero (rates) leave free most often; rerun 0.41 has no legend outside a plot."""
     return rrb.TimeSeriesView(
         name=name,
         origin="/",
         contents=[f"+ /{c}" for c in contents],
         axis_x=_LINKED,
-        plot_legend=rrb.PlotLegend(corner="LeftTop"),
+        plot_legend=rrb.PlotLegend(corner=LEGEND_CORNER) if legend else rrb.PlotLegend(visible=False),
     )
 
 
-def _per_cobot(sysids: list[int], title: str, names: Iterable[str]) -> list[rrb.TimeSeriesView]:
+def _per_cobot(
+    sysids: list[int], title: str, names: Iterable[str], legend: bool = True
+) -> list[rrb.TimeSeriesView]:
     names = list(names)
-    return [_plot(f"Cobot {s}: {title}", [ent.series(s, n) for n in names]) for s in sysids]
+    return [_plot(f"Cobot {s}: {title}", [ent.series(s, n) for n in names], legend) for s in sysids]
 
 
-def _row(sysids: list[int], title: str, names: Iterable[str]) -> rrb.Horizontal:
+def _row(sysids: list[int], title: str, names: Iterable[str], legend: bool = True) -> rrb.Horizontal:
     """One quantity, a plot per Cobot side by side."""
-    return rrb.Horizontal(*_per_cobot(sysids, title, names))
+    return rrb.Horizontal(*_per_cobot(sysids, title, names, legend))
 
 
 def _phases() -> rrb.StateTimelineView:
@@ -100,8 +109,8 @@ def build_blueprint(
     power = _tab(
         "Power & battery",
         _row(ids, "power, measured vs analytic model [W]", ["power_W", "model_power_W"]),
-        _row(ids, "battery remaining [%]", ["battery/remaining_pct"]),
-        _row(ids, "battery voltage [V]", ["battery/voltage_V"]),
+        _row(ids, "battery [%]", ["battery/remaining_pct"], legend=False),
+        _row(ids, "battery [V]", ["battery/voltage_V"], legend=False),
     )
     energy = _tab(
         "Energy",
@@ -109,7 +118,7 @@ def build_blueprint(
         _plot(
             "Route: planned vs measured energy, both Cobots [J]", [ent.ROUTE_PLANNED_J, ent.ROUTE_MEASURED_J]
         ),
-        _plot("Pair: rolled distance since docking [m]", [ent.PAIR_ROLLED]),
+        _plot("Pair: rolled distance since docking [m]", [ent.PAIR_ROLLED], legend=False),
     )
     systems = [*ids, *sorted(set(companions))]
     link = _tab(
@@ -123,9 +132,9 @@ def build_blueprint(
     )
     flight = _tab(
         "Flight",
-        _row(ids, "altitude [m]", ["altitude_m"]),
-        _row(ids, "horizontal speed [m/s]", ["speed_m_s"]),
-        _row(ids, "mission item flown (MISSION_CURRENT) [seq]", ["mission/current_seq"]),
+        _row(ids, "altitude [m]", ["altitude_m"], legend=False),
+        _row(ids, "speed [m/s]", ["speed_m_s"], legend=False),  # horizontal
+        _row(ids, "mission item", ["mission/current_seq"], legend=False),  # MISSION_CURRENT's seq
     )
     status = rrb.Horizontal(
         *[rrb.TextDocumentView(name=f"Cobot {s}", origin=ent.status(f"cobot/{s}")) for s in ids],

@@ -133,3 +133,46 @@ def read_recording(path: str | Path) -> Recording:
                 [r[2] for r in items],
             )
     return Recording(temporal, dict(static))
+
+
+@dataclass(frozen=True, slots=True)
+class ViewInfo:
+    """One view of a blueprint as the file holds it."""
+
+    name: str
+    kind: str  # rerun's class identifier: TimeSeries, Spatial3D, TextDocument, TextLog, ...
+    legend_visible: bool | None = None  # PlotLegend:visible (None: not set, rerun shows it)
+    legend_corner: int | None = None  # PlotLegend:corner, Corner2D: 1 LeftTop .. 4 RightBottom
+
+
+def blueprint_views(path: str | Path) -> dict[str, dict[str, ViewInfo]]:
+    """The views of each blueprint store in the file, by name; the stores by their id (the
+    order they were sent in is the activation commands', ``rerun rrd print`` shows them)."""
+    reader = RrdReader(path)
+    out: dict[str, dict[str, ViewInfo]] = {}
+    for store in reader.blueprints():
+        fields: dict[str, dict[str, Any]] = defaultdict(dict)
+        for chunk in reader.stream(store=store):
+            parts = chunk.entity_path.strip("/").split("/")
+            if len(parts) < 2 or parts[0] != "view":
+                continue
+            batch = chunk.to_record_batch()
+            for col in batch.schema.names:
+                if ":" in col:
+                    values = [v for v in batch.column(col).to_pylist() if v is not None]
+                    if values and values[-1]:
+                        fields[parts[1]][col] = values[-1][0]
+        views: dict[str, ViewInfo] = {}
+        for f in fields.values():
+            if "ViewBlueprint:display_name" in f:
+                name = str(f["ViewBlueprint:display_name"])
+                visible = f.get("PlotLegend:visible")
+                corner = f.get("PlotLegend:corner")
+                views[name] = ViewInfo(
+                    name,
+                    str(f.get("ViewBlueprint:class_identifier", "")),
+                    None if visible is None else bool(visible),
+                    None if corner is None else int(corner),
+                )
+        out[store.recording_id] = views
+    return out

@@ -108,6 +108,7 @@ class TelemetryRecorder:
         self._styled_links: set[int] = set()
         self._pending_marks: dict[int, tuple[str, int]] = {}  # sysid -> a mode change to draw
         self.on_new_cobot: list[Callable[[int], None]] = []
+        self.on_close: list[Callable[[], None]] = []  # before the last flush (layout.finish)
         self.events_logged = 0
         self._thrust_origins = geometry.rotor_origins_B(cfg)
         self.energy_estimate = EnergyEstimator(cfg, terrain)
@@ -276,6 +277,8 @@ class TelemetryRecorder:
             return
         self._closed = True
         self.flush()
+        for cb in self.on_close:
+            cb()
         try:
             self.rec.flush(timeout_sec=timeout_s)
         finally:
