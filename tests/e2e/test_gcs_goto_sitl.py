@@ -11,16 +11,12 @@ from __future__ import annotations
 
 import itertools
 import math
-import os
-import signal
-import socket
-import subprocess
-import sys
 import time
 from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+from chain import Chain
 
 from companion.airframe import load_airframe
 from gcs.app import GcsOptions, open_gcs
@@ -30,15 +26,8 @@ from gcs.session.session import GcsSession
 from mavlink_dialect.generated import shapeshifter as mavlink
 
 pytestmark = [pytest.mark.sitl, pytest.mark.slow]
-ROOT = Path(__file__).resolve().parents[2]
 CFG = load_airframe("titan")
 TARGET = (6.0, 0.0, -3.0)
-
-
-def _free_udp_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
 
 
 @pytest.fixture
@@ -46,21 +35,9 @@ def flying(tmp_path: Path) -> Iterator[tuple[GcsSession, list[Event]]]:
     session = open_gcs(CFG, GcsOptions(connect="udpin:127.0.0.1:0", tlog=tmp_path / "goto.tlog"))
     events: list[Event] = []
     session.on_event.append(events.append)
-    sitl = subprocess.Popen(
-        [
-            sys.executable, "-m", "sitl_models.cli", "--cobots", "1", "--speed", "4", "--duration", "300",
-            "--gcs-remote-port", str(session.link.local_address[1]), "--gcs-bind-ports", "0",
-            "--api-bind-ports", "0", "--api-remote-ports", str(_free_udp_port()),
-        ],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        start_new_session=True,
-        cwd=ROOT,
-    )  # fmt: skip
+    chain = Chain(tmp_path)
     try:
-        ready = sitl.stdout.readline() if sitl.stdout else ""
-        assert '"ready"' in ready, sitl.stderr.read() if sitl.stderr else ready
+        chain.sitl(1, lockstep=False, speed=4.0, gcs_remote_port=session.link.local_address[1])
         assert session.wait_for_cobots((1,), timeout_s=120.0)
         assert session.wait_until(lambda f: f.cobot(1).t_vehicle_s > 1.0, 10.0, wall_timeout_s=120.0)
         for _ in range(5):
@@ -71,8 +48,7 @@ def flying(tmp_path: Path) -> Iterator[tuple[GcsSession, list[Event]]]:
         assert session.wait_until(lambda f: f.cobot(1).altitude_m > 2.7, 30.0)
         yield session, events
     finally:
-        os.killpg(sitl.pid, signal.SIGTERM)
-        sitl.communicate(timeout=30)
+        chain.close()
         session.close()
 
 

@@ -17,55 +17,30 @@ of what it lost on that link (its stats file) agrees too.
 from __future__ import annotations
 
 import json
-import signal
-import socket
-import subprocess
-import sys
-import time
 from pathlib import Path
 
 import pytest
+from chain import Chain, free_ports
 
 from companion.airframe import load_airframe
 from gcs.app import GcsOptions, open_gcs
 from sitl_models.netem import Direction, NetemProxy, NetemSettings
 
 pytestmark = [pytest.mark.sitl, pytest.mark.slow, pytest.mark.timeout(600)]
-ROOT = Path(__file__).resolve().parents[2]
 DROP_PCT = 3.0
-WINDOW_S = 20.0  # wall seconds of counted traffic
-
-
-def _ports(n: int) -> list[int]:
-    socks = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(n)]
-    for s in socks:
-        s.bind(("127.0.0.1", 0))
-    ports = [int(s.getsockname()[1]) for s in socks]
-    for s in socks:
-        s.close()
-    return ports
+WINDOW_DROPS = 120  # the window of counted traffic: until the proxy dropped this many datagrams
 
 
 def test_lost_packets_match_the_injected_loss(tmp_path: Path) -> None:
     session = open_gcs(load_airframe("titan"), GcsOptions(connect="udpin:127.0.0.1:0", cobots=(1, 2)))
     gcs_port = session.link.local_address[1]
-    c0, c1 = _ports(2)
+    c0, c1 = free_ports(2)
     proxy = NetemProxy(("127.0.0.1", c0), NetemSettings(drop_pct=DROP_PCT, impair_dir="up", seed=7)).start()
     stats_file = tmp_path / "companion_stats.json"
-    py, procs = sys.executable, []
+    chain = Chain(tmp_path)
     try:
-        procs.append(subprocess.Popen(
-            [py, "-m", "shapeshifter.cli", "companion", "--cobot0", f"udpin:127.0.0.1:{c0}",
-             "--cobot1", f"udpin:127.0.0.1:{c1}", "--gcs", f"udpout:127.0.0.1:{gcs_port}", "--lockstep",
-             "--stats", str(stats_file)],
-            cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True,
-        ))  # fmt: skip
-        time.sleep(1.0)  # its links open before the SITL's first frames
-        procs.append(subprocess.Popen(
-            [py, "-m", "sitl_models.cli", "--cobots", "2", "--lockstep", "--no-gcs-link", "--duration", "600",
-             "--api-remote-ports", f"{proxy.address[1]},{c1}", "--api-bind-ports", "0,0"],
-            cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True,
-        ))  # fmt: skip
+        chain.companion((c0, c1), gcs_port, args=["--stats", str(stats_file)])
+        chain.sitl(api_remote_ports=[proxy.address[1], c1])
 
         def reported() -> bool:
             comp = session.fleet.companion
@@ -78,20 +53,14 @@ def test_lost_packets_match_the_injected_loss(tmp_path: Path) -> None:
         with session.locked():
             lost0, gaps0, dropped0 = stats.lost, stats.gaps, proxy.counters[Direction.UP].dropped
             withheld0 = session.fleet.companion.frames_withheld[0]  # type: ignore[union-attr]
-        time.sleep(WINDOW_S)
+        window = lambda _f: proxy.counters[Direction.UP].dropped - dropped0 >= WINDOW_DROPS  # noqa: E731
+        assert session.wait_until(window, 1e9, wall_timeout_s=240.0), "the proxy dropped too little"
         with session.locked():
             lost1, gaps1, dropped1 = stats.lost, stats.gaps, proxy.counters[Direction.UP].dropped
             withheld1 = session.fleet.companion.frames_withheld[0]  # type: ignore[union-attr]
             received = stats.received
     finally:
-        for p in procs:
-            p.send_signal(signal.SIGTERM)
-        for p in procs:
-            try:
-                p.wait(20)
-            except subprocess.TimeoutExpired:
-                p.kill()
-                p.wait(5)
+        chain.close()
         proxy.stop()
         session.close()
     lost, gaps, dropped, withheld = lost1 - lost0, gaps1 - gaps0, dropped1 - dropped0, withheld1 - withheld0

@@ -4,9 +4,6 @@ tlog, the tlog through mavlogdump.py, and ``shapeshifter replay`` against the li
 
 from __future__ import annotations
 
-import os
-import signal
-import socket
 import subprocess
 import sys
 from collections import Counter
@@ -14,13 +11,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from chain import ROOT, Chain, free_ports
 
 from companion.airframe import load_airframe
 from gcs.viz.readback import Recording, read_recording
 from mavlink_dialect.loader import mavlink_connection
 
 pytestmark = [pytest.mark.sitl, pytest.mark.slow]
-ROOT = Path(__file__).resolve().parents[2]
 VENV_BIN = Path(sys.executable).parent
 CFG = load_airframe("titan")
 
@@ -58,49 +55,12 @@ timeout_s = 60
 """
 
 
-def _free_udp_ports(n: int) -> list[int]:
-    socks = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(n)]
-    for s in socks:
-        s.bind(("127.0.0.1", 0))
-    ports = [s.getsockname()[1] for s in socks]
-    for s in socks:
-        s.close()
-    return ports
-
-
 @pytest.fixture(scope="module")
 def flight(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path, Path, str]:
     d = tmp_path_factory.mktemp("gcs_sitl")
-    gcs_port, *p = _free_udp_ports(7)
-    sitl = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "sitl_models.cli",
-            "--cobots",
-            "2",
-            "--speed",
-            "4",
-            "--duration",
-            "400",
-            "--gcs-remote-port",
-            str(gcs_port),
-            "--api-bind-ports",
-            f"{p[0]},{p[1]}",
-            "--api-remote-ports",
-            f"{p[2]},{p[3]}",
-            "--gcs-bind-ports",
-            f"{p[4]},{p[5]}",
-        ],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        start_new_session=True,
-        cwd=ROOT,
-    )
-    try:
-        ready = sitl.stdout.readline() if sitl.stdout else ""
-        assert '"ready"' in ready, sitl.stderr.read() if sitl.stderr else ready
+    (gcs_port,) = free_ports(1)
+    with Chain(d) as chain:
+        chain.sitl(lockstep=False, speed=4.0, gcs_remote_port=gcs_port)
         (d / "hop.toml").write_text(MISSION)
         gcs = subprocess.run(
             [
@@ -123,9 +83,6 @@ def flight(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path, Path, 
             timeout=240,
             cwd=ROOT,
         )
-    finally:
-        os.killpg(sitl.pid, signal.SIGTERM)
-        sitl.communicate(timeout=30)
     assert gcs.returncode == 0, gcs.stdout + gcs.stderr
     replay = subprocess.run(
         [

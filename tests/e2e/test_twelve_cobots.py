@@ -7,16 +7,11 @@ from __future__ import annotations
 
 import argparse
 import itertools
-import json
-import os
-import signal
-import socket
-import subprocess
-import sys
 import time
 from pathlib import Path
 
 import pytest
+from chain import Chain, free_ports
 
 from companion.airframe import load_airframe
 from gcs.app import GcsOptions, open_gcs
@@ -24,21 +19,10 @@ from gcs.fleet.fleet import Fleet
 from sitl_models.cli import add_arguments, port_list
 
 pytestmark = [pytest.mark.sitl, pytest.mark.slow]
-ROOT = Path(__file__).resolve().parents[2]
 CFG = load_airframe("titan")
 N = 12
 ALT_M = 3.0
 NORTH_M = 5.0
-
-
-def _free_udp_ports(n: int) -> list[int]:
-    socks = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(n)]
-    for s in socks:
-        s.bind(("127.0.0.1", 0))
-    ports = [int(s.getsockname()[1]) for s in socks]
-    for s in socks:
-        s.close()
-    return ports
 
 
 def test_default_ports_are_px4_sitl_instances() -> None:
@@ -55,21 +39,13 @@ def test_default_ports_are_px4_sitl_instances() -> None:
 
 def test_twelve_cobots_fly_in_formation(tmp_path: Path) -> None:
     session = open_gcs(CFG, GcsOptions(connect="udpin:127.0.0.1:0", tlog=tmp_path / "twelve.tlog"))
-    api_remote = _free_udp_ports(N)
-    sitl = subprocess.Popen(
-        [
-            sys.executable, "-m", "sitl_models.cli", "--cobots", str(N), "--speed", "2", "--duration", "600",
-            "--gcs-remote-port", str(session.link.local_address[1]),
-            "--gcs-bind-ports", ",".join(["0"] * N), "--api-bind-ports", ",".join(["0"] * N),
-            "--api-remote-ports", ",".join(map(str, api_remote)),
-        ],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True, cwd=ROOT,
-    )  # fmt: skip
+    api_remote = free_ports(N)
     sysids = tuple(range(1, N + 1))
+    chain = Chain(tmp_path)
     try:
-        ready_line = sitl.stdout.readline() if sitl.stdout else ""
-        assert '"ready"' in ready_line, sitl.stderr.read() if sitl.stderr else ready_line
-        ready = json.loads(ready_line)
+        sitl = chain.sitl(N, lockstep=False, speed=2.0, api_remote_ports=api_remote,
+                          gcs_remote_port=session.link.local_address[1])  # fmt: skip
+        ready = sitl.ready
         assert [c["sysid"] for c in ready["cobots"]] == list(sysids)  # instance N: sysid N + 1
         assert [c["api_remote"] for c in ready["cobots"]] == api_remote
         assert session.wait_for_cobots(sysids, timeout_s=120.0)
@@ -105,6 +81,5 @@ def test_twelve_cobots_fly_in_formation(tmp_path: Path) -> None:
         gaps = [b - a for a, b in itertools.pairwise(east)]
         assert all(abs(g - (start[s + 1][1] - start[s][1])) < 0.5 for g, s in zip(gaps, sysids, strict=False))
     finally:
-        os.killpg(sitl.pid, signal.SIGTERM)
-        sitl.communicate(timeout=60)
+        chain.close()
         session.close()
