@@ -10,7 +10,7 @@ import itertools
 import math
 import socket
 import threading
-from collections.abc import AsyncGenerator, Callable
+from collections.abc import AsyncGenerator, Callable, Coroutine
 from typing import Any
 
 import pytest
@@ -201,6 +201,22 @@ class GcsListener:
         self.sock.close()
 
 
+def flown(
+    run: Callable[[int, GcsListener], Coroutine[Any, Any, dict[str, Any]]],
+) -> tuple[dict[str, Any], dict[str, Any], GcsListener]:
+    """A SITL of one Cobot, its GCS link heard by a GcsListener, ``run(api_port, listener)`` done
+    against it (240 s at most); what ``run`` returned, the SITL's stopped line, the listener."""
+    port = free_udp_port()
+    gcs = GcsListener()
+    try:
+        with SitlProcess(cobots=1, speed=SPEED, api_remote_ports=[port], gcs_remote_port=gcs.port) as sitl:
+            r = asyncio.run(asyncio.wait_for(run(port, gcs), 240.0))
+            stopped = sitl.stop()
+    finally:
+        gcs.close()
+    return r, stopped, gcs
+
+
 def raw(seq: int, cmd: int, n: float = 0.0, e: float = 0.0, alt: float = 0.0, p1: float = 0.0,
         p2: float = 0.0, p4: float = math.nan) -> RawItem:  # fmt: skip
     lat, lon = offset(n, e)
@@ -243,14 +259,7 @@ async def _fly(port: int, items: list[RawItem]) -> dict[str, Any]:
 
 
 def test_mavsdk_flies_a_mission_to_completion() -> None:
-    port = free_udp_port()
-    gcs = GcsListener()
-    try:
-        with SitlProcess(cobots=1, speed=SPEED, api_remote_ports=[port], gcs_remote_port=gcs.port) as sitl:
-            r = asyncio.run(asyncio.wait_for(_fly(port, MISSION_ITEMS), 240.0))
-            stopped = sitl.stop()
-    finally:
-        gcs.close()
+    r, stopped, gcs = flown(lambda port, _gcs: _fly(port, MISSION_ITEMS))
     print("reached at vehicle time", list(zip(gcs.reached, gcs.reached_t_s, strict=True)))
     assert gcs.reached == [0, 1, 2, 3, 4, 5]  # MISSION_ITEM_REACHED for every item, in order
     assert gcs.reached_t_s[2] - gcs.reached_t_s[1] > 2.0  # LOITER_TIME held its 2 s
@@ -284,14 +293,7 @@ def test_mavsdk_do_jump_flies_the_loop_again() -> None:
     """A DO_JUMP back to waypoint A once: A and B flown twice, then the landing; the jump item is
     never current nor reached, MISSION_CURRENT goes back from B to A, the jump item is sent again
     to MAVSDK (the transfer partner) when taken, and the download still shows repeat count 1."""
-    port = free_udp_port()
-    gcs = GcsListener()
-    try:
-        with SitlProcess(cobots=1, speed=SPEED, api_remote_ports=[port], gcs_remote_port=gcs.port) as sitl:
-            r = asyncio.run(asyncio.wait_for(_fly(port, JUMP_ITEMS), 240.0))
-            stopped = sitl.stop()
-    finally:
-        gcs.close()
+    r, stopped, gcs = flown(lambda port, _gcs: _fly(port, JUMP_ITEMS))
     print("reached at vehicle time", list(zip(gcs.reached, gcs.reached_t_s, strict=True)))
     assert gcs.reached == [0, 1, 2, 1, 2, 4]
     lap = gcs.reached_t_s
@@ -336,14 +338,7 @@ async def _breach(port: int, gcs: GcsListener) -> dict[str, Any]:
 def test_geofence_breach_holds_the_mission() -> None:
     """An inclusion square of 16 m, a waypoint 20 m north: GF_ACTION 2 (PX4's default) stops the
     mission in Hold just past the fence, on vehicle time."""
-    port = free_udp_port()
-    gcs = GcsListener()
-    try:
-        with SitlProcess(cobots=1, speed=SPEED, api_remote_ports=[port], gcs_remote_port=gcs.port) as sitl:
-            r = asyncio.run(asyncio.wait_for(_breach(port, gcs), 240.0))
-            stopped = sitl.stop()
-    finally:
-        gcs.close()
+    r, stopped, gcs = flown(_breach)
     breach = [t for t in gcs.texts if t.startswith("Geofence breach")]
     assert breach == ["Geofence breach: outside inclusion fence, Hold"]
     assert r["mode_after"] == FlightMode.HOLD
@@ -382,14 +377,7 @@ async def _orbit(port: int, gcs: GcsListener) -> dict[str, Any]:
 def test_mavsdk_orbit() -> None:
     """action.do_orbit: 3 m radius, 1 m/s, front to the centre, 5 m north of home, 3 m up; flown
     as PX4's orbit (approach, then clockwise around), on vehicle time."""
-    port = free_udp_port()
-    gcs = GcsListener()
-    try:
-        with SitlProcess(cobots=1, speed=SPEED, api_remote_ports=[port], gcs_remote_port=gcs.port) as sitl:
-            r = asyncio.run(asyncio.wait_for(_orbit(port, gcs), 240.0))
-            stopped = sitl.stop()
-    finally:
-        gcs.close()
+    r, stopped, gcs = flown(_orbit)
     assert r["mode"] == (3 << 16) | (1 << 24)  # POSCTL.ORBIT, as PX4 reports it
     window = [(t, n, e, d) for t, n, e, d in gcs.pos if r["t0"] <= t <= r["t0"] + 35.0]
     on = [i for i, (_, n, e, _) in enumerate(window) if abs(math.hypot(n - 5.0, e) - 3.0) < 0.2]
