@@ -43,7 +43,7 @@ class RecordingLayout:
         self._behind = True
         text = (
             "its panels are in the viewer's default layout (rerun: 'Reset to default blueprint' "
-            "shows them; the layout in use is kept as it is)"
+            "shows them; the layout in use is kept as it is; gcs --cobots lays them out at start)"
         )
         f = self.fleet
         f.events.append(Event(f.t_vehicle_s, f.t_wall_s, sysid, Kind.LINK, Level.INFO, text))

@@ -77,7 +77,8 @@ def test_a_late_cobot_gets_a_default_layout_and_the_active_one_once(tmp_path: Pa
         (
             "INFO",
             "[3] link: its panels are in the viewer's default layout (rerun: 'Reset to default "
-            "blueprint' shows them; the layout in use is kept as it is)",
+            "blueprint' shows them; the layout in use is kept as it is; gcs --cobots lays them "
+            "out at start)",
         )
     ]
 
