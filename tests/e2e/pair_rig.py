@@ -1,6 +1,6 @@
-"""A pair on free ports for end-to-end fault tests: the real SITL and companion as subprocesses,
-optional fault-injection proxies (``NetemProxy``, in this process) on the Cobot links, and a
-pymavlink GCS in the test that talks to the companion.
+"""A pair on free ports for end-to-end fault tests: the real SITL and companion as subprocesses
+(started and stopped by a ``chain.Chain``), optional fault-injection proxies (``NetemProxy``, in
+this process) on the Cobot links, and a pymavlink GCS in the test that talks to the companion.
 
 Waits are on vehicle time (the newest time stamp any Cobot sent) or on conditions, each with a
 wall cap that only bounds a hang. The companion can be SIGKILLed and started again on the same
@@ -9,10 +9,8 @@ ports without touching the SITL.
 
 from __future__ import annotations
 
-import contextlib
 import json
 import math
-import os
 import signal
 import socket
 import subprocess
@@ -20,30 +18,21 @@ import sys
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import IO, Any
+from typing import Any
+
+from chain import ROOT, Chain, free_ports
 
 from companion.pair.state import PairConfig
 from gcs.fleet.statustext import TextJoiner
 from mavlink_dialect import loader
 from mavlink_dialect.command_retry import CommandRetry
 from mavlink_dialect.generated import shapeshifter as d
+from shapeshifter.children import Child
 from sitl_models.netem import Direction, NetemProxy, NetemSettings
 
-ROOT = Path(__file__).resolve().parents[2]
+__all__ = ["COMPANION", "ROOT", "ZERO_TORQUE", "PairRig", "free_ports", "vehicle_time_s"]
 COMPANION = 191
 ZERO_TORQUE = d.SHAPESHIFTER_MOTOR_FLAG_ZERO_TORQUE
-
-
-def free_ports(n: int) -> list[int]:
-    socks = []
-    for _ in range(n):
-        s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        s.bind(("127.0.0.1", 0))
-        socks.append(s)
-    ports = [int(s.getsockname()[1]) for s in socks]
-    for s in socks:
-        s.close()
-    return ports
 
 
 def vehicle_time_s(m: Any) -> float | None:
@@ -78,11 +67,11 @@ class PairRig:
     ) -> None:
         self.tmp = tmp
         self.realtime = realtime
-        self._files = contextlib.ExitStack()
+        self.chain = Chain(tmp)
         self.cobot_ports = free_ports(2)
         (self.gcs_port,) = free_ports(1)
         self.companion_args = [*companion_args]
-        self.companion: subprocess.Popen[bytes] | None = None
+        self.companion: Child | None = None
         self.companion_runs = 0
         self.gcs = loader.mavlink_connection(
             f"udpin:127.0.0.1:{self.gcs_port}", source_system=255, source_component=190
@@ -93,42 +82,46 @@ class PairRig:
         if gcs_netem is not None:
             self.gcs_proxy = NetemProxy(("127.0.0.1", self.gcs_port), gcs_netem).start()
             self.gcs_target_port = self.gcs_proxy.address[1]
-        self.start_companion()
-        self.proxies: dict[int, NetemProxy] = {}
-        remote = list(self.cobot_ports)
-        for i, settings in (netem or {}).items():
-            p = NetemProxy(("127.0.0.1", self.cobot_ports[i]), settings, trace_limit=trace_limit)
-            self.proxies[i] = p.start()
-            remote[i] = p.address[1]
-        self.netem_procs: dict[int, subprocess.Popen[str]] = {}
-        self.netem_stopped: dict[int, Any] = {}
-        for i, options in (netem_processes or {}).items():
-            proc = subprocess.Popen(
-                [sys.executable, "-m", "shapeshifter.cli", "netem", "--listen", "127.0.0.1:0",
-                 "--target", f"127.0.0.1:{self.cobot_ports[i]}", *options],
-                cwd=ROOT, stdout=subprocess.PIPE, stderr=self._log(f"netem_{i}.err"), text=True,
-                start_new_session=True,
-            )  # fmt: skip
-            assert proc.stdout is not None
-            line = proc.stdout.readline()  # "netem: listening on HOST:PORT -> HOST:PORT"
-            assert line.startswith("netem: listening on "), line
-            remote[i] = int(line.split()[3].rsplit(":", 1)[1])
-            self.netem_procs[i] = proc
-        self.watch: socket.socket | None = None
-        gcs_args = ["--no-gcs-link"]
-        if watch_sitl_gcs:
-            self.watch = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-            self.watch.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 8 << 20)
-            self.watch.bind(("127.0.0.1", 0))
-            self.watch.setblocking(False)
-            gcs_args = ["--gcs-remote-port", str(self.watch.getsockname()[1]), "--gcs-bind-ports", "0,0"]
-        self.watch_codec = loader.new_codec(0, 0)
-        self.sitl = subprocess.Popen(
-            [sys.executable, "-m", "sitl_models.cli", "--api-remote-ports", f"{remote[0]},{remote[1]}",
-             "--api-bind-ports", "0,0", *(("--speed", "1") if realtime else ("--lockstep", "--speed", "0")),
-             "--seed", "3", "--duration", "3600", *gcs_args, *sitl_args],
-            cwd=ROOT, stdout=self._log("sitl.out"), stderr=self._log("sitl.err"), start_new_session=True,
-        )  # fmt: skip
+        try:  # what started is stopped if the rest does not start
+            self.start_companion()
+            self.proxies: dict[int, NetemProxy] = {}
+            remote = list(self.cobot_ports)
+            for i, settings in (netem or {}).items():
+                p = NetemProxy(("127.0.0.1", self.cobot_ports[i]), settings, trace_limit=trace_limit)
+                self.proxies[i] = p.start()
+                remote[i] = p.address[1]
+            self.netem_procs: dict[int, Child] = {}
+            self.netem_stopped: dict[int, Any] = {}
+            for i, options in (netem_processes or {}).items():
+                child = self.chain.spawn(
+                    [sys.executable, "-m", "shapeshifter.cli", "netem", "--listen", "127.0.0.1:0",
+                     "--target", f"127.0.0.1:{self.cobot_ports[i]}", *options],
+                    f"netem_{i}", stdout=subprocess.PIPE, text=True,
+                )  # fmt: skip
+                assert child.proc.stdout is not None
+                line = child.proc.stdout.readline()  # "netem: listening on HOST:PORT -> HOST:PORT"
+                assert line.startswith("netem: listening on "), line
+                remote[i] = int(line.split()[3].rsplit(":", 1)[1])
+                self.netem_procs[i] = child
+            self.watch: socket.socket | None = None
+            watch_port = None
+            if watch_sitl_gcs:
+                self.watch = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+                self.watch.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 8 << 20)
+                self.watch.bind(("127.0.0.1", 0))
+                self.watch.setblocking(False)
+                watch_port = int(self.watch.getsockname()[1])
+            self.watch_codec = loader.new_codec(0, 0)
+            self.sitl = self.chain.sitl(
+                lockstep=not realtime,
+                speed=1.0 if realtime else 0.0,
+                api_remote_ports=remote,
+                gcs_remote_port=watch_port,
+                args=["--seed", "3", *sitl_args],
+            )
+        except BaseException:
+            self.chain.close()
+            raise
         self.last: dict[tuple[int, str], Any] = {}
         self.texts: list[tuple[int, str, float]] = []  # (sysid, text, vehicle time when heard)
         self._joiner = TextJoiner()  # MAVLink 2 STATUSTEXT chunks joined
@@ -147,55 +140,34 @@ class PairRig:
         self._tap_down_codec = {i: loader.new_codec(0, 0) for i in self.proxies}
 
     # ---- processes -----------------------------------------------------------------------
-    def _log(self, name: str) -> IO[bytes]:
-        return self._files.enter_context(open(self.tmp / name, "ab"))
-
     def start_companion(self) -> None:
-        p0, p1 = self.cobot_ports
+        """A companion (again) on the same ports; returns once its links are open."""
         self.companion_runs += 1
         run = self.companion_runs
-        gcs = f"udpout:127.0.0.1:{self.gcs_target_port}"
-        self.companion = subprocess.Popen(
-            [sys.executable, "-m", "shapeshifter.cli", "companion", "--cobot0", f"udpin:127.0.0.1:{p0}",
-             "--cobot1", f"udpin:127.0.0.1:{p1}", "--gcs", gcs, *(() if self.realtime else ("--lockstep",)),
-             "--stats", str(self.tmp / f"companion_stats_{run}.json"), *self.companion_args],
-            cwd=ROOT, stdout=subprocess.DEVNULL, stderr=self._log(f"companion_{run}.err"),
-            start_new_session=True,
-        )  # fmt: skip
-        log, end = self.tmp / f"companion_{run}.err", time.monotonic() + 60.0
-        while b"shapeshifter companion: sysid" not in log.read_bytes():  # its links are open
-            assert self.companion.poll() is None, log.read_text()
-            assert time.monotonic() < end, f"the companion did not start: {log.read_text()}"
-            time.sleep(0.05)
+        self.companion = self.chain.companion(
+            self.cobot_ports,
+            self.gcs_target_port,
+            lockstep=not self.realtime,
+            args=["--stats", str(self.tmp / f"companion_stats_{run}.json"), *self.companion_args],
+            name=f"companion_{run}",
+        )
 
     def kill_companion(self) -> None:
         assert self.companion is not None
-        os.killpg(self.companion.pid, signal.SIGKILL)
-        self.companion.wait(10)
+        self.companion.signal_group(signal.SIGKILL)
+        assert self.companion.wait_exit(10) is not None
 
     def close(self) -> None:
-        for p in (self.sitl, self.companion):
-            if p is not None and p.poll() is None:
-                p.send_signal(signal.SIGTERM)
-        for p in (self.sitl, self.companion):
-            if p is None:
-                continue
-            try:
-                p.wait(15)
-            except subprocess.TimeoutExpired:
-                os.killpg(p.pid, signal.SIGKILL)
-                p.wait(5)
+        self.chain.close()  # the SITL, the netem processes, the companions: newest first
         for proxy in [*self.proxies.values(), *([self.gcs_proxy] if self.gcs_proxy else [])]:
             proxy.stop()
-        for i, proc in self.netem_procs.items():
-            proc.send_signal(signal.SIGTERM)
-            out, _ = proc.communicate(timeout=15)
-            lines = [x for x in out.splitlines() if x.startswith("{")]
+        for i, child in self.netem_procs.items():
+            assert child.proc.stdout is not None
+            lines = [x for x in child.proc.stdout.read().splitlines() if x.startswith("{")]
             self.netem_stopped[i] = json.loads(lines[-1]) if lines else None
         self.gcs.close()
         if self.watch is not None:
             self.watch.close()
-        self._files.close()
 
     # ---- the GCS in the test -------------------------------------------------------------
     def pump(self, seconds: float = 0.05) -> None:

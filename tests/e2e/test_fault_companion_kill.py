@@ -111,7 +111,7 @@ def test_a_killed_companion_stops_the_rotors_and_a_new_one_adopts_the_pair_and_r
         )
 
         # A new companion on the same ports (the SITL untouched) adopts the docked pair.
-        sitl_pid = rig.sitl.pid
+        sitl_pid = rig.sitl.proc.pid if rig.sitl.proc else None
         texts_before = len(rig.texts)
         for key in [k for k in rig.last if k[0] == COMPANION or k[1] == "BATTERY_STATUS"]:
             del rig.last[key]
@@ -147,7 +147,8 @@ def test_a_killed_companion_stops_the_rotors_and_a_new_one_adopts_the_pair_and_r
         assert rig.ack(COMPANION, loader.CMD_ROLL_DISTANCE) == d.MAV_RESULT_ACCEPTED
         assert rolled == pytest.approx(2.0, rel=0.05)
         assert truth == pytest.approx(2.0, rel=0.1)
-        assert rig.sitl.poll() is None
-        assert rig.sitl.pid == sitl_pid
+        assert rig.sitl.child is not None
+        assert rig.sitl.child.running()
+        assert rig.sitl.child.pid == sitl_pid
     finally:
         rig.close()
