@@ -118,8 +118,9 @@ def _print_table(plan: Plan) -> None:
             f"{a:>16} {b:>16} {s.mode:<4} {s.speed_m_s:6.2f} {s.distance_m:7.1f} {s.slope_deg:6.2f}"
             f" {s.crr:6.3f} {s.energy_J / 1e3:8.2f} {s.time_s:7.0f}"
         )
-    for i, t in plan.transitions:
-        print(f"{t.kind} before segment {i}: {t.energy_J / 1e3:.2f} kJ, {t.time_s:.1f} s")
+    for i, t in plan.transitions:  # ramps are a few J: in J, not kJ
+        where = "at the end" if i == len(plan.segments) else f"before segment {i}"
+        print(f"{t.kind} {where}: {t.energy_J:.1f} J, {t.time_s:.1f} s")
     roll = "infeasible" if not math.isfinite(plan.always_roll_J) else f"{plan.always_roll_J / 1e3:.1f} kJ"
     fly = "infeasible" if not math.isfinite(plan.always_fly_J) else f"{plan.always_fly_J / 1e3:.1f} kJ"
     print(
