@@ -7,7 +7,7 @@ Checked from ``mission_report.json``: the plan rolls, flies over the soft patch 
 each run is measured, the pair ends docked at the goal, and the plan costs less than rolling or
 flying the whole leg (the planner's totals). Issue 15's goal, each run's measured energy (both
 Cobots, the SITL's power model) within 15 % of the planner's: met by the roll runs (+6 %, +6 %);
-the fly run measures +16 % to +23 %, hover through the time the plan does not price (the
+the fly run measures +14 % to +23 %, hover through the time the plan does not price (the
 docking's wait, the GCS's reaction between steps: checked, the excess is 1-2 x P_h times the time
 beyond the plan), so its 15 % is an xfail that says so (docs/planner.md). The recording holds
 the plan's cumulative energy beside the measured one.
@@ -152,8 +152,8 @@ def test_crossing_demo_flight_costs_the_plan_plus_hover_over_its_unpriced_time(c
 @pytest.mark.timeout(900)
 @pytest.mark.xfail(
     strict=False,
-    reason="issue 15's goal not met for the fly run: measured +16 %, +22 %, +23 % (388-412 J "
-    "against 335 J; 84-91 s against 66.5 s). Not priced: the docking's wait until the top holds "
+    reason="issue 15's goal not met for the fly run: measured +14 %, +16 %, +22 %, +23 % (383-412 J "
+    "against 335 J; 82-91 s against 66.5 s). Not priced: the docking's wait until the top holds "
     "within 6 cm of its approach point (11-12 s of hover, ~30 J) and the GCS's reaction between "
     "the run's steps (docs/planner.md); not strict: a run near 15 % may pass",
 )
