@@ -178,6 +178,8 @@ def mavproxy_executable(timeout_s: float = 600.0) -> Path:
             "pip",
             "install",
             "--quiet",
+            "--disable-pip-version-check",
+            "--no-compile",  # Python compiles what MAVProxy imports, not pip all of opencv & co.
             f"mavproxy=={MAVPROXY_VERSION}",
         ]
         try:

@@ -57,7 +57,9 @@ def _run(cmd: list[str], timeout_s: float) -> subprocess.CompletedProcess[str]:
 @pytest.mark.slow
 def test_companion_installs_alone_in_a_fresh_venv(tmp_path: Path) -> None:
     """``pip install --no-deps`` of this repository with pymavlink, fastcrc and numpy only (the
-    versions of this environment, so pip takes them from its cache), then the console script."""
+    versions of this environment, so pip takes them from its cache; ``--no-compile``: Python
+    compiles what the companion imports, not pip all of pymavlink's dialects), then the console
+    script."""
     src = tmp_path / "src"  # a copy, so that the build writes nothing into the work tree
     shutil.copytree(ROOT, src, ignore=shutil.ignore_patterns(
         ".git", ".venv*", "build", "*.egg-info", "__pycache__", ".*_cache", ".hypothesis", "mission_out",
@@ -68,7 +70,7 @@ def test_companion_installs_alone_in_a_fresh_venv(tmp_path: Path) -> None:
     pins = [f"{name}=={importlib.metadata.version(name)}" for name in ("pymavlink", "fastcrc", "numpy")]
     pip = _run(
         [str(py), "-m", "pip", "install", "--quiet", "--no-deps", "--disable-pip-version-check",
-         str(src), *pins],
+         "--no-compile", str(src), *pins],
         timeout_s=600,
     )
     if pip.returncode != 0 and any(
