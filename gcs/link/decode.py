@@ -1,5 +1,10 @@
 """Datagram to MAVLink messages, with every rejected byte counted (never fatal).
 
+A datagram of good MAVLink 2 frames only (start byte, length, known id, CRC) is decoded lean
+(:mod:`mavlink_dialect.lean_decode`: tuples with pymavlink's fields and header, ~5 us instead of
+pymavlink's ~20-45 us a message), its text messages by pymavlink's frame decoder; any other
+datagram goes through pymavlink's stream parser, which sorts out what is wrong with it.
+
 Each UDP datagram holds whole frames (MAVLink over UDP never splits one across datagrams), so a
 frame cut short at the end of a datagram is counted as ``truncated`` and the parser is reset
 instead of gluing the rest onto the next datagram. Frames whose message id this dialect does not
@@ -16,10 +21,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from mavlink_dialect.generated import shapeshifter as mavlink
+from mavlink_dialect.lean_decode import lean, split_frames
 from mavlink_dialect.loader import new_codec
 from mavlink_dialect.signing import LinkSigning
-
-_MAGIC_V2 = mavlink.PROTOCOL_MARKER_V2
 
 
 @dataclass(slots=True)
@@ -52,31 +56,32 @@ class FrameDecoder:
         c = self.counters
         c.datagrams += 1
         codec = self._codec
-        n = len(datagram)
         check = self.signing.check if self.signing is not None else None
-        # Fast path: a datagram that is exactly one MAVLink 2 frame (what PX4 and the SITL send)
-        # goes straight to the codec's frame decoder, skipping the byte-wise stream parser.
-        if n >= 12 and datagram[0] == _MAGIC_V2 and n == 12 + datagram[1] + (13 if datagram[2] & 1 else 0):
-            try:
-                m = codec.decode(bytearray(datagram))
-            except Exception:  # MAVError (CRC, length), or a payload it cannot unpack
-                c.malformed += 1
-                return []
-            if isinstance(m, mavlink.MAVLink_unknown):
-                c.unknown_id += 1
-                c.unknown_ids[_frame_msgid(datagram)] += 1
-                return []
-            if check is not None and not check(datagram):
-                c.signature_rejected += 1
-                return []
-            c.messages += 1
-            return [m]
+        # Fast path: a datagram of good MAVLink 2 frames only (what PX4, the SITL and the
+        # companion send): each frame decoded lean, text messages by the codec's frame decoder.
+        frames = split_frames(datagram)
+        if frames is not None:
+            out: list[Any] = []
+            for _, a, b in frames:
+                if check is not None and not check(datagram[a:b]):
+                    c.signature_rejected += 1
+                    continue
+                m = lean(datagram, a, b)
+                if m is None:
+                    try:
+                        m = codec.decode(bytearray(datagram[a:b]))
+                    except Exception:  # MAVError: a payload it cannot unpack
+                        c.malformed += 1
+                        continue
+                out.append(m)
+            c.messages += len(out)
+            return out
         try:
             msgs = codec.parse_buffer(datagram)
         except Exception:  # pymavlink raises on some malformed input even in robust mode
             msgs = None
             c.malformed += 1
-        out: list[Any] = []
+        out = []
         if msgs:
             for m in msgs:
                 if isinstance(m, mavlink.MAVLink_unknown):

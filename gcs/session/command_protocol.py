@@ -5,7 +5,7 @@ companion uses too: 0.5 s per attempt, 3 retries (4 sends); an IN_PROGRESS ack e
 (3 x the timeout). Here: which ack is the command's (``find_ack``), the reason of a refusal (the
 STATUSTEXT the target sent around the ack) and the waiting. ``build(attempt)`` makes each send
 (COMMAND_LONG counts ``confirmation`` up; COMMAND_INT resends the same). Runs in the caller's
-thread, under the session's condition, which the I/O thread notifies on every step.
+thread, under the session's condition, which the I/O thread notifies (at most every 2 ms).
 """
 
 from __future__ import annotations

@@ -16,7 +16,7 @@ does, and so does an upload interrupted by Ctrl-C). A MISSION_ACK that is not AC
 with ``MissionRefusedError``, which names the MAV_MISSION_RESULT and the STATUSTEXT that explains
 it. Answers are taken from the vehicle and from its companion, which answers in the vehicle's
 name with compid MAV_COMP_ID_ONBOARD_COMPUTER when it refuses (docs/companion.md). Runs in the
-caller's thread under the session's condition, which the I/O thread notifies on every step; the
+caller's thread under the session's condition, which the I/O thread notifies every 2 ms at most; the
 messages come from ``fleet.missions.inbox``.
 """
 

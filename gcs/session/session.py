@@ -4,7 +4,8 @@
 picture of every system); its I/O thread receives datagrams, decodes them, writes each frame to
 the tlog, applies it to the fleet and hands it to the sink (``sink.py``: the rerun recorder, or
 none for a headless session, which then imports no rerun), sends the GCS heartbeat (1 Hz) and the
-setpoint streams, and wakes waiters. Every message the
+setpoint streams, and wakes waiters (at most every ``NOTIFY_PERIOD_S``, 2 ms: what a step changed
+is seen by then). Every message the
 GCS sends passes through the same path (decoded from its own bytes), so the tlog and the recording
 hold both directions. Callers in other threads use ``command_long``/``command_int`` (MAVSDK's
 retries, ``command_protocol.py``), ``wait_until`` (on vehicle time, ``vehicle_wait.py``) and
@@ -43,6 +44,7 @@ if TYPE_CHECKING:
 
 GCS_SYSID = 255
 GCS_COMPID = mavlink.MAV_COMP_ID_MISSIONPLANNER  # 190, as QGroundControl
+NOTIFY_PERIOD_S = 0.002  # the I/O thread wakes waiters at most this often (wall seconds)
 __all__ = ["GCS_COMPID", "GCS_SYSID", "LOCAL", "NO_ACK", "CommandResult", "GcsSession", "refused"]
 
 
@@ -88,6 +90,8 @@ class GcsSession:
         self._self_decoder = FrameDecoder()
         self._lock = threading.RLock()
         self._cond = threading.Condition(self._lock)
+        self._notified_at = -math.inf
+        self._unnotified = False
         self._thread: threading.Thread | None = None
         self._running = False
         self._streams = StreamTable()
@@ -155,16 +159,26 @@ class GcsSession:
         wait = 0.02
         if self._streams:
             wait = min(wait, max(0.0, self._streams.next_due_s() - time.monotonic()))
+        if self._unnotified:
+            wait = min(wait, max(0.0, self._notified_at + NOTIFY_PERIOD_S - time.monotonic()))
         datagrams = self.link.recv_all() if self.link.wait_readable(wait) else []
         now_us = wall_time_us()
         with self._lock:
             for data, addr in datagrams:
                 self.ingest(data, now_us, addr)
-            self._send_due(time.monotonic())
+            now = time.monotonic()
+            self._send_due(now)
             tick(self.fleet, self.sink, now_us * 1e-6, self.on_event)
             if self.tlog is not None:
                 self.tlog.tick()
-            self._cond.notify_all()
+            # Waiters (wait_until, commands) wake at most every NOTIFY_PERIOD_S: a lockstep SITL
+            # steps the loop thousands of times a second, and each wake-up costs both threads.
+            if now - self._notified_at >= NOTIFY_PERIOD_S:
+                self._cond.notify_all()
+                self._notified_at = now
+                self._unnotified = False
+            else:
+                self._unnotified = True
 
     def ingest(self, datagram: bytes, t_us: int, addr: Address | None = None) -> int:
         """Decode one datagram received at ``t_us`` (wall, us) and record each message (the hot
@@ -355,5 +369,5 @@ class GcsSession:
 
     @property
     def condition(self) -> threading.Condition:
-        """The lock's condition: the I/O thread notifies it after every step (new messages)."""
+        """The lock's condition: the I/O thread notifies it after its steps (at most every 2 ms)."""
         return self._cond

@@ -12,7 +12,7 @@ from collections.abc import Callable
 
 from gcs.fleet.fleet import Fleet
 
-POLL_S = 0.05  # re-check at least this often (the I/O thread also notifies on every step)
+POLL_S = 0.05  # re-check at least this often (the I/O thread also notifies, at most every 2 ms)
 STALL_S = 1.0  # wall seconds without a step of the vehicle's clock before wall time counts
 
 

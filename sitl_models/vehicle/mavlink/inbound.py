@@ -8,6 +8,7 @@ import math
 from typing import TYPE_CHECKING, Any
 
 from mavlink_dialect.generated import shapeshifter as mavlink
+from sitl_models.vehicle.fc import layout as L  # noqa: N812
 from sitl_models.vehicle.fc.position_control import TrajectorySetpoint
 from sitl_models.vehicle.fc.quat import yaw_of
 from sitl_models.vehicle.geodesy import geo_to_ned
@@ -67,8 +68,12 @@ def dispatch(v: Vehicle, t: str, msg: Any, link: UdpMavLink) -> None:
 
 
 def _direct_ok(v: Vehicle) -> bool:
-    s = v.sensed
-    return v.commander.mode is FlightMode.OFFBOARD or s.docked or s.dock_pose
+    """Direct motor control is taken in OFFBOARD, docked or in docking pose (every motor command
+    asks: the two flags read from the vehicle's row, not a whole ``sensed`` snapshot)."""
+    if v.commander.mode is FlightMode.OFFBOARD:
+        return True
+    row = v.row
+    return bool(row[L.S_DOCKED] != 0.0 or row[L.S_DOCK_POSE] != 0.0)
 
 
 def _motor(v: Vehicle, refusal: MotorRefusal | None) -> None:

@@ -6,8 +6,11 @@ per datagram; the telemetry of a vehicle tick is queued and leaves in one datagr
 (``queue`` / ``flush``, split at frame boundaries beyond ``MAX_DATAGRAM``), as MAVLink over UDP
 allows and every MAVLink parser reads; PX4 sends one frame per datagram. Each datagram received
 is parsed on its own (a frame cut short at the end of a datagram is counted as truncated and
-discarded, never glued onto the next datagram). Everything dropped is counted by reason in
-``counters`` and logged (first few of each kind, then every 1000th).
+discarded, never glued onto the next datagram): a datagram of good MAVLink 2 frames only is
+decoded lean (:mod:`mavlink_dialect.lean_decode`: the motor commands and TIMESYNC answers of
+every tick), anything else by pymavlink's parser, which counts each reject by its reason.
+Everything dropped is counted by reason in ``counters`` and logged (first few of each kind, then
+every 1000th).
 
 MAVLink 2 signing (``signing``, a :class:`mavlink_dialect.signing.LinkSigning`): every frame sent
 is signed with the link's key, link id and timestamp; an incoming frame is used only if the
@@ -30,6 +33,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mavlink_dialect.generated import shapeshifter as mavlink
+from mavlink_dialect.lean_decode import lean, split_frames
 from mavlink_dialect.signing import LinkSigning, Verdict
 
 from .frames import packer
@@ -168,6 +172,18 @@ class UdpMavLink:
         return good, peer
 
     def _parse(self, data: bytes) -> list[Any]:
+        frames = split_frames(data)
+        if frames is not None:  # only good MAVLink 2 frames (what the companion and MAVSDK send)
+            try:
+                good = [lean(data, a, b) or self._mav.decode(bytearray(data[a:b])) for _, a, b in frames]
+            except Exception:  # pymavlink refusing a text message's payload: the slow path counts it
+                return self._parse_slowly(data)
+            self.counters["rx_messages"] += len(good)
+            return good
+        return self._parse_slowly(data)
+
+    def _parse_slowly(self, data: bytes) -> list[Any]:
+        """pymavlink's stream parser on one datagram, each reject counted by its reason."""
         try:
             parsed = self._mav.parse_buffer(data) or []
         except Exception as exc:  # pymavlink raises on a few malformed inputs even when robust
