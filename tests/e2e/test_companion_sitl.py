@@ -15,19 +15,16 @@ lost time, omega/a) and of the 10 m asked, and within 2% of the companion's own 
 
 from __future__ import annotations
 
-import contextlib
 import math
-import os
 import signal
 import socket
-import subprocess
-import sys
 import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import IO, Any
+from typing import Any
 
 import pytest
+from chain import Chain, free_ports
 
 from companion.airframe.loader import load_airframe
 from companion.control.roll_supervisor import RollLimits
@@ -37,58 +34,32 @@ from mavlink_dialect.generated import shapeshifter as d
 
 pytestmark = [pytest.mark.sitl, pytest.mark.slow, pytest.mark.timeout(400)]
 
-ROOT = Path(__file__).resolve().parents[2]
 CFG = load_airframe("titan")
 L_M = CFG.pair.cylinder_radius_m
 COMPANION = 191
-
-
-def _free_ports(n: int) -> list[int]:
-    socks = []
-    for _ in range(n):
-        s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        s.bind(("127.0.0.1", 0))
-        socks.append(s)
-    ports = [int(s.getsockname()[1]) for s in socks]
-    for s in socks:
-        s.close()
-    return ports
 
 
 class Mission:
     """SITL + companion subprocesses and a GCS connection through the companion."""
 
     def __init__(self, tmp: Path, sitl_gcs_port: int | None = None) -> None:
-        p0, p1, pg = _free_ports(3)
+        p0, p1, pg = free_ports(3)
         self.tmp = tmp
-        self._files = contextlib.ExitStack()
+        self.chain = Chain(tmp)
         self.stats = tmp / "companion_stats.json"
-        self.companion = subprocess.Popen(
-            [sys.executable, "-m", "shapeshifter.cli", "companion", "--cobot0", f"udpin:127.0.0.1:{p0}",
-             "--cobot1", f"udpin:127.0.0.1:{p1}", "--gcs", f"udpout:127.0.0.1:{pg}", "--lockstep",
-             "--stats", str(self.stats)],
-            cwd=ROOT, stdout=subprocess.DEVNULL, stderr=self._log("companion.err"),
-        )  # fmt: skip
         self.gcs = loader.mavlink_connection(f"udpin:127.0.0.1:{pg}", source_system=255, source_component=190)
         self.gcs.port.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 8 << 20)
-        gcs_args = ["--no-gcs-link"]
-        self.sitl_gcs = None
-        if sitl_gcs_port is not None:
-            gcs_args = ["--gcs-remote-port", str(sitl_gcs_port), "--gcs-bind-ports", "0,0"]
-        time.sleep(0.5)
-        self.sitl = subprocess.Popen(
-            [sys.executable, "-m", "sitl_models.cli", "--api-remote-ports", f"{p0},{p1}",
-             "--api-bind-ports", "0,0", "--lockstep", "--speed", "0", "--seed", "3", *gcs_args],
-            cwd=ROOT, stdout=self._log("sitl.out"), stderr=self._log("sitl.err"),
-        )  # fmt: skip
+        try:  # the companion first, up by its own word, then the SITL that sends to it
+            self.companion = self.chain.companion((p0, p1), pg, args=["--stats", str(self.stats)])
+            self.chain.sitl(api_remote_ports=[p0, p1], gcs_remote_port=sitl_gcs_port, args=["--seed", "3"])
+        except BaseException:
+            self.close()
+            raise
         self.last: dict[tuple[int, str], Any] = {}
         self.texts: list[tuple[int, str]] = []
         self.imu_top: list[tuple[float, float]] = []  # (vehicle time s, omega_y in P)
         self.record_imu = False
         self.top_disarmed_undocking = 0  # heartbeats of Cobot 1 disarmed while UNDOCKING
-
-    def _log(self, name: str) -> IO[bytes]:
-        return self._files.enter_context(open(self.tmp / name, "wb"))
 
     def pump(self, seconds: float = 0.05) -> None:
         end = time.monotonic() + seconds
@@ -151,17 +122,8 @@ class Mission:
         self.command(sysid, 1, d.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, math.nan, math.nan, math.nan, math.nan)
 
     def close(self) -> None:
-        for p in (self.sitl, self.companion):
-            if p.poll() is None:
-                p.send_signal(signal.SIGTERM)
-        for p in (self.sitl, self.companion):
-            try:
-                p.wait(10)
-            except subprocess.TimeoutExpired:
-                p.kill()
-                p.wait(5)
+        self.chain.close()
         self.gcs.close()
-        self._files.close()
 
 
 @pytest.fixture
@@ -187,7 +149,7 @@ def _dock(m: Mission) -> tuple[float, float]:
 def test_fly_dock_roll_10m_undock_fly_land(mission: Mission) -> None:
     m = mission
     m.wait(lambda: (1, "HEARTBEAT") in m.last and (2, "HEARTBEAT") in m.last and m.config() is not None,
-           30, "both Cobots and the companion", wall_s=30)  # fmt: skip
+           30, "both Cobots and the companion")  # fmt: skip
     # Both take off; the base (sysid 2) lands again.
     m.takeoff(1)
     m.takeoff(2)
@@ -261,15 +223,15 @@ def test_killing_the_companion_lets_the_vehicle_timeout_stop_the_motors(tmp_path
     watch.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 8 << 20)
     m = Mission(tmp_path, sitl_gcs_port=int(watch.getsockname()[1]))
     try:
-        m.wait(lambda: (1, "HEARTBEAT") in m.last and m.config() is not None, 30, "vehicles", wall_s=30)
+        m.wait(lambda: (1, "HEARTBEAT") in m.last and m.config() is not None, 30, "vehicles")
         m.takeoff(1)  # the base (2) is on the ground from the start
         m.wait(lambda: m.alt_m(1) > 2.0, 30, "top airborne")
         _dock(m)
         m.command(COMPANION, COMPANION, loader.CMD_ROLL_DISTANCE, 50.0, 1.5)
         m.wait(lambda: m.config() == PairConfig.ROLLING, 5, "ROLLING")
         m.pump(2.0)
-        os.kill(m.companion.pid, signal.SIGKILL)
-        m.companion.wait(5)
+        m.companion.signal_group(signal.SIGKILL)
+        assert m.companion.wait_exit(5) is not None
         # Watch the SITL's own GCS link: both report the timeout, rotors spin down, pair stops.
         dec = loader.new_codec(0, 0)
         timeouts: set[int] = set()
