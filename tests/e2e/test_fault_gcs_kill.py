@@ -82,7 +82,9 @@ def _sample_cpu_wait(pid: int, into: list[tuple[int, int]], running: threading.E
         time.sleep(0.005)
 
 
-def test_a_gcs_killed_while_recording_leaves_a_tlog_complete_to_100_ms_that_replays(tmp_path: Path) -> None:
+def test_a_gcs_killed_while_recording_leaves_a_tlog_complete_to_100_ms_that_replays(
+    tmp_path: Path, chain: Chain
+) -> None:
     c0, c1, gcs_port = free_ports(3)
     watch = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     watch.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 8 << 20)
@@ -93,7 +95,6 @@ def test_a_gcs_killed_while_recording_leaves_a_tlog_complete_to_100_ms_that_repl
     cpu_wait: list[tuple[int, int]] = []  # (wall_time_us, ns the GCS had waited for a CPU)
     sampling = threading.Event()
     sampling.set()
-    chain = Chain(tmp_path)
     try:
         chain.companion((c0, c1), gcs_port, lockstep=False)
         gcs = chain.spawn(

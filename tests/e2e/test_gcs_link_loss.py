@@ -31,13 +31,12 @@ DROP_PCT = 3.0
 WINDOW_DROPS = 120  # the window of counted traffic: until the proxy dropped this many datagrams
 
 
-def test_lost_packets_match_the_injected_loss(tmp_path: Path) -> None:
+def test_lost_packets_match_the_injected_loss(tmp_path: Path, chain: Chain) -> None:
     session = open_gcs(load_airframe("titan"), GcsOptions(connect="udpin:127.0.0.1:0", cobots=(1, 2)))
     gcs_port = session.link.local_address[1]
     c0, c1 = free_ports(2)
     proxy = NetemProxy(("127.0.0.1", c0), NetemSettings(drop_pct=DROP_PCT, impair_dir="up", seed=7)).start()
     stats_file = tmp_path / "companion_stats.json"
-    chain = Chain(tmp_path)
     try:
         chain.companion((c0, c1), gcs_port, args=["--stats", str(stats_file)])
         chain.sitl(api_remote_ports=[proxy.address[1], c1])

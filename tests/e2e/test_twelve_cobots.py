@@ -37,11 +37,10 @@ def test_default_ports_are_px4_sitl_instances() -> None:
     assert a.gcs_remote_port == 14550
 
 
-def test_twelve_cobots_fly_in_formation(tmp_path: Path) -> None:
+def test_twelve_cobots_fly_in_formation(tmp_path: Path, chain: Chain) -> None:
     session = open_gcs(CFG, GcsOptions(connect="udpin:127.0.0.1:0", tlog=tmp_path / "twelve.tlog"))
     api_remote = free_ports(N)
     sysids = tuple(range(1, N + 1))
-    chain = Chain(tmp_path)
     try:
         sitl = chain.sitl(N, lockstep=False, speed=2.0, api_remote_ports=api_remote,
                           gcs_remote_port=session.link.local_address[1])  # fmt: skip
