@@ -15,6 +15,7 @@ import subprocess
 import sys
 import time
 import tty
+from collections import deque
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
@@ -57,29 +58,42 @@ class Rig:
         self.gcs_splitter = FrameSplitter()
         self.tty_splitter = FrameSplitter()
         self.companion_addr: tuple[str, int] | None = None
+        self._at_gcs: deque[Frame] = deque()  # frames received, not yet looked at
+        self._at_cobot: deque[Frame] = deque()
         self.at_gcs(lambda f: f.sysid == 191 and f.msgid == d.MAVLINK_MSG_ID_HEARTBEAT)  # it is up
 
     def at_gcs(self, want: Callable[[Frame], bool]) -> Frame:
+        """The next frame the GCS gets that ``want`` picks (those before it are passed over; those
+        after it, in the same datagram, wait for the next call)."""
         end = time.monotonic() + 20.0
-        while time.monotonic() < end:
+        while True:
+            while self._at_gcs:
+                f = self._at_gcs.popleft()
+                if want(f):
+                    return f
+            if time.monotonic() >= end:
+                break
             try:
                 data, addr = self.gcs.recvfrom(65535)
             except TimeoutError:
                 break
             self.companion_addr = (str(addr[0]), int(addr[1]))
-            for f in self.gcs_splitter.split(data):
-                if want(f):
-                    return f
+            self._at_gcs.extend(self.gcs_splitter.split(data))
         raise AssertionError(f"nothing matching reached the GCS; companion: {self._stderr()}")
 
     def at_cobot(self, want: Callable[[Frame], bool]) -> Frame:
+        """The next frame on the Cobot's tty that ``want`` picks (as :meth:`at_gcs`)."""
         end = time.monotonic() + 20.0
-        while time.monotonic() < end:
+        while True:
+            while self._at_cobot:
+                f = self._at_cobot.popleft()
+                if want(f):
+                    return f
+            if time.monotonic() >= end:
+                break
             select.select([self.master], [], [], 0.1)
             with contextlib.suppress(BlockingIOError):
-                for f in self.tty_splitter.feed(os.read(self.master, 4096)):
-                    if want(f):
-                        return f
+                self._at_cobot.extend(self.tty_splitter.feed(os.read(self.master, 4096)))
         raise AssertionError(f"nothing matching reached the Cobot's tty; companion: {self._stderr()}")
 
     def to_companion_tty(self, data: bytes) -> None:
