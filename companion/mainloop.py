@@ -250,12 +250,16 @@ class Companion:
         n = 0
         gcs_ready = False
         lead_rx: list[float] = []  # when each leading IMU frame of this pass was read
+        cobot_ready = False
         for key, _ in self._selector_for_links().select(max_wait_s):
-            index = key.data
-            if index < 0:
+            if key.data < 0:
                 gcs_ready = True
-                continue
-            link = self.cobots[index]
+            else:
+                cobot_ready = True
+        # One Cobot ready: every Cobot link is read. The SITL (and a pair of autopilots sampling
+        # together) sends both Cobots' ticks back to back; taking the second in the same pass
+        # answers both in one flush instead of waking twice (in lockstep: one round trip a tick).
+        for index, link in enumerate(self.cobots if cobot_ready else ()):
             frames = link.read_frames(READ_BATCH)
             t_rx = time.perf_counter()
             lead = index == self.pair.imu

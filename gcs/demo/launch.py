@@ -1,8 +1,9 @@
 """How the demo starts its children: ports, command lines, and what their counters say at the end.
 
-The companion first, on two free UDP ports (picked by binding port 0; retried if another process
-takes one first), sending to the GCS's port; then the SITL, whose API links bind ports the OS picks
-and send to the companion's. Both in lockstep, with PX4's default parameters (the GCS streams
+The companion on two free UDP ports (picked by binding port 0; retried if another process takes
+one first), sending to the GCS's port, and the SITL at the same time (their start-ups overlap; the
+SITL asks for lockstep until the companion answers), whose API links bind ports the OS picks and
+send to the companion's. Both in lockstep, with PX4's default parameters (the GCS streams
 nothing during the mission: its `goto` is a MAV_CMD_DO_REPOSITION that the vehicle flies on its own
 clock), and both get a backstop duration.
 """
@@ -18,7 +19,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from .processes import ChildError, ChildProcesses
+from .processes import Child, ChildError, ChildProcesses
 
 TERRAIN = "sotra-flank"
 SYSIDS = (1, 2)  # Cobot 0 (the top) and Cobot 1 (the base), as the SITL numbers them
@@ -57,7 +58,9 @@ def start_children(
     sitl_args: Sequence[str] = (),
     terrain: str = TERRAIN,
 ) -> None:
-    """The companion (on two free ports, retried if another process takes one first), then the SITL.
+    """The companion (on two free ports, retried if another process takes one first) and the SITL,
+    started together so that their start-ups overlap (with ``via``: the SITL once the companion is
+    ready).
 
     ``via`` maps the companion's two Cobot ports to the ports the SITL's API links send to
     (default: the same): a test puts fault-injection proxies (``sitl_models.netem``) between.
@@ -65,6 +68,17 @@ def start_children(
     campaign`` varies the approach speed through them). ``terrain``: the SITL's (a mission file's
     ``[mission] terrain``)."""
     py = sys.executable
+
+    def sitl_argv(ports: list[int]) -> list[str]:
+        return [
+            py, "-m", "sitl_models.cli", *_config_args(args), "--cobots", "2", "--terrain", terrain,
+            "--seed", str(args.seed), "--lockstep", "--speed", "1", "--no-gcs-link",
+            "--host", "127.0.0.1", "--remote-host", "127.0.0.1",
+            "--api-bind-ports", "0,0", "--api-remote-ports", ",".join(str(p) for p in ports),
+            "--duration", f"{sim_limit_s:.0f}", *sitl_args, *_signing_args(args, out, "sitl"),
+        ]  # fmt: skip
+
+    sitl: Child | None = None
     for attempt in range(3):
         p0, p1 = free_udp_port(), free_udp_port()
         argv = [
@@ -76,23 +90,21 @@ def start_children(
             *_signing_args(args, out, "companion"),
         ]  # fmt: skip
         try:
-            children.start("companion", argv, lambda line: line.startswith("shapeshifter companion: sysid"))
+            companion = children.spawn("companion", argv)
+            if via is None:  # both start together (the SITL asks for lockstep until the companion answers)
+                sitl = children.spawn("sitl", sitl_argv([p0, p1]))
+            children.wait_ready(companion, lambda line: line.startswith("shapeshifter companion: sysid"))
             break
         except ChildError:
             children.stop_all()
             children.children.clear()
+            sitl = None
             if attempt == 2:
                 raise
-    sitl_ports = via([p0, p1]) if via is not None else [p0, p1]
-    argv = [
-        py, "-m", "sitl_models.cli", *_config_args(args), "--cobots", "2", "--terrain", terrain,
-        "--seed", str(args.seed), "--lockstep", "--speed", "1", "--no-gcs-link",
-        "--host", "127.0.0.1", "--remote-host", "127.0.0.1",
-        "--api-bind-ports", "0,0", "--api-remote-ports", ",".join(str(p) for p in sitl_ports),
-        "--duration", f"{sim_limit_s:.0f}", *sitl_args, *_signing_args(args, out, "sitl"),
-    ]  # fmt: skip
+    if sitl is None:  # proxies between: they need the companion's ports first
+        sitl = children.spawn("sitl", sitl_argv(via([p0, p1]) if via is not None else [p0, p1]))
     # The first run after a change of the physics compiles it with numba (10-40 s).
-    children.start("sitl", argv, lambda line: '"event": "ready"' in line, timeout_s=180.0)
+    children.wait_ready(sitl, lambda line: '"event": "ready"' in line, timeout_s=180.0)
 
 
 def process_info(children: ChildProcesses, out: Path) -> dict[str, Any]:

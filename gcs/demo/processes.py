@@ -99,6 +99,10 @@ class ChildProcesses:
         env: dict[str, str] | None = None,
     ) -> Child:
         """Start ``argv`` in a new process group and wait for a line with ``ready(line)``."""
+        return self.wait_ready(self.spawn(name, argv, env), ready, timeout_s)
+
+    def spawn(self, name: str, argv: Sequence[str], env: dict[str, str] | None = None) -> Child:
+        """Start ``argv`` in a new process group (its output logged and kept); do not wait."""
         log: IO[str] | None = None
         log_path = None
         if self.log_dir is not None:
@@ -135,7 +139,11 @@ class ChildProcesses:
             if log is not None:
                 log.close()
             raise ChildError(str(exc)) from exc
-        child = started[0]
+        return started[0]
+
+    def wait_ready(self, child: Child, ready: Callable[[str], bool], timeout_s: float = 60.0) -> Child:
+        """Wait for a line of ``child`` with ``ready(line)``; ChildError if it exits or times out."""
+        name = child.name
         deadline = time.monotonic() + timeout_s
         seen = 0
         with self._cond:
