@@ -37,6 +37,7 @@ import shutil
 import socket
 import subprocess
 import sys
+import threading
 import time
 from collections.abc import Callable
 from multiprocessing.connection import Connection
@@ -212,9 +213,22 @@ def start_companion(in_port: int, out_port: int, *extra: str) -> subprocess.Pope
     proc = subprocess.Popen(
         [str(PY), "-m", "shapeshifter.cli", "companion", "--cobot0", f"udpin:127.0.0.1:{in_port}",
          "--cobot1", f"udpin:127.0.0.1:{other}", "--gcs", f"udpout:127.0.0.1:{out_port}", *extra],
-        cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
     )  # fmt: skip
-    time.sleep(1.5)
+    # Trials start once it is up (its start line; a loaded machine takes seconds to import it),
+    # its output drained meanwhile so that the pipe never blocks it.
+    assert proc.stdout is not None
+    out = proc.stdout
+    up = threading.Event()
+
+    def drain() -> None:
+        for line in out:
+            if line.startswith(b"shapeshifter companion: sysid"):
+                up.set()
+        up.set()  # it exited: the trials will show it
+
+    threading.Thread(target=drain, name="companion-out", daemon=True).start()
+    up.wait(60.0)
     return proc
 
 

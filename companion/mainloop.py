@@ -250,16 +250,19 @@ class Companion:
         n = 0
         gcs_ready = False
         lead_rx: list[float] = []  # when each leading IMU frame of this pass was read
-        cobot_ready = False
+        ready: list[int] = []
         for key, _ in self._selector_for_links().select(max_wait_s):
             if key.data < 0:
                 gcs_ready = True
             else:
-                cobot_ready = True
-        # One Cobot ready: every Cobot link is read. The SITL (and a pair of autopilots sampling
-        # together) sends both Cobots' ticks back to back; taking the second in the same pass
-        # answers both in one flush instead of waking twice (in lockstep: one round trip a tick).
-        for index, link in enumerate(self.cobots if cobot_ready else ()):
+                ready.append(key.data)
+        if ready and self.vehicle_clock is not None:
+            # Lockstep: one Cobot ready, every Cobot link is read. The SITL sends both Cobots'
+            # ticks back to back; taking the second in the same pass answers both in one flush
+            # (one wake-up of the SITL a tick, not two).
+            ready = list(range(len(self.cobots)))
+        for index in sorted(ready):
+            link = self.cobots[index]
             frames = link.read_frames(READ_BATCH)
             t_rx = time.perf_counter()
             lead = index == self.pair.imu

@@ -13,10 +13,10 @@ Rules (targets read from the frame by :mod:`companion.bridge.framing`, payloads 
   locally; the companion's own sysid is handled locally only; a Cobot's sysid goes to that Cobot.
   An unknown target is dropped and counted (``no_route``).
 
-What the router sends is queued on the links (``Link.queue``) and leaves with :meth:`Router.flush`
-(the companion's loop calls it once a pass: the Cobot links first, they carry the lockstep's
-answer and the motor commands; the GCS link with :meth:`Router.flush_gcs`), so a pass's frames
-for one link share one datagram.
+What the router sends is queued on the links (``Link.queue``) and leaves with
+:meth:`Router.flush_cobots` (the companion's loop calls it as soon as a pass's Cobot input is
+handled: the motor commands and the lockstep's answers) and :meth:`Router.flush` (at the end of the
+pass: the rest, the GCS link's too), so a pass's frames for one link share one datagram.
 
 Signing is the links' business (:mod:`companion.bridge.links`): a signed link hands the router only
 the frames its policy accepted and re-signs what the router sends on it.
@@ -97,9 +97,6 @@ class Router:
         """Send what is queued for the Cobots (a datagram per link)."""
         for link in self.cobots:
             link.flush()
-
-    def flush_gcs(self) -> None:
-        self.gcs.flush()
 
     def flush(self) -> None:
         """Send everything queued: the Cobots' links first, then the GCS's."""
