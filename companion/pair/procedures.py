@@ -8,8 +8,10 @@ outcomes come back through ``on_result(tag, result)``.
 Docking (the paper's manoeuvre): the base Cobot is landed and disarmed; it turns onto its shell
 (MAV_CMD_SHAPESHIFTER_DOCK_PREPARE 1); the top Cobot, flying, is switched to offboard position
 control (setpoints streamed first), flies over the base at ``approach_height_m`` with the base's
-heading, the PEMs of both are engaged (unpowered: holding), and it descends at
-``descent_rate_m_s`` (waiting while it is more than ``centre_tolerance_m`` off the base's axis)
+heading (along a path at ``approach_speed_m_s`` / ``approach_accel_m_s2`` with its velocity fed
+forward, ``approach.py``: a setpoint jumped 2 m saturates the vehicle's loops on Titan and leaves
+a 10 s tail), the PEMs of both are engaged (unpowered: holding), and it descends at
+``descent_rate_m_s`` (fed forward; waiting while it is more than ``centre_tolerance_m`` off the base's axis)
 until both Cobots report docked in SHAPESHIFTER_DOCK_STATUS (touching without a latch, it climbs
 ``clear_height_m`` off the base's face and the docking fails); then the
 companion holds both Cobots' motors (zero speeds) -- it owns them while docked.
@@ -35,6 +37,8 @@ from companion.px4.offboard import OffboardSetpoint
 from companion.px4.vehicle_view import PX4_MAIN_OFFBOARD, CobotView, delta_ned_m
 from mavlink_dialect import loader
 from mavlink_dialect.generated import shapeshifter as d
+
+from .approach import ApproachReference, approach_step
 
 Vec3 = tuple[float, float, float]
 
@@ -102,6 +106,10 @@ class PairSense:
 @dataclass(frozen=True, slots=True)
 class DockingParams:
     approach_height_m: float = 1.0
+    # The path to the approach point (approach.py): within MPC_ACC_DOWN_MAX and far from Titan's
+    # g, so the descent never asks for less than the thrust floor and the tilt never saturates.
+    approach_speed_m_s: float = 0.5
+    approach_accel_m_s2: float = 0.5
     align_tolerance_m: float = 0.06
     align_settle_s: float = 1.0
     descent_rate_m_s: float = 0.2
@@ -227,6 +235,7 @@ class Docking(Sequencer):
     def __init__(self, base: int, top: int, params: DockingParams, body_radius_m: float) -> None:
         super().__init__(base, top, params, body_radius_m)
         self.descent_z_m = 0.0
+        self.approach_ref: ApproachReference | None = None  # the path to the approach point
         self.off_axis_ne_m: tuple[float, float] | None = None  # low-passed, in the descent
         self.centre_waits = 0  # descent steps held while the top was off the base's axis
         self.touch_z_m = 0.0  # the top's height (local NED z) where it touched without a latch
@@ -299,7 +308,11 @@ class Docking(Sequencer):
             return []
         if self.phase == "align":
             approach = (target[0], target[1], target[2] - p.approach_height_m)
-            out = [Offboard(self.top, OffboardSetpoint(approach, base.yaw_rad))]
+            ref = self.approach_ref or ApproachReference(top.local_ned_m)
+            ref = approach_step(ref, approach, p.approach_speed_m_s, p.approach_accel_m_s2, dt)
+            self.approach_ref = ref
+            sp = OffboardSetpoint(ref.p_ned_m, base.yaw_rad, v_ff_ned_m_s=ref.v_ned_m_s)
+            out = [Offboard(self.top, sp)]
             close = (
                 math.dist(top.local_ned_m, approach) < p.align_tolerance_m and (top.speed_m_s or 0.0) < 0.1
             )
@@ -341,8 +354,10 @@ class Docking(Sequencer):
                 ]
             floor = target[2] - p.approach_height_m + p.max_descent_m
             off_m = self._off_axis_m(top.local_ned_m, target, dt)
+            v_down = 0.0
             if off_m <= p.centre_tolerance_m:
                 self.descent_z_m = min(floor, self.descent_z_m + p.descent_rate_m_s * dt)
+                v_down = p.descent_rate_m_s if self.descent_z_m < floor else 0.0
             else:
                 self.centre_waits += 1
             if self._timed_out(now_s, p.max_descent_m / p.descent_rate_m_s + 10.0):
@@ -353,7 +368,8 @@ class Docking(Sequencer):
                         f"not centred within {100.0 * p.centre_tolerance_m:.1f} cm; abort and retry",
                     )
                 return self._finish(False, "docking failed: no latch (PEMs did not hold); abort and retry")
-            return [
-                Offboard(self.top, OffboardSetpoint((target[0], target[1], self.descent_z_m), base.yaw_rad))
-            ]
+            down = OffboardSetpoint(
+                (target[0], target[1], self.descent_z_m), base.yaw_rad, v_ff_ned_m_s=(0.0, 0.0, v_down)
+            )
+            return [Offboard(self.top, down)]
         return []

@@ -7,6 +7,10 @@ param3 = 0), after which HEARTBEAT.custom_mode reads 6 << 16.
 
 type_mask bits (POSITION_TARGET_TYPEMASK): 1, 2, 4 ignore x, y, z; 8, 16, 32 ignore vx, vy, vz;
 64, 128, 256 ignore the accelerations; 1024 ignore yaw; 2048 ignore yaw rate. Frame MAV_FRAME_LOCAL_NED.
+A position setpoint may carry a velocity feedforward (``v_ff_ned_m_s``: type_mask then keeps
+vx, vy, vz), which PX4's position loop adds to its P term (``vel_sp = v_ff + MPC_XY_P (p_sp - p)``):
+a setpoint moved along a path at the path's speed, with that speed fed forward, is followed
+without a lag and without winding up the velocity integrator, as PX4's own flight tasks send them.
 Setpoints are refused (ValueError) if not finite, before they can reach a vehicle.
 """
 
@@ -26,23 +30,33 @@ MASK_IGNORE_YAW = 1024
 MASK_IGNORE_YAW_RATE = 2048
 TYPE_MASK_POSITION = MASK_IGNORE_VEL | MASK_IGNORE_ACC | MASK_IGNORE_YAW_RATE  # 0x9F8
 TYPE_MASK_VELOCITY = MASK_IGNORE_POS | MASK_IGNORE_ACC | MASK_IGNORE_YAW_RATE  # 0x9C7
+TYPE_MASK_POSITION_VELOCITY = MASK_IGNORE_ACC | MASK_IGNORE_YAW_RATE  # 0x9C0
 
 
 @dataclass(frozen=True, slots=True)
 class OffboardSetpoint:
-    """A position (``velocity`` False) or velocity setpoint in the vehicle's local NED, with yaw."""
+    """A position (``velocity`` False) or velocity setpoint in the vehicle's local NED, with yaw;
+    a position setpoint may carry a velocity feedforward ``v_ff_ned_m_s`` (module doc)."""
 
     ned: Vec3  # position [m] or velocity [m/s]
     yaw_rad: float
     velocity: bool = False
+    v_ff_ned_m_s: Vec3 | None = None
 
     def __post_init__(self) -> None:
         if not all(math.isfinite(v) for v in (*self.ned, self.yaw_rad)):
             raise ValueError(f"offboard setpoint must be finite, got {self.ned} yaw {self.yaw_rad}")
+        if self.v_ff_ned_m_s is not None:
+            if self.velocity:
+                raise ValueError("a velocity feedforward needs a position setpoint, not a velocity one")
+            if not all(math.isfinite(v) for v in self.v_ff_ned_m_s):
+                raise ValueError(f"offboard velocity feedforward must be finite, got {self.v_ff_ned_m_s}")
 
     @property
     def type_mask(self) -> int:
-        return TYPE_MASK_VELOCITY if self.velocity else TYPE_MASK_POSITION
+        if self.velocity:
+            return TYPE_MASK_VELOCITY
+        return TYPE_MASK_POSITION if self.v_ff_ned_m_s is None else TYPE_MASK_POSITION_VELOCITY
 
 
 def position_target_args(
@@ -51,7 +65,7 @@ def position_target_args(
     """Arguments of ``set_position_target_local_ned_encode`` for ``sp``."""
     x, y, z = sp.ned
     pos = (0.0, 0.0, 0.0) if sp.velocity else (x, y, z)
-    vel = (x, y, z) if sp.velocity else (0.0, 0.0, 0.0)
+    vel = (x, y, z) if sp.velocity else (sp.v_ff_ned_m_s or (0.0, 0.0, 0.0))
     return (
         time_boot_ms & 0xFFFFFFFF,
         target_system,

@@ -61,6 +61,8 @@ class DockingParams:
     ``DockingParams``)."""
 
     approach_height_m: float = 1.0
+    approach_speed_m_s: float = 0.5  # the top's path to its approach point
+    approach_accel_m_s2: float = 0.5
     align_settle_s: float = 1.0
     descent_rate_m_s: float = 0.2
     lift_height_m: float = 1.5
@@ -208,10 +210,11 @@ def transition_costs(
     Cobot's speed-up and slow-down along the run (v / a_hor, at hover power), the base lands
     (``land_speed``, the land detector, ``disarm_land_s``: the top hovers), the base turns into its
     dock pose while the top's offboard stream starts, the top descends to
-    ``approach_height_m`` above the pair's top, settles ``align_settle_s`` and descends the rest
-    at ``descent_rate_m_s``, then the pair rests ``rest_s``. Not priced: the docking's wait until
-    the top holds within 6 cm of its approach point and 1.5 cm of the base's axis (docs/planner.md:
-    measured 11-14 s of hover).
+    ``approach_height_m`` above the pair's top along the companion's approach path (a trapezoid at
+    ``approach_speed_m_s`` and ``approach_accel_m_s2``), settles ``align_settle_s`` and descends
+    the rest at ``descent_rate_m_s``, then the pair rests ``rest_s``. Not priced: the docking's
+    wait until the top holds within 6 cm of its approach point and 1.5 cm of the base's axis
+    (docs/planner.md: measured 5-6 s of hover).
     """
     p = docking or DockingParams()
     fl = flight or FlightParams()
@@ -249,9 +252,9 @@ def transition_costs(
     e_desc, t_desc = vertical_move(
         model,
         -(fl.fly_alt_m - p.approach_height_m - l),
-        fl.descent_speed_m_s,
-        fl.acc_down_m_s2,
-        fl.acc_up_m_s2,
+        p.approach_speed_m_s,
+        p.approach_accel_m_s2,
+        p.approach_accel_m_s2,
     )
     t_final = p.approach_height_m / p.descent_rate_m_s
     t_prepare = fl.dock_pose_s + p.prestream_s  # the base into its dock pose, the top into Offboard

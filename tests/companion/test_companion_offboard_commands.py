@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import pytest
 
+from companion.pair.approach import ApproachReference, approach_step
 from companion.pair.procedures import (
     Command,
     DirectSpeeds,
@@ -19,7 +21,13 @@ from companion.pair.procedures import (
 )
 from companion.pair.undocking import Undocking
 from companion.px4.commands import RESULT_TIMEOUT, CommandSender
-from companion.px4.offboard import TYPE_MASK_POSITION, TYPE_MASK_VELOCITY, OffboardSetpoint, OffboardStream
+from companion.px4.offboard import (
+    TYPE_MASK_POSITION,
+    TYPE_MASK_VELOCITY,
+    OffboardSetpoint,
+    OffboardStream,
+    position_target_args,
+)
 from companion.px4.vehicle_view import CobotView
 from mavlink_dialect import loader
 from mavlink_dialect.generated import shapeshifter as d
@@ -144,12 +152,34 @@ def test_docking_flies_the_top_over_the_base_from_global_positions() -> None:
     assert any(isinstance(a, Command) and a.command == d.MAV_CMD_DO_SET_MODE for a in out)
     views[0].custom_mode = 6 << 16
     dock.step(0.9, views, sense)
-    out = dock.step(1.0, views, sense)
-    sp = next(a.setpoint for a in out if isinstance(a, Offboard))
-    assert sp is not None
     east = math.radians(1e-5) * 2574730.0 * math.cos(math.radians(-14.5))
-    assert sp.ned == pytest.approx((0.0, east, -1.0), abs=1e-6)  # 1 m above the base (alt 0)
-    assert sp.yaw_rad == pytest.approx(0.2)
+    goal = (0.0, east, -1.0)  # 1 m above the base (alt 0)
+    start = views[0].local_ned_m
+    assert start is not None
+    p = DockingParams()
+    # The setpoint moves along the line to the approach point, its speed fed forward, within the
+    # path's speed and acceleration, and stops there (companion/pair/approach.py).
+    t, sps = 0.9, []
+    while t < 12.0:
+        t += 0.04
+        out = dock.step(t, views, sense)
+        sps += [a.setpoint for a in out if isinstance(a, Offboard) and a.setpoint is not None]
+    assert sps[-1].ned == pytest.approx(goal, abs=1e-9)
+    assert sps[-1].v_ff_ned_m_s == (0.0, 0.0, 0.0)
+    assert sps[-1].yaw_rad == pytest.approx(0.2)
+    speeds = [math.sqrt(sum(v * v for v in sp.v_ff_ned_m_s or (0.0, 0.0, 0.0))) for sp in sps]
+    assert max(speeds) == pytest.approx(p.approach_speed_m_s)
+    assert all(b - a <= p.approach_accel_m_s2 * 0.04 + 1e-9 for a, b in itertools.pairwise(speeds))
+    line = [g - s0 for g, s0 in zip(goal, start, strict=True)]
+    for sp in sps[1:-1]:  # on the line, the feedforward along it
+        rel = [x - s0 for x, s0 in zip(sp.ned, start, strict=True)]
+        along = math.dist(rel, (0, 0, 0)) / math.dist(line, (0, 0, 0))
+        assert math.dist(rel, [c * along for c in line]) < 1e-9
+        assert sp.type_mask == 0x9C0  # position and velocity, no acceleration, no yaw rate
+    arrival = next(i for i, sp in enumerate(sps) if math.dist(sp.ned, goal) < 1e-9)
+    t_path = arrival * 0.04
+    v, a = p.approach_speed_m_s, p.approach_accel_m_s2
+    assert t_path == pytest.approx(math.dist(goal, start) / v + v / a, abs=0.2)  # the trapezoid, 25 Hz steps
 
 
 def test_undocking_refuses_to_release_until_upright() -> None:
@@ -202,3 +232,26 @@ def test_undocking_hands_the_lifted_top_back_by_a_mode_change_not_a_disarm() -> 
     nxt = und.step(t + 2.0, views, sense)
     assert und.phase == "base_right"
     assert any(isinstance(a, Command) and a.command == loader.CMD_DOCK_PREPARE for a in nxt)
+
+
+def test_a_velocity_feedforward_rides_on_a_position_setpoint_only() -> None:
+    sp = OffboardSetpoint((1.0, 2.0, -3.0), 0.0, v_ff_ned_m_s=(0.5, 0.0, 0.1))
+    args = position_target_args(sp, 0, 1, 1)
+    assert args[4] == 0x9C0
+    assert args[5:11] == (1.0, 2.0, -3.0, 0.5, 0.0, 0.1)
+    with pytest.raises(ValueError, match="needs a position setpoint"):
+        OffboardSetpoint((0.0, 0.0, 0.0), 0.0, velocity=True, v_ff_ned_m_s=(0.0, 0.0, 0.0))
+    with pytest.raises(ValueError, match="feedforward must be finite"):
+        OffboardSetpoint((0.0, 0.0, 0.0), 0.0, v_ff_ned_m_s=(math.nan, 0.0, 0.0))
+
+
+def test_the_approach_path_follows_a_moving_target_once_there_and_refuses_bad_limits() -> None:
+    ref = ApproachReference((0.0, 0.0, 0.0))
+    for _ in range(200):
+        ref = approach_step(ref, (0.1, 0.0, 0.0), 0.5, 0.5, 0.04)
+    assert ref.arrived
+    assert ref.p_ned_m == (0.1, 0.0, 0.0)
+    moved = approach_step(ref, (0.12, 0.01, 0.0), 0.5, 0.5, 0.04)  # the estimates' noise
+    assert moved == ApproachReference((0.12, 0.01, 0.0), (0.0, 0.0, 0.0), True)
+    with pytest.raises(ValueError, match="must be > 0"):
+        approach_step(ref, (0.0, 0.0, 0.0), 0.0, 0.5, 0.04)

@@ -7,9 +7,10 @@ Checked from ``mission_report.json``: the plan rolls, flies over the soft patch 
 each run is measured, the pair ends docked at the goal, and the plan costs less than rolling or
 flying the whole leg (the planner's totals). Issue 15's goal, each run's measured energy (both
 Cobots, the SITL's power model) within 15 % of the planner's: met by the roll runs (+6 %, +6 %);
-the fly run measures +14 % to +23 %, hover through the time the plan does not price (the
-docking's wait, the GCS's reaction between steps: checked, the excess is 1-2 x P_h times the time
-beyond the plan), so its 15 % is an xfail that says so (docs/planner.md). The recording holds
+the fly run measures +10 % and +13 % (seeds 0 and 1; +14 % to +23 % before the docking's approach
+became a path), hover through the time the plan does not price (the docking's wait, the GCS's
+reaction between steps: checked, the excess is 1-2 x P_h times the time beyond the plan), so its
+15 % is a non-strict xfail until more runs under load show the margin (docs/planner.md). The recording holds
 the plan's cumulative energy beside the measured one.
 """
 
@@ -133,8 +134,8 @@ def test_crossing_demo_flight_costs_the_plan_plus_hover_over_its_unpriced_time(c
     """The fly run's energy beyond the plan is hover through the time the plan does not price
     (the docking's wait until the top holds over the base; the GCS's reaction between the
     steps, while one or both Cobots are in the air): between P_h and 2 P_h times the time beyond
-    the plan, give or take 5 % of the planned energy. Measured (30 m): 53, 73, 77 J beyond the
-    plan for 18, 24, 21 s beyond it (P_h = 2.62 W: 47-64 J for one Cobot)."""
+    the plan, give or take 5 % of the planned energy. Measured (30 m): 34 and 45 J beyond the
+    plan for 9.1 and 11.9 s beyond it (P_h = 2.62 W: 24 and 31 J for one Cobot)."""
     p_h = hover_power_W(build_model(load_airframe("titan")))
     flights = [r for r in crossing.report["route"]["runs"] if r["mode"] == "fly"]
     assert len(flights) == 1
@@ -152,10 +153,11 @@ def test_crossing_demo_flight_costs_the_plan_plus_hover_over_its_unpriced_time(c
 @pytest.mark.timeout(900)
 @pytest.mark.xfail(
     strict=False,
-    reason="issue 15's goal not met for the fly run: measured +14 %, +16 %, +22 %, +23 % (383-412 J "
-    "against 335 J; 82-91 s against 66.5 s). Not priced: the docking's wait until the top holds "
-    "within 6 cm of its approach point (11-12 s of hover, ~30 J) and the GCS's reaction between "
-    "the run's steps (docs/planner.md); not strict: a run near 15 % may pass",
+    reason="issue 15's goal for the fly run, met in two runs (+10.0 %, +13.3 %: 373, 384 J against "
+    "339 J; 78, 81 s against 69 s) but not yet shown to hold under load (before the docking's "
+    "approach path: +14 % to +23 % over four runs). Not priced: the docking's wait until the top "
+    "holds within 6 cm of its approach point (5-6 s of hover) and the GCS's reaction between the "
+    "run's steps (docs/planner.md); not strict: a run under 15 % passes",
 )
 def test_crossing_demo_flies_within_15_percent_of_the_plan(crossing: Crossing) -> None:
     flights = [r for r in crossing.report["route"]["runs"] if r["mode"] == "fly"]
