@@ -30,6 +30,7 @@ from companion.airframe.loader import load_airframe
 from companion.control.roll_supervisor import RollLimits
 from companion.pair.state import PairConfig
 from mavlink_dialect import loader
+from mavlink_dialect.command_retry import CommandRetry
 from mavlink_dialect.generated import shapeshifter as d
 
 pytestmark = [pytest.mark.sitl, pytest.mark.slow, pytest.mark.timeout(400)]
@@ -97,6 +98,31 @@ class Mission:
         p = [*params, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0][:7]
         self.gcs.mav.command_long_send(sysid, compid, cmd, 0, *p)
 
+    def command_acked(self, cmd: int, *params: float, sim_s: float = 5.0) -> int:
+        """A command to the companion, sent again (confirmation counted up) every second of
+        vehicle time without its final ack, as a GCS runs MAVLink's command protocol
+        (``mavlink_dialect.command_retry``): a datagram dropped under load costs a resend, not
+        the test. Returns the result."""
+        self.last.pop((COMPANION, "COMMAND_ACK"), None)
+        retry = CommandRetry(timeout_s=1.0, retries=255)
+        seen: Any = None
+
+        def acked_or_resent() -> bool:
+            nonlocal seen
+            m = self.last.get((COMPANION, "COMMAND_ACK"))
+            if m is not None and m is not seen and m.command == cmd:
+                seen = m
+                if retry.on_ack(int(m.result), self.vehicle_time_s()):
+                    return True
+            if retry.due(self.vehicle_time_s()):
+                p = [*params, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0][:7]
+                self.gcs.mav.command_long_send(COMPANION, COMPANION, cmd, retry.confirmation, *p)
+            return False
+
+        self.wait(acked_or_resent, sim_s, f"the ack of command {cmd}")
+        assert retry.result is not None
+        return retry.result
+
     def ack(self, sysid: int, cmd: int) -> int | None:
         m = self.last.get((sysid, "COMMAND_ACK"))
         return int(m.result) if m is not None and m.command == cmd else None
@@ -137,9 +163,8 @@ def mission(tmp_path: Path) -> Iterator[Mission]:
 
 def _dock(m: Mission) -> tuple[float, float]:
     """Request docking (top 1 onto base 2) and wait for DOCKED; returns the pair axis' x, y."""
-    m.command(COMPANION, COMPANION, loader.CMD_SET_CONFIGURATION, PairConfig.DOCKED, 2, 1, 1)
-    m.wait(lambda: m.ack(COMPANION, loader.CMD_SET_CONFIGURATION) is not None, 5, "dock request ack")
-    assert m.ack(COMPANION, loader.CMD_SET_CONFIGURATION) == d.MAV_RESULT_ACCEPTED, m.texts[-5:]
+    result = m.command_acked(loader.CMD_SET_CONFIGURATION, PairConfig.DOCKED, 2, 1, 1)
+    assert result == d.MAV_RESULT_ACCEPTED, m.texts[-5:]
     m.wait(lambda: m.config() == PairConfig.DOCKED, 90, "DOCKED")
     m.pump(0.3)
     (x1, y1), (x2, y2) = m.xy(1), m.xy(2)
@@ -163,7 +188,7 @@ def test_fly_dock_roll_10m_undock_fly_land(mission: Mission) -> None:
     # Roll 10 m along +x_P at 1.5 rad/s.
     rate = 1.5
     m.record_imu = True
-    m.command(COMPANION, COMPANION, loader.CMD_ROLL_DISTANCE, 10.0, rate)
+    assert m.command_acked(loader.CMD_ROLL_DISTANCE, 10.0, rate) == d.MAV_RESULT_ACCEPTED, m.texts[-5:]
     m.wait(lambda: m.config() == PairConfig.ROLLING, 5, "ROLLING")
     t_start = m.vehicle_time_s()
     m.wait(lambda: m.config() == PairConfig.DOCKED, 60, "roll done")
@@ -227,7 +252,7 @@ def test_killing_the_companion_lets_the_vehicle_timeout_stop_the_motors(tmp_path
         m.takeoff(1)  # the base (2) is on the ground from the start
         m.wait(lambda: m.alt_m(1) > 2.0, 30, "top airborne")
         _dock(m)
-        m.command(COMPANION, COMPANION, loader.CMD_ROLL_DISTANCE, 50.0, 1.5)
+        assert m.command_acked(loader.CMD_ROLL_DISTANCE, 50.0, 1.5) == d.MAV_RESULT_ACCEPTED, m.texts[-5:]
         m.wait(lambda: m.config() == PairConfig.ROLLING, 5, "ROLLING")
         m.pump(2.0)
         m.companion.signal_group(signal.SIGKILL)
