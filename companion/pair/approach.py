@@ -1,9 +1,10 @@
 """The top Cobot's path to its approach point: a moving setpoint with its speed fed forward.
 
 A position setpoint that jumps far (the docking's approach point is 1-2 m from where the top
-hovers) saturates the vehicle's velocity loop: the tilt limit caps the acceleration, the
-velocity integrator winds up against it (PX4's tracking anti-windup bounds it, but does not
-empty it), and the position loop's slowest pole, the integrator's (about 0.2 1/s with PX4's
+hovers) saturates the vehicle's loops on Titan: descending at MPC_Z_VEL_MAX_DN asks for more
+downward acceleration than g, the collective sits at the thrust floor and leaves no horizontal
+thrust, PX4's horizontal tracking anti-windup then winds the velocity integrator (to 0.3 m/s^2,
+away from the target, measured), and the position loop's slowest pole, the integrator's (-0.22 1/s with PX4's
 MPC_XY_P 0.95, MPC_XY_VEL_P_ACC 1.8, MPC_XY_VEL_I_ACC 0.4: s^3 + Kv s^2 + (Ki + Kv Kp) s + Ki Kp),
 then drains that for 10 s and more: the top creeps over its last 10-15 cm at 1-2 cm/s. PX4's own
 flight tasks never jump: they move the setpoint along a speed- and acceleration-limited path and

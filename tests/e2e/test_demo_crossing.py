@@ -7,7 +7,7 @@ Checked from ``mission_report.json``: the plan rolls, flies over the soft patch 
 each run is measured, the pair ends docked at the goal, and the plan costs less than rolling or
 flying the whole leg (the planner's totals). Issue 15's goal, each run's measured energy (both
 Cobots, the SITL's power model) within 15 % of the planner's: met by the roll runs (+6 %, +6 %);
-the fly run measures +10 % and +13 % (seeds 0 and 1; +14 % to +23 % before the docking's approach
+the fly run measures +6 % to +13 % (three runs; +14 % to +23 % before the docking's approach
 became a path), hover through the time the plan does not price (the docking's wait, the GCS's
 reaction between steps: checked, the excess is 1-2 x P_h times the time beyond the plan), so its
 15 % is a non-strict xfail until more runs under load show the margin (docs/planner.md). The recording holds
@@ -153,8 +153,8 @@ def test_crossing_demo_flight_costs_the_plan_plus_hover_over_its_unpriced_time(c
 @pytest.mark.timeout(900)
 @pytest.mark.xfail(
     strict=False,
-    reason="issue 15's goal for the fly run, met in two runs (+10.0 %, +13.3 %: 373, 384 J against "
-    "339 J; 78, 81 s against 69 s) but not yet shown to hold under load (before the docking's "
+    reason="issue 15's goal for the fly run, met in three runs (+6.5 %, +10.0 %, +13.3 %: 361-384 J "
+    "against 339 J; 74-81 s against 69 s) but not yet shown to hold under load (before the docking's "
     "approach path: +14 % to +23 % over four runs). Not priced: the docking's wait until the top "
     "holds within 6 cm of its approach point (5-6 s of hover) and the GCS's reaction between the "
     "run's steps (docs/planner.md); not strict: a run under 15 % passes",
