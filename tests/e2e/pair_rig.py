@@ -20,6 +20,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+import mav_datagrams
 from chain import ROOT, Chain, free_ports
 
 from companion.pair.state import PairConfig
@@ -176,12 +177,11 @@ class PairRig:
             if time.monotonic() >= self._next_side_s:
                 self._next_side_s = time.monotonic() + 0.05
                 self.pump_watch()
-            m = self.gcs.recv_match(blocking=True, timeout=max(0.0, min(0.02, end - time.monotonic())))
-            if m is None:
-                if time.monotonic() >= end:
-                    return
-                continue
-            self.on_message(m)
+            got = mav_datagrams.messages(self.gcs, min(0.02, end - time.monotonic()))
+            for m in got:
+                self.on_message(m)
+            if time.monotonic() >= end:
+                return
 
     def on_message(self, m: Any) -> None:
         t, s = m.get_type(), m.get_srcSystem()

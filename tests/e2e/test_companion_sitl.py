@@ -23,6 +23,7 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
+import mav_datagrams
 import pytest
 from chain import Chain, free_ports
 
@@ -65,10 +66,10 @@ class Mission:
     def pump(self, seconds: float = 0.05) -> None:
         end = time.monotonic() + seconds
         while True:
-            m = self.gcs.recv_match(blocking=True, timeout=max(0.0, end - time.monotonic()))
-            if m is None:
+            for m in mav_datagrams.messages(self.gcs, end - time.monotonic()):
+                self.on_message(m)
+            if time.monotonic() >= end:
                 return
-            self.on_message(m)
 
     def on_message(self, m: Any) -> None:
         t, s = m.get_type(), m.get_srcSystem()
