@@ -41,7 +41,7 @@ class _Values:
         self.i64 = draw(st.integers(-(2**63), 2**63 - 1))
         self.i64b = draw(st.integers(-(2**63), 2**63 - 1))
         self.u32 = draw(st.integers(0, 2**32 - 1))
-        self.i32 = draw(st.integers(-(2**31), 2**31 - 1))
+        self.i32 = draw(st.integers(-(2**31) + 1, 2**31 - 1))  # negated too: -i32 fits
         self.i16 = draw(st.integers(-(2**15) + 1, 2**15 - 1))
         self.u16 = draw(st.integers(0, 2**16 - 1))
         self.u8 = draw(st.integers(0, 255))
