@@ -181,7 +181,7 @@ def _config(session: GcsSession) -> str:
 @pytest.mark.parametrize("rig", [True], indirect=True)
 def test_a_docked_cobot_gets_no_mission(rig: Rig) -> None:
     session, cobots, _proc = rig
-    assert session.wait_until(lambda f: _config(session).endswith("_DOCKED"), 0, wall_timeout_s=20.0)
+    assert session.wait_until(lambda f: _config(session).endswith("_DOCKED"), 10.0, wall_timeout_s=20.0)
     res = session.command("plan", "upload", str(EXAMPLE), "1")
     assert not res.accepted
     assert res.result == d.MAV_RESULT_DENIED
@@ -200,7 +200,7 @@ def test_a_docked_cobot_gets_no_mission(rig: Rig) -> None:
 @pytest.mark.parametrize("rig", [False], indirect=True)
 def test_in_single_flight_the_plan_goes_to_its_cobot(rig: Rig) -> None:
     session, cobots, _proc = rig
-    assert session.wait_until(lambda f: _config(session).endswith("SINGLE_FLIGHT"), 0, wall_timeout_s=20.0)
+    assert session.wait_until(lambda f: _config(session).endswith("SINGLE_FLIGHT"), 10.0, wall_timeout_s=20.0)
     res = session.command("plan", "upload", str(EXAMPLE), "1")
     assert res.accepted, res
     assert "7 mission items, 5 fence items, 1 rally item" in res.reason
