@@ -15,6 +15,7 @@ import pytest
 from test_companion_app import CFG, Rig, _docked_rig, texts
 
 from companion.mainloop import VehicleClock
+from companion.settings import CompanionSettings
 
 J_CONTACT = CFG.pair_inertia_kg_m2()[1] + CFG.pair_mass_kg() * CFG.pair.cylinder_radius_m**2
 L_M = CFG.pair.cylinder_radius_m
@@ -22,15 +23,20 @@ DT_S = 0.004
 DAMPING_NM_S = 0.01  # b: the wheel's viscous loss
 
 
-@pytest.fixture(name="rig")
-def docked_rig() -> Iterator[Rig]:
-    r = Rig(VehicleClock())
+def docked(settings: CompanionSettings | None = None) -> Iterator[Rig]:
+    """The rig with the pair docked (optionally other companion settings), its inboxes empty."""
+    r = Rig(VehicleClock()) if settings is None else Rig(VehicleClock(), settings)
     _docked_rig(r)
     for p in (*r.v, r.gcs):
         p.drain()
         p.inbox.clear()
     yield r
     r.close()
+
+
+@pytest.fixture(name="rig")
+def docked_rig() -> Iterator[Rig]:
+    yield from docked()
 
 
 class Wheel:

@@ -7,22 +7,16 @@ import socket
 from collections.abc import Iterator
 
 import pytest
-from test_companion_app import Rig, _docked_rig, _gcs_command, state
+from docked_wheel import docked
+from test_companion_app import Rig, _gcs_command, state
 
-from companion.mainloop import VehicleClock
 from companion.pair.state import PairConfig
 from companion.settings import CompanionSettings
 
 
 @pytest.fixture
 def rig() -> Iterator[Rig]:
-    r = Rig(VehicleClock(), CompanionSettings(gcs_datagrams_per_pass=16))
-    _docked_rig(r)
-    for p in (*r.v, r.gcs):
-        p.drain()
-        p.inbox.clear()
-    yield r
-    r.close()
+    yield from docked(CompanionSettings(gcs_datagrams_per_pass=16))
 
 
 def _flood(rig: Rig, n: int) -> None:
